@@ -1,0 +1,175 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+//
+// The `celestim` command: a table of subcommands, each calling one library function.
+// Exit codes: 0 success, 2 bad input (config, mesh, arguments), 1 internal error.
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <string>
+
+#include "core/config_io.h"
+#include "core/default_scene.h"
+#include "core/errors.h"
+#include "core/image_io.h"
+#include "core/render_job.h"
+#include "render/job_runner.h"
+
+namespace celestim {
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitInternalError = 1;
+constexpr int kExitBadInput = 2;
+
+struct CommonOptions {
+  bool verbose = false;
+  bool quiet = false;
+  int threads = 0;
+  bool no_progress = false;
+};
+
+void PrintSummary(const RenderJob& job, const JobRunResult& result, const std::string& output_dir) {
+  std::size_t rendered = 0;
+  double render_s = 0;
+  std::size_t rays = 0;
+  for (const SampleResult& s : result.samples) {
+    if (s.skipped) continue;
+    ++rendered;
+    render_s += s.stats.seconds;
+    rays += s.stats.primary_rays + s.stats.shadow_rays;
+  }
+  std::printf("celestim: %zu of %zu samples rendered (%zu resumed) into %s\n",
+              rendered,
+              result.samples.size(),
+              result.samples.size() - rendered,
+              output_dir.c_str());
+  std::printf("  bodies: %zu, %zu faces, meshes and BVH built in %.3f s\n",
+              job.bodies.size(),
+              result.total_faces,
+              result.build_seconds);
+  if (rendered > 0) {
+    std::printf("  render: %.1f ms per frame (%dx%d), %.1f Mrays/s\n",
+                1e3 * render_s / rendered,
+                job.scene.camera.width(),
+                job.scene.camera.height(),
+                rays / render_s * 1e-6);
+  }
+  for (const SampleResult& s : result.samples) {
+    if (s.skipped) continue;
+    const double full = job.scene.RadianceFullScale();
+    std::printf("  sample %zu: %zu body pixels, peak radiance %.4g W/m2/sr (%.1f %% of full scale)",
+                s.index,
+                s.stats.hit_pixels,
+                s.max_radiance,
+                100.0 * s.max_radiance / full);
+    for (const std::string& f : s.files) std::printf("\n    %s", f.c_str());
+    std::printf("\n");
+    if (result.samples.size() > 8 && s.index >= 7) {
+      std::printf("  ...\n");
+      break;
+    }
+  }
+}
+
+int RunRender(const RenderJobFiles& files,
+              const std::string& output_dir,
+              bool resume,
+              const CommonOptions& common) {
+  RenderJob job = LoadRenderJob(files);
+  for (const std::string& warning : job.warnings) spdlog::warn("{}", warning);
+  JobRunOptions options{output_dir, resume, common.threads, !common.no_progress && !common.quiet};
+  const JobRunResult result = RunRenderJob(job, options);
+  if (!common.quiet) PrintSummary(job, result, output_dir);
+  return kExitOk;
+}
+
+int RunDemo(const std::string& output_dir, const CommonOptions& common) {
+  const RenderJob job = MakeDemoJob();
+  JobRunOptions options{output_dir, /*resume=*/false, common.threads, !common.no_progress};
+  const JobRunResult result = RunRenderJob(job, options);
+  // The demo's inputs, so that `celestim render` can reproduce and vary it.
+  namespace fs = std::filesystem;
+  const fs::path dir(output_dir);
+  WriteTextAtomically((dir / "scene.json").string(), SceneToJson(job.scene).dump(2) + "\n");
+  WriteTextAtomically((dir / "geometry.json").string(),
+                      GeometryToJson(job.geometry).dump(2) + "\n");
+  WriteTextAtomically((dir / "body.json").string(), BodyToJson(job.bodies[0]).dump(2) + "\n");
+  if (!common.quiet) {
+    PrintSummary(job, result, output_dir);
+    std::printf(
+        "  inputs written to %s/{scene,geometry,body}.json; re-render with:\n"
+        "    celestim render --scene %s/scene.json --geometry %s/geometry.json "
+        "--body %s/body.json -o OUT\n",
+        output_dir.c_str(),
+        output_dir.c_str(),
+        output_dir.c_str(),
+        output_dir.c_str());
+  }
+  return kExitOk;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{"celestim: synthetic images of celestial bodies with exact labels"};
+  app.require_subcommand(1);
+  CommonOptions common;
+  app.add_flag("-v,--verbose", common.verbose, "Log debug messages");
+  app.add_flag("-q,--quiet", common.quiet, "Log warnings and errors only; no summary");
+  app.add_option("-j,--threads", common.threads, "Worker threads (0: every core)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--no-progress", common.no_progress, "No progress bar");
+
+  CLI::App* render = app.add_subcommand("render", "Render every sample of a geometry file");
+  RenderJobFiles files;
+  std::string render_output;
+  bool resume = false;
+  render->add_option("--scene", files.scene, "Scene JSON (celestim or CORTO format)")->required();
+  render->add_option("--geometry", files.geometry, "Geometry JSON (celestim or CORTO format)")
+      ->required();
+  render->add_option("--body", files.bodies, "Body JSON, once per body in geometry order")
+      ->required();
+  render->add_option("-o,--output", render_output, "Output directory")->required();
+  render->add_flag("--resume", resume, "Skip samples whose outputs already exist");
+  render
+      ->add_option(
+          "--corto-unit-m", files.corto_unit_m, "Metres per Blender unit when reading CORTO files")
+      ->check(CLI::PositiveNumber);
+
+  CLI::App* demo = app.add_subcommand("demo", "Render the embedded demo asteroid (no input files)");
+  std::string demo_output = "celestim-demo";
+  demo->add_option("-o,--output", demo_output, "Output directory")->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitBadInput;
+  }
+
+  auto logger = spdlog::stderr_color_mt("celestim");
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("[%l] %v");
+  spdlog::set_level(common.verbose ? spdlog::level::debug
+                                   : (common.quiet ? spdlog::level::warn : spdlog::level::info));
+  try {
+    if (*render) return RunRender(files, render_output, resume, common);
+    if (*demo) return RunDemo(demo_output, common);
+  } catch (const InputError& e) {
+    spdlog::error("{}", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    spdlog::error("internal error: {}", e.what());
+    return kExitInternalError;
+  }
+  return kExitInternalError;
+}
+
+}  // namespace
+}  // namespace celestim
+
+int main(int argc, char** argv) { return celestim::Main(argc, argv); }

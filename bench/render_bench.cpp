@@ -1,0 +1,71 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+//
+// Render time and ray throughput for the embedded demo scene at 1024×1024 (1 spp, shadows),
+// on every core and on one. Run: build/bench/celestim_bench
+
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "core/default_scene.h"
+#include "core/render_job.h"
+#include "render/renderer.h"
+
+namespace celestim {
+namespace {
+
+// The demo body's mesh, generated once for all benchmarks.
+std::shared_ptr<const TriangleMesh> DemoMesh() {
+  static const std::shared_ptr<const TriangleMesh> mesh = BuildBodyMesh(MakeDemoJob().bodies[0]);
+  return mesh;
+}
+
+void BM_RenderDemo(benchmark::State& state) {
+  RenderJob job = MakeDemoJob();
+  job.scene.render.shadows = state.range(0) != 0;
+  const int threads = static_cast<int>(state.range(1));
+  Renderer renderer(threads);
+  renderer.AddBody(DemoMesh(), job.bodies[0].material, job.bodies[0].pass_index);
+  double rays = 0;
+  for (auto _ : state) {
+    RenderedFrame frame = renderer.Render(job.scene, job.geometry.samples[0]);
+    benchmark::DoNotOptimize(frame.radiance.data);
+    rays += static_cast<double>(frame.stats.primary_rays + frame.stats.shadow_rays);
+  }
+  state.counters["Mrays/s"] = benchmark::Counter(rays * 1e-6, benchmark::Counter::kIsRate);
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderDemo)
+    ->ArgNames({"shadows", "threads"})
+    ->Args({1, 0})
+    ->Args({0, 0})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_BuildDemoBvh(benchmark::State& state) {
+  const auto mesh = DemoMesh();
+  const RenderJob job = MakeDemoJob();
+  for (auto _ : state) {
+    Renderer renderer;
+    renderer.AddBody(mesh, job.bodies[0].material, 1);
+    benchmark::ClobberMemory();
+  }
+  state.counters["faces"] = static_cast<double>(mesh->NumFaces());
+}
+BENCHMARK(BM_BuildDemoBvh)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_GenerateDemoAsteroid(benchmark::State& state) {
+  const RenderJob job = MakeDemoJob();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(MakeProceduralAsteroid(job.bodies[0].shape.procedural));
+  }
+}
+BENCHMARK(BM_GenerateDemoAsteroid)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace celestim
+
+BENCHMARK_MAIN();

@@ -1,0 +1,16 @@
+celestim_add_library(
+  NAME core
+  SRCS camera_model.cpp
+       config_io.cpp
+       corto_import.cpp
+       default_scene.cpp
+       errors.cpp
+       image_io.cpp
+       json_reader.cpp
+       mesh.cpp
+       mesh_io.cpp
+       procedural_body.cpp
+       progress.cpp
+       render_job.cpp
+  PUBLIC_LINK_LIBS Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
+  PRIVATE_LINK_LIBS opencv_imgcodecs tinyobjloader::tinyobjloader)

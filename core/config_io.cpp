@@ -1,0 +1,353 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#include "core/config_io.h"
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "core/errors.h"
+#include "core/json_reader.h"
+
+namespace celestim {
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+CameraModel ReadCamera(const JsonReader& camera) {
+  const JsonReader resolution = camera.Child("resolution_px");
+  resolution.AsNumbers(2);  // exactly two numbers, before checking that they are integers
+  const int width = resolution.Element(0).AsInt();
+  const int height = resolution.Element(1).AsInt();
+  if (width < 1 || width > 65536 || height < 1 || height > 65536) {
+    resolution.Fail("resolution must be two integers in [1, 65536]");
+  }
+  const bool has_fov = camera.Has("fov_deg");
+  const bool has_focal = camera.Has("focal_length_mm");
+  if (has_fov == has_focal) {
+    camera.Fail("give exactly one of fov_deg or focal_length_mm (with pixel_pitch_um)");
+  }
+  double f_px = 0;
+  if (has_fov) {
+    const JsonReader fov = camera.Child("fov_deg");
+    const double fov_deg = fov.AsFiniteNumber();
+    if (!(fov_deg > 0 && fov_deg < 180)) fov.Fail("field of view must be in (0, 180) degrees");
+    const std::string axis = camera.StringOr("fov_axis", "width");
+    double extent_px = width;
+    if (axis == "height") {
+      extent_px = height;
+    } else if (axis == "larger") {
+      extent_px = std::max(width, height);
+    } else if (axis != "width") {
+      camera.FailMember("fov_axis", "expected \"width\", \"height\" or \"larger\"");
+    }
+    f_px = 0.5 * extent_px / std::tan(0.5 * fov_deg * kDegToRad);
+  } else {
+    const double focal_mm = camera.Number("focal_length_mm");
+    if (!(focal_mm > 0)) camera.FailMember("focal_length_mm", "focal length must be positive");
+    const double pitch_um = camera.Number("pixel_pitch_um");
+    if (!(pitch_um > 0)) camera.FailMember("pixel_pitch_um", "pixel pitch must be positive");
+    f_px = focal_mm * 1e-3 / (pitch_um * 1e-6);
+  }
+  double cx = 0.5 * width, cy = 0.5 * height;
+  if (auto pp = camera.OptionalChild("principal_point_px")) {
+    const auto c = pp->AsNumbers(2);
+    cx = c[0];
+    cy = c[1];
+  }
+  BrownConrady distortion;
+  if (auto d = camera.OptionalChild("distortion")) {
+    distortion.k1 = d->NumberOr("k1", 0);
+    distortion.k2 = d->NumberOr("k2", 0);
+    distortion.k3 = d->NumberOr("k3", 0);
+    distortion.p1 = d->NumberOr("p1", 0);
+    distortion.p2 = d->NumberOr("p2", 0);
+    d->CheckAllKeysRead();
+  }
+  camera.CheckAllKeysRead();
+  return CameraModel(width, height, f_px, f_px, cx, cy, distortion);
+}
+
+double PositiveMember(const JsonReader& reader, const std::string& key, double fallback) {
+  const double value = reader.NumberOr(key, fallback);
+  if (!(value > 0)) reader.FailMember(key, "must be positive");
+  return value;
+}
+
+Pose ReadPose(const JsonReader& pose) {
+  Pose result;
+  result.position_m = pose.Child("position_m").AsVector3();
+  result.orientation = pose.Child("orientation").AsQuaternion();
+  pose.CheckAllKeysRead();
+  return result;
+}
+
+SunGeometry ReadSunGeometry(const JsonReader& sun) {
+  const int given = sun.Has("direction") + sun.Has("position_m") + sun.Has("orientation");
+  if (given != 1) sun.Fail("give exactly one of direction, position_m or orientation");
+  SunGeometry result;
+  if (sun.Has("direction")) {
+    result.direction = sun.Child("direction").AsDirection();
+  } else if (sun.Has("position_m")) {
+    result.position_m = sun.Child("position_m").AsVector3();
+  } else {
+    // q_S of the CORTO paper (Fig. 2): a Sun lamp shines along its own −Z axis, so the direction
+    // towards the Sun is its +Z axis in the inertial frame.
+    result.direction = sun.Child("orientation").AsQuaternion() * Eigen::Vector3d::UnitZ();
+  }
+  sun.CheckAllKeysRead();
+  return result;
+}
+
+ProceduralAsteroidOptions ReadProcedural(const JsonReader& p) {
+  ProceduralAsteroidOptions o;
+  if (p.Has("seed")) {
+    const JsonReader seed = p.Child("seed");
+    if (!seed.value().is_number_unsigned()) seed.Fail("seed must be a non-negative integer");
+    o.seed = seed.value().get<std::uint64_t>();
+  }
+  o.mean_radius_m = p.NumberOr("mean_radius_m", o.mean_radius_m);
+  o.frequency = p.IntOr("frequency", o.frequency);
+  o.axis_ratio_b = p.NumberOr("axis_ratio_b", o.axis_ratio_b);
+  o.axis_ratio_c = p.NumberOr("axis_ratio_c", o.axis_ratio_c);
+  o.noise_amplitude = p.NumberOr("noise_amplitude", o.noise_amplitude);
+  o.noise_octaves = p.IntOr("noise_octaves", o.noise_octaves);
+  o.num_craters = p.IntOr("num_craters", o.num_craters);
+  o.max_crater_radius = p.NumberOr("max_crater_radius", o.max_crater_radius);
+  o.min_crater_radius = p.NumberOr("min_crater_radius", o.min_crater_radius);
+  o.crater_depth = p.NumberOr("crater_depth", o.crater_depth);
+  p.CheckAllKeysRead();
+  try {
+    o.Check();
+  } catch (const InputError& e) {
+    p.Fail(e.what());
+  }
+  return o;
+}
+
+ShapeDesc ReadShape(const JsonReader& shape, const std::string& body_file) {
+  const int given = shape.Has("file") + shape.Has("procedural") + shape.Has("sphere");
+  if (given != 1) shape.Fail("give exactly one of file, procedural or sphere");
+  ShapeDesc result;
+  if (shape.Has("file")) {
+    result.kind = ShapeDesc::Kind::kFile;
+    const JsonReader file = shape.Child("file");
+    std::filesystem::path mesh_path = file.AsString();
+    if (mesh_path.is_relative()) {
+      mesh_path = std::filesystem::path(body_file).parent_path() / mesh_path;
+    }
+    if (!std::filesystem::is_regular_file(mesh_path)) {
+      file.Fail("mesh file not found: " + mesh_path.string());
+    }
+    result.file = mesh_path.string();
+    result.scale_to_m = PositiveMember(shape, "scale_to_m", 1.0);
+  } else if (shape.Has("procedural")) {
+    result.kind = ShapeDesc::Kind::kProcedural;
+    result.procedural = ReadProcedural(shape.Child("procedural"));
+  } else {
+    result.kind = ShapeDesc::Kind::kSphere;
+    const JsonReader sphere = shape.Child("sphere");
+    result.sphere_radius_m = PositiveMember(sphere, "radius_m", 1.0);
+    result.sphere_frequency = sphere.IntOr("frequency", result.sphere_frequency);
+    if (result.sphere_frequency < 1 || result.sphere_frequency > 2000) {
+      sphere.FailMember("frequency", "must be in [1, 2000]");
+    }
+    sphere.CheckAllKeysRead();
+  }
+  shape.CheckAllKeysRead();
+  return result;
+}
+
+ReflectanceDesc ReadMaterial(const JsonReader& material) {
+  ReflectanceDesc result;
+  result.model = material.String("model");
+  const auto& models = KnownReflectanceModels();
+  const auto model = models.find(result.model);
+  if (model == models.end()) {
+    std::string known;
+    for (const auto& [name, unused] : models) known += (known.empty() ? "" : ", ") + name;
+    material.FailMember("model", "unknown reflectance model (known: " + known + ")");
+  }
+  result.parameters.clear();
+  for (const std::string& parameter : model->second) {
+    result.parameters[parameter] = material.Number(parameter);
+  }
+  if (result.model == "lambert") {
+    const double albedo = result.parameters.at("albedo");
+    if (!(albedo >= 0 && albedo <= 1)) material.FailMember("albedo", "must be in [0, 1]");
+  }
+  material.CheckAllKeysRead();
+  return result;
+}
+
+nlohmann::json PoseToJson(const Pose& pose) {
+  const auto& q = pose.orientation;
+  return {{"position_m", {pose.position_m.x(), pose.position_m.y(), pose.position_m.z()}},
+          {"orientation", {q.w(), q.x(), q.y(), q.z()}}};
+}
+
+nlohmann::json VectorToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+const std::map<std::string, std::vector<std::string>>& KnownReflectanceModels() {
+  static const std::map<std::string, std::vector<std::string>> models = {
+      {"lambert", {"albedo"}},
+  };
+  return models;
+}
+
+SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
+  const JsonReader root(json, file);
+  SceneDesc scene;
+  scene.source_file = file;
+  scene.camera = ReadCamera(root.Child("camera"));
+  if (auto sun = root.OptionalChild("sun")) {
+    scene.sun.irradiance_W_m2 = PositiveMember(*sun, "irradiance_W_m2", scene.sun.irradiance_W_m2);
+    sun->CheckAllKeysRead();
+  }
+  if (auto image = root.OptionalChild("image")) {
+    scene.image.bit_depth = image->IntOr("bit_depth", scene.image.bit_depth);
+    if (scene.image.bit_depth != 8 && scene.image.bit_depth != 16) {
+      image->FailMember("bit_depth", "must be 8 or 16");
+    }
+    if (image->Has("radiance_full_scale_W_m2_sr")) {
+      scene.image.radiance_full_scale_W_m2_sr =
+          PositiveMember(*image, "radiance_full_scale_W_m2_sr", 1.0);
+    }
+    image->CheckAllKeysRead();
+  }
+  if (auto outputs = root.OptionalChild("outputs")) {
+    scene.outputs.image_png = outputs->BoolOr("image_png", scene.outputs.image_png);
+    scene.outputs.radiance_tiff = outputs->BoolOr("radiance_tiff", scene.outputs.radiance_tiff);
+    if (!scene.outputs.image_png && !scene.outputs.radiance_tiff) {
+      outputs->Fail("no output selected: set image_png or radiance_tiff");
+    }
+    outputs->CheckAllKeysRead();
+  }
+  if (auto render = root.OptionalChild("render")) {
+    scene.render.shadows = render->BoolOr("shadows", scene.render.shadows);
+    render->CheckAllKeysRead();
+  }
+  root.CheckAllKeysRead();
+  return scene;
+}
+
+GeometryDesc ReadGeometry(const nlohmann::json& json, const std::string& file) {
+  const JsonReader root(json, file);
+  GeometryDesc geometry;
+  geometry.source_file = file;
+  const JsonReader samples = root.Child("samples");
+  if (samples.ArraySize() == 0) samples.Fail("no samples");
+  for (std::size_t i = 0; i < samples.ArraySize(); ++i) {
+    const JsonReader sample = samples.Element(i);
+    GeometrySample result;
+    result.camera = ReadPose(sample.Child("camera"));
+    const JsonReader bodies = sample.Child("bodies");
+    if (bodies.ArraySize() == 0) bodies.Fail("no bodies");
+    for (std::size_t b = 0; b < bodies.ArraySize(); ++b) {
+      result.bodies.push_back(ReadPose(bodies.Element(b)));
+    }
+    result.sun = ReadSunGeometry(sample.Child("sun"));
+    sample.CheckAllKeysRead();
+    geometry.samples.push_back(std::move(result));
+  }
+  root.CheckAllKeysRead();
+  return geometry;
+}
+
+BodyDesc ReadBody(const nlohmann::json& json, const std::string& file) {
+  const JsonReader root(json, file);
+  BodyDesc body;
+  body.source_file = file;
+  body.name = root.StringOr("name", std::filesystem::path(file).stem().string());
+  body.pass_index_given = root.Has("pass_index");
+  body.pass_index = root.IntOr("pass_index", body.pass_index);
+  if (body.pass_index < 1 || body.pass_index > 65535) {
+    root.FailMember("pass_index", "must be in [1, 65535] (0 is the background)");
+  }
+  body.shape = ReadShape(root.Child("shape"), file);
+  body.material = ReadMaterial(root.Child("material"));
+  root.CheckAllKeysRead();
+  return body;
+}
+
+SceneDesc ReadSceneFile(const std::string& path) { return ReadScene(ParseJsonFile(path), path); }
+GeometryDesc ReadGeometryFile(const std::string& path) {
+  return ReadGeometry(ParseJsonFile(path), path);
+}
+BodyDesc ReadBodyFile(const std::string& path) { return ReadBody(ParseJsonFile(path), path); }
+
+nlohmann::json SceneToJson(const SceneDesc& scene) {
+  const CameraModel& c = scene.camera;
+  nlohmann::json camera = {{"resolution_px", {c.width(), c.height()}},
+                           {"fov_deg", 2.0 * std::atan(0.5 * c.width() / c.fx()) / kDegToRad},
+                           {"principal_point_px", {c.cx(), c.cy()}}};
+  if (c.fx() != c.fy()) throw InputError("SceneToJson: non-square pixels cannot be written yet");
+  if (!c.distortion().IsZero()) {
+    const auto& d = c.distortion();
+    camera["distortion"] = {{"k1", d.k1}, {"k2", d.k2}, {"k3", d.k3}, {"p1", d.p1}, {"p2", d.p2}};
+  }
+  nlohmann::json image = {{"bit_depth", scene.image.bit_depth}};
+  if (scene.image.radiance_full_scale_W_m2_sr) {
+    image["radiance_full_scale_W_m2_sr"] = *scene.image.radiance_full_scale_W_m2_sr;
+  }
+  return {
+      {"camera", camera},
+      {"sun", {{"irradiance_W_m2", scene.sun.irradiance_W_m2}}},
+      {"image", image},
+      {"outputs",
+       {{"image_png", scene.outputs.image_png}, {"radiance_tiff", scene.outputs.radiance_tiff}}},
+      {"render", {{"shadows", scene.render.shadows}}}};
+}
+
+nlohmann::json GeometryToJson(const GeometryDesc& geometry) {
+  nlohmann::json samples = nlohmann::json::array();
+  for (const GeometrySample& s : geometry.samples) {
+    nlohmann::json bodies = nlohmann::json::array();
+    for (const Pose& body : s.bodies) bodies.push_back(PoseToJson(body));
+    nlohmann::json sun = s.sun.direction
+                             ? nlohmann::json{{"direction", VectorToJson(*s.sun.direction)}}
+                             : nlohmann::json{{"position_m", VectorToJson(*s.sun.position_m)}};
+    samples.push_back({{"camera", PoseToJson(s.camera)}, {"bodies", bodies}, {"sun", sun}});
+  }
+  return {{"samples", samples}};
+}
+
+nlohmann::json BodyToJson(const BodyDesc& body) {
+  nlohmann::json shape;
+  switch (body.shape.kind) {
+    case ShapeDesc::Kind::kFile:
+      shape = {{"file", body.shape.file}, {"scale_to_m", body.shape.scale_to_m}};
+      break;
+    case ShapeDesc::Kind::kSphere:
+      shape = {
+          {"sphere",
+           {{"radius_m", body.shape.sphere_radius_m}, {"frequency", body.shape.sphere_frequency}}}};
+      break;
+    case ShapeDesc::Kind::kProcedural: {
+      const auto& p = body.shape.procedural;
+      shape = {{"procedural",
+                {{"seed", p.seed},
+                 {"mean_radius_m", p.mean_radius_m},
+                 {"frequency", p.frequency},
+                 {"axis_ratio_b", p.axis_ratio_b},
+                 {"axis_ratio_c", p.axis_ratio_c},
+                 {"noise_amplitude", p.noise_amplitude},
+                 {"noise_octaves", p.noise_octaves},
+                 {"num_craters", p.num_craters},
+                 {"max_crater_radius", p.max_crater_radius},
+                 {"min_crater_radius", p.min_crater_radius},
+                 {"crater_depth", p.crater_depth}}}};
+      break;
+    }
+  }
+  nlohmann::json material = {{"model", body.material.model}};
+  for (const auto& [name, value] : body.material.parameters) material[name] = value;
+  return {{"name", body.name},
+          {"pass_index", body.pass_index},
+          {"shape", shape},
+          {"material", material}};
+}
+
+}  // namespace celestim

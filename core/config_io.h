@@ -1,0 +1,34 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// celestim's native Scene, Geometry and Body JSON files (field by field in docs/config.md).
+// Every reader throws ConfigError naming the file, the JSON path and the bad value, and rejects
+// unknown keys. Angles are degrees in the files (fields end in _deg), radians inside.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/scene_description.h"
+
+namespace celestim {
+
+// The reflectance models and the parameters each requires.
+const std::map<std::string, std::vector<std::string>>& KnownReflectanceModels();
+
+SceneDesc ReadScene(const nlohmann::json& json, const std::string& file);
+GeometryDesc ReadGeometry(const nlohmann::json& json, const std::string& file);
+// Relative mesh paths are resolved against the directory of `file`.
+BodyDesc ReadBody(const nlohmann::json& json, const std::string& file);
+
+SceneDesc ReadSceneFile(const std::string& path);
+GeometryDesc ReadGeometryFile(const std::string& path);
+BodyDesc ReadBodyFile(const std::string& path);
+
+// Native JSON for a description (what the Read* functions accept back).
+nlohmann::json SceneToJson(const SceneDesc& scene);
+nlohmann::json GeometryToJson(const GeometryDesc& geometry);
+nlohmann::json BodyToJson(const BodyDesc& body);
+
+}  // namespace celestim

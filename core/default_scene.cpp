@@ -1,0 +1,43 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#include "core/default_scene.h"
+
+#include <numbers>
+
+namespace celestim {
+
+RenderJob MakeDemoJob() {
+  RenderJob job;
+  job.scene.camera =
+      CameraModel::FromFieldOfView(1024, 1024, /*fov_rad=*/28.0 * std::numbers::pi / 180.0);
+  job.scene.sun.irradiance_W_m2 = 1361.0;
+  job.scene.image.bit_depth = 16;
+  // A dark (albedo 0.15) body: full scale at the radiance of a Lambertian surface of albedo 0.2
+  // at normal incidence, so that even a slope facing the Sun stays below saturation.
+  job.scene.image.radiance_full_scale_W_m2_sr = 0.2 * 1361.0 / std::numbers::pi;
+
+  BodyDesc body;
+  body.name = "demo-asteroid";
+  body.shape.kind = ShapeDesc::Kind::kProcedural;
+  body.shape.procedural.seed = 42;
+  body.shape.procedural.mean_radius_m = 500.0;
+  body.material.model = "lambert";
+  body.material.parameters = {{"albedo", 0.15}};
+  body.pass_index = 1;
+  job.bodies.push_back(body);
+
+  GeometrySample sample;
+  sample.bodies.push_back(Pose{});  // at the origin, body frame = inertial frame
+  sample.camera.position_m = {0.0, -3000.0, 0.0};
+  sample.camera.orientation = LookAt(sample.camera.position_m,
+                                     Eigen::Vector3d::Zero(),
+                                     /*up=*/Eigen::Vector3d::UnitZ());
+  // Towards the Sun: image left (−X), towards the camera (−Y), image up (+Z).
+  sample.sun.direction = Eigen::Vector3d(-0.6, -0.55, 0.58).normalized();
+  job.geometry.samples.push_back(sample);
+  job.geometry.source_file = "(embedded demo)";
+  job.scene.source_file = "(embedded demo)";
+  return job;
+}
+
+}  // namespace celestim

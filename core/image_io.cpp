@@ -1,0 +1,96 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#include "core/image_io.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/errors.h"
+
+namespace celestim {
+
+void WriteFileAtomically(const std::string& path, const std::vector<unsigned char>& bytes) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  std::error_code error;
+  if (target.has_parent_path()) fs::create_directories(target.parent_path(), error);
+  if (error) throw InputError(path + ": cannot create directory: " + error.message());
+  const std::string temporary = path + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) {
+      const std::string reason = std::strerror(errno);
+      fs::remove(temporary, error);
+      throw InputError(path + ": cannot write file: " + reason);
+    }
+  }
+  fs::rename(temporary, target, error);
+  if (error) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw InputError(path + ": cannot rename temporary file: " + error.message());
+  }
+}
+
+void WriteTextAtomically(const std::string& path, const std::string& text) {
+  WriteFileAtomically(path, std::vector<unsigned char>(text.begin(), text.end()));
+}
+
+cv::Mat QuantizeRadiance(const cv::Mat& radiance, double radiance_full_scale, int bit_depth) {
+  CV_Assert(radiance.type() == CV_32FC1);
+  CV_Assert(bit_depth == 8 || bit_depth == 16);
+  CV_Assert(radiance_full_scale > 0);
+  const double max_dn = bit_depth == 8 ? 255.0 : 65535.0;
+  cv::Mat dn;
+  // convertTo rounds to nearest and saturates at 0 and max_dn.
+  radiance.convertTo(dn, bit_depth == 8 ? CV_8U : CV_16U, max_dn / radiance_full_scale);
+  return dn;
+}
+
+namespace {
+
+void EncodeAndWrite(const std::string& path,
+                    const std::string& extension,
+                    const cv::Mat& image,
+                    const std::vector<int>& params) {
+  std::vector<unsigned char> bytes;
+  bool ok = false;
+  try {
+    ok = cv::imencode(extension, image, bytes, params);
+  } catch (const cv::Exception& e) {
+    throw InputError(path + ": cannot encode image: " + e.what());
+  }
+  if (!ok) throw InputError(path + ": cannot encode image as " + extension);
+  WriteFileAtomically(path, bytes);
+}
+
+}  // namespace
+
+void WritePng(const std::string& path, const cv::Mat& image) {
+  CV_Assert(image.type() == CV_8UC1 || image.type() == CV_16UC1);
+  EncodeAndWrite(path, ".png", image, {cv::IMWRITE_PNG_COMPRESSION, 3});
+}
+
+void WriteFloatTiff(const std::string& path, const cv::Mat& image) {
+  CV_Assert(image.type() == CV_32FC1);
+  EncodeAndWrite(path, ".tiff", image, {});
+}
+
+cv::Mat ReadImage(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": image file not found");
+  cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (image.empty()) throw InputError(path + ": cannot decode image");
+  return image;
+}
+
+}  // namespace celestim

@@ -1,0 +1,77 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#include "core/render_job.h"
+
+#include "core/config_io.h"
+#include "core/corto_import.h"
+#include "core/errors.h"
+#include "core/json_reader.h"
+#include "core/mesh_io.h"
+#include "core/procedural_body.h"
+
+namespace celestim {
+
+void CheckRenderJob(const RenderJob& job) {
+  if (job.bodies.empty()) throw InputError("no body given");
+  for (std::size_t i = 0; i < job.geometry.samples.size(); ++i) {
+    const std::size_t poses = job.geometry.samples[i].bodies.size();
+    if (poses != job.bodies.size()) {
+      throw ConfigError(
+          job.geometry.source_file,
+          "/samples/" + std::to_string(i) + "/bodies",
+          std::to_string(poses) + " poses",
+          "expected one pose per body (" + std::to_string(job.bodies.size()) + " bodies given)");
+    }
+  }
+}
+
+RenderJob LoadRenderJob(const RenderJobFiles& files) {
+  RenderJob job;
+  const nlohmann::json scene_json = ParseJsonFile(files.scene);
+  std::vector<int> corto_pass_indices;
+  if (IsCortoScene(scene_json)) {
+    CortoScene corto = ImportCortoScene(scene_json, files.scene);
+    job.scene = std::move(corto.scene);
+    job.warnings = std::move(corto.warnings);
+    corto_pass_indices = std::move(corto.pass_indices);
+  } else {
+    job.scene = ReadScene(scene_json, files.scene);
+  }
+  const nlohmann::json geometry_json = ParseJsonFile(files.geometry);
+  job.geometry = IsCortoGeometry(geometry_json)
+                     ? ImportCortoGeometry(geometry_json, files.geometry, files.corto_unit_m)
+                     : ReadGeometry(geometry_json, files.geometry);
+  for (const std::string& path : files.bodies) job.bodies.push_back(ReadBodyFile(path));
+  // A CORTO scene's pass indices apply to bodies whose own file does not set one.
+  for (std::size_t b = 0; b < job.bodies.size() && b < corto_pass_indices.size(); ++b) {
+    if (corto_pass_indices[b] > 0 && !job.bodies[b].pass_index_given) {
+      job.bodies[b].pass_index = corto_pass_indices[b];
+    }
+  }
+  CheckRenderJob(job);
+  return job;
+}
+
+std::shared_ptr<const TriangleMesh> BuildBodyMesh(const BodyDesc& body, MeshCleanReport* report) {
+  auto mesh = std::make_shared<TriangleMesh>();
+  MeshCleanReport clean;
+  switch (body.shape.kind) {
+    case ShapeDesc::Kind::kFile: {
+      LoadedMesh loaded = LoadMesh(body.shape.file);
+      *mesh = std::move(loaded.mesh);
+      clean = loaded.report;
+      if (body.shape.scale_to_m != 1.0) mesh->Scale(body.shape.scale_to_m);
+      break;
+    }
+    case ShapeDesc::Kind::kProcedural:
+      *mesh = MakeProceduralAsteroid(body.shape.procedural);
+      break;
+    case ShapeDesc::Kind::kSphere:
+      *mesh = MakeGeodesicSphere(body.shape.sphere_frequency, body.shape.sphere_radius_m);
+      break;
+  }
+  if (report) *report = clean;
+  return mesh;
+}
+
+}  // namespace celestim

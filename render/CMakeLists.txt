@@ -1,0 +1,7 @@
+celestim_add_library(
+  NAME render
+  SRCS job_runner.cpp
+       photometry.cpp
+       renderer.cpp
+  PUBLIC_LINK_LIBS celestim::core opencv_core
+  PRIVATE_LINK_LIBS embree TBB::tbb spdlog::spdlog)

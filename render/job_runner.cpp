@@ -1,0 +1,105 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#include "render/job_runner.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/image_io.h"
+#include "core/progress.h"
+
+namespace celestim {
+namespace {
+
+std::string IndexName(std::size_t index) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu", index);
+  return name;
+}
+
+}  // namespace
+
+std::vector<std::string> SampleOutputFiles(const SceneDesc& scene,
+                                           const std::string& output_dir,
+                                           std::size_t index) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> files;
+  const std::string name = IndexName(index);
+  if (scene.outputs.image_png)
+    files.push_back((fs::path(output_dir) / "img" / (name + ".png")).string());
+  if (scene.outputs.radiance_tiff) {
+    files.push_back((fs::path(output_dir) / "radiance" / (name + ".tiff")).string());
+  }
+  return files;
+}
+
+JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
+  CheckRenderJob(job);
+  JobRunResult result;
+  const auto build_start = std::chrono::steady_clock::now();
+  Renderer renderer(options.num_threads);
+  for (const BodyDesc& body : job.bodies) {
+    MeshCleanReport report;
+    auto mesh = BuildBodyMesh(body, &report);
+    if (report.degenerate_faces_dropped > 0) {
+      spdlog::warn(
+          "{}: dropped {} degenerate triangles", body.name, report.degenerate_faces_dropped);
+    }
+    if (report.winding_flipped) {
+      spdlog::warn("{}: faces wind clockwise seen from outside (negative volume); turned around",
+                   body.name);
+    }
+    spdlog::info("body '{}': {} faces, {} vertices, bounding radius {:.6g} m",
+                 body.name,
+                 mesh->NumFaces(),
+                 mesh->NumVertices(),
+                 mesh->BoundingRadius());
+    result.total_faces += mesh->NumFaces();
+    renderer.AddBody(std::move(mesh), body.material, body.pass_index);
+  }
+  result.build_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
+
+  const std::size_t n = job.geometry.samples.size();
+  ProgressBar progress("render", n, options.progress && n > 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    SampleResult sample;
+    sample.index = i;
+    sample.files = SampleOutputFiles(job.scene, options.output_dir, i);
+    if (options.resume) {
+      bool all_present = true;
+      for (const std::string& f : sample.files) all_present &= std::filesystem::exists(f);
+      if (all_present) {
+        sample.skipped = true;
+        result.samples.push_back(std::move(sample));
+        progress.Advance();
+        continue;
+      }
+    }
+    RenderedFrame frame = renderer.Render(job.scene, job.geometry.samples[i]);
+    double max_value = 0;
+    cv::minMaxLoc(frame.radiance, nullptr, &max_value);
+    sample.max_radiance = static_cast<float>(max_value);
+    sample.stats = frame.stats;
+    std::size_t next_file = 0;
+    if (job.scene.outputs.image_png) {
+      WritePng(sample.files[next_file++],
+               QuantizeRadiance(
+                   frame.radiance, job.scene.RadianceFullScale(), job.scene.image.bit_depth));
+    }
+    if (job.scene.outputs.radiance_tiff) WriteFloatTiff(sample.files[next_file++], frame.radiance);
+    spdlog::debug("sample {}: {:.1f} ms, {} body pixels",
+                  i,
+                  1e3 * frame.stats.seconds,
+                  frame.stats.hit_pixels);
+    result.samples.push_back(std::move(sample));
+    progress.Advance();
+  }
+  progress.Finish();
+  return result;
+}
+
+}  // namespace celestim

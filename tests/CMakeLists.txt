@@ -1,0 +1,23 @@
+celestim_add_test(
+  MODULE core
+  SRCS core/camera_model_test.cpp
+       core/config_io_test.cpp
+       core/corto_import_test.cpp
+       core/image_io_test.cpp
+       core/mesh_io_test.cpp
+       core/mesh_test.cpp
+       core/procedural_body_test.cpp
+  LINK_LIBS celestim::core opencv_imgcodecs)
+
+celestim_add_test(
+  MODULE render
+  SRCS render/lambert_sphere_test.cpp
+       render/scene_precision_test.cpp
+       render/corto_render_test.cpp
+  LINK_LIBS celestim::render opencv_imgproc)
+
+celestim_add_test(
+  MODULE apps
+  SRCS apps/cli_test.cpp
+  LINK_LIBS opencv_imgcodecs opencv_imgproc)
+add_dependencies(celestim_apps_tests celestim)

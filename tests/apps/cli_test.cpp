@@ -1,0 +1,234 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+//
+// The `celestim` command end to end: the demo, re-rendering the demo's inputs, and bad input
+// (exit code 2, a message naming the field, no output left behind).
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int exit_code = -1;
+  std::string output;  // standard output and standard error
+};
+
+RunResult RunCelestim(const std::string& arguments, const fs::path& log) {
+  const std::string command =
+      std::string(CELESTIM_BINARY) + " --no-progress " + arguments + " >" + log.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  RunResult result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  result.output = text.str();
+  return result;
+}
+
+class CelestimCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("celestim_cli_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  void Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  RunResult Run(const std::string& arguments) { return RunCelestim(arguments, dir_ / "log.txt"); }
+  fs::path dir_;
+};
+
+TEST_F(CelestimCli, DemoWritesALitBody) {
+  const RunResult run = Run("demo -o " + Path("demo"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("Mrays/s"), std::string::npos) << run.output;
+  const cv::Mat image = cv::imread(Path("demo/img/000000.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(image.empty());
+  ASSERT_EQ(image.type(), CV_16UC1);
+  ASSERT_EQ(image.cols, 1024);
+  // The body is visible...
+  EXPECT_GT(cv::countNonZero(image), 100000);
+  double peak = 0;
+  cv::minMaxLoc(image, nullptr, &peak);
+  EXPECT_GT(peak, 20000);
+  // ... and lit from the configured Sun direction (image left and up): the light's centroid lies
+  // up and to the left of the body centre, which projects to the image centre.
+  const cv::Moments m = cv::moments(image, false);
+  EXPECT_LT(m.m10 / m.m00, 512 - 20);
+  EXPECT_LT(m.m01 / m.m00, 512 - 20);
+  // Its inputs re-render to the same image through `celestim render`.
+  const RunResult again = Run("render --scene " + Path("demo/scene.json") + " --geometry " +
+                              Path("demo/geometry.json") + " --body " + Path("demo/body.json") +
+                              " -o " + Path("again"));
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  const cv::Mat image2 = cv::imread(Path("again/img/000000.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(image2.empty());
+  EXPECT_LE(cv::norm(image, image2, cv::NORM_INF), 1.0);
+}
+
+TEST_F(CelestimCli, HelpAndUsage) {
+  EXPECT_EQ(Run("--help").exit_code, 0);
+  const RunResult render_help = Run("render --help");
+  EXPECT_EQ(render_help.exit_code, 0);
+  EXPECT_NE(render_help.output.find("--geometry"), std::string::npos);
+  EXPECT_EQ(Run("render --scene x.json").exit_code, 2);
+  EXPECT_EQ(Run("frobnicate").exit_code, 2);
+}
+
+constexpr const char* kScene = R"({"camera": {"resolution_px": [64, 48], "fov_deg": 20}})";
+constexpr const char* kGeometry = R"({"samples": [
+  {"camera": {"position_m": [0, 0, -10], "orientation": [1, 0, 0, 0]},
+   "bodies": [{"position_m": [0, 0, 0], "orientation": [1, 0, 0, 0]}],
+   "sun": {"direction": [0, 0, -1]}},
+  {"camera": {"position_m": [0, 0, -12], "orientation": [1, 0, 0, 0]},
+   "bodies": [{"position_m": [0, 0, 0], "orientation": [1, 0, 0, 0]}],
+   "sun": {"direction": [1, 0, -1]}}]})";
+constexpr const char* kBody =
+    R"({"shape": {"file": "mesh.obj"}, "material": {"model": "lambert", "albedo": 0.5}})";
+constexpr const char* kTetrahedron =
+    "v 1 1 1\nv -1 -1 1\nv -1 1 -1\nv 1 -1 -1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+
+TEST_F(CelestimCli, RendersEverySampleAndResumes) {
+  Write("scene.json", kScene);
+  Write("geometry.json", kGeometry);
+  Write("body.json", kBody);
+  Write("mesh.obj", std::string(kTetrahedron) + "f 1 1 2\n");  // plus one degenerate face
+  const std::string args = "render --scene " + Path("scene.json") + " --geometry " +
+                           Path("geometry.json") + " --body " + Path("body.json") + " -o " +
+                           Path("out");
+  const RunResult run = Run(args);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("dropped 1 degenerate"), std::string::npos) << run.output;
+  EXPECT_TRUE(fs::exists(Path("out/img/000000.png")));
+  EXPECT_TRUE(fs::exists(Path("out/img/000001.png")));
+  // Lit faces (the tetrahedron winds counter-clockwise from outside).
+  double peak = 0;
+  cv::minMaxLoc(cv::imread(Path("out/img/000000.png"), cv::IMREAD_UNCHANGED), nullptr, &peak);
+  EXPECT_GT(peak, 1000);
+  fs::remove(Path("out/img/000001.png"));
+  const RunResult resumed = Run(args + " --resume");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("1 of 2 samples rendered (1 resumed)"), std::string::npos)
+      << resumed.output;
+  EXPECT_TRUE(fs::exists(Path("out/img/000001.png")));
+}
+
+struct BadInput {
+  std::string name;
+  std::string scene, geometry, body, mesh;
+  std::string expected_in_message;
+};
+
+// Names the case in test output instead of dumping its bytes.
+void PrintTo(const BadInput& c, std::ostream* os) { *os << c.name; }
+
+class CelestimBadInput : public CelestimCli, public ::testing::WithParamInterface<BadInput> {};
+
+TEST_P(CelestimBadInput, ExitsWithCode2NamingTheFieldAndWritesNothing) {
+  const BadInput& c = GetParam();
+  Write("scene.json", c.scene);
+  Write("geometry.json", c.geometry);
+  Write("body.json", c.body);
+  if (!c.mesh.empty()) Write("mesh.obj", c.mesh);
+  const RunResult run =
+      Run("render --scene " + Path("scene.json") + " --geometry " + Path("geometry.json") +
+          " --body " + Path("body.json") + " -o " + Path("out"));
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find(c.expected_in_message), std::string::npos)
+      << "expected '" << c.expected_in_message << "' in:\n"
+      << run.output;
+  EXPECT_FALSE(fs::exists(Path("out"))) << "output left behind";
+}
+
+// Replaces the first `from`; a case whose edit does not apply would test nothing, so abort.
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  if (pos == std::string::npos) {
+    std::fprintf(stderr, "test case edit '%s' does not apply\n", from.c_str());
+    std::abort();
+  }
+  text.replace(pos, from.size(), to);
+  return text;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases,
+    CelestimBadInput,
+    ::testing::Values(BadInput{"MissingField",
+                               R"({"image": {}})",
+                               kGeometry,
+                               kBody,
+                               kTetrahedron,
+                               "scene.json: /camera: missing required field"},
+                      BadInput{"WrongType",
+                               Replace(kScene, "20", "\"20\""),
+                               kGeometry,
+                               kBody,
+                               kTetrahedron,
+                               "scene.json: /camera/fov_deg: expected a number"},
+                      BadInput{"NaN",
+                               kScene,
+                               Replace(kGeometry, "[0, 0, -12]", "[0, NaN, -12]"),
+                               kBody,
+                               kTetrahedron,
+                               "geometry.json: /samples/1/camera/position_m/1"},
+                      BadInput{"ZeroNormQuaternion",
+                               kScene,
+                               Replace(kGeometry,
+                                       "\"orientation\": [1, 0, 0, 0]}]",
+                                       "\"orientation\": [0, 0, 0, 0]}]"),
+                               kBody,
+                               kTetrahedron,
+                               "geometry.json: /samples/0/bodies/0/orientation: quaternion [w, x, "
+                               "y, z] has zero norm"},
+                      BadInput{"UnknownModel",
+                               kScene,
+                               kGeometry,
+                               Replace(kBody, "lambert", "lambertian"),
+                               kTetrahedron,
+                               "body.json: /material/model: unknown reflectance model"},
+                      BadInput{"MissingMesh",
+                               kScene,
+                               kGeometry,
+                               kBody,
+                               "",
+                               "body.json: /shape/file: mesh file not found"},
+                      BadInput{"OutOfRangeIndex",
+                               kScene,
+                               kGeometry,
+                               kBody,
+                               std::string(kTetrahedron) + "f 1 2 9\n",
+                               "mesh.obj"},
+                      BadInput{"NaNVertex",
+                               kScene,
+                               kGeometry,
+                               kBody,
+                               Replace(kTetrahedron, "v -1 1 -1", "v -1 nan -1"),
+                               "mesh.obj"},
+                      BadInput{"UnknownKey",
+                               Replace(kScene, "\"fov_deg\"", "\"fov_deg\": 20, \"fovdeg\""),
+                               kGeometry,
+                               kBody,
+                               kTetrahedron,
+                               "scene.json: /camera/fovdeg: unknown field"}),
+    [](const auto& info) { return info.param.name; });
+
+}  // namespace

@@ -1,0 +1,78 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#include "core/image_io.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/errors.h"
+
+namespace celestim {
+namespace {
+
+std::filesystem::path TempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("celestim_image_io_" + name);
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+TEST(QuantizeRadiance, ScalesRoundsAndSaturates) {
+  cv::Mat radiance = (cv::Mat_<float>(1, 5) << -1.0f, 0.0f, 0.5f, 1.0f, 3.0f);
+  const cv::Mat dn16 = QuantizeRadiance(radiance, 2.0, 16);
+  ASSERT_EQ(dn16.type(), CV_16UC1);
+  EXPECT_EQ(dn16.at<uint16_t>(0), 0);
+  EXPECT_EQ(dn16.at<uint16_t>(1), 0);
+  EXPECT_EQ(dn16.at<uint16_t>(2), 16384);  // round(0.25 · 65535) = 16383.75 → 16384
+  EXPECT_EQ(dn16.at<uint16_t>(3), 32768);  // round(32767.5) = 32768
+  EXPECT_EQ(dn16.at<uint16_t>(4), 65535);
+  const cv::Mat dn8 = QuantizeRadiance(radiance, 2.0, 8);
+  EXPECT_EQ(dn8.at<uint8_t>(3), 128);
+}
+
+TEST(ImageIo, PngAndTiffRoundTrip) {
+  const auto dir = TempDir("round_trip");
+  cv::Mat image16(7, 9, CV_16UC1);
+  cv::randu(image16, 0, 65535);
+  WritePng((dir / "a.png").string(), image16);
+  const cv::Mat back16 = ReadImage((dir / "a.png").string());
+  ASSERT_EQ(back16.type(), CV_16UC1);
+  EXPECT_EQ(cv::norm(image16, back16, cv::NORM_INF), 0.0);
+
+  cv::Mat radiance(5, 6, CV_32FC1);
+  cv::randu(radiance, -1e3, 1e6);
+  radiance.at<float>(0, 0) = 1.2345678e-30f;
+  WriteFloatTiff((dir / "r.tiff").string(), radiance);
+  const cv::Mat back = ReadImage((dir / "r.tiff").string());
+  ASSERT_EQ(back.type(), CV_32FC1);
+  EXPECT_EQ(cv::norm(radiance, back, cv::NORM_INF), 0.0);
+  // No temporary file left next to the outputs.
+  std::size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    (void)entry;
+    ++files;
+  }
+  EXPECT_EQ(files, 2u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ImageIo, WriteFailureLeavesNothing) {
+  const auto dir = TempDir("failure");
+  std::filesystem::create_directories(dir / "taken");
+  // The target is a directory: the rename fails and the temporary file is removed.
+  EXPECT_THROW(WriteTextAtomically((dir / "taken").string(), "x"), InputError);
+  std::size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    (void)entry;
+    ++files;
+  }
+  EXPECT_EQ(files, 1u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ImageIo, MissingImageIsInputError) {
+  EXPECT_THROW(ReadImage("/nonexistent/celestim.png"), InputError);
+}
+
+}  // namespace
+}  // namespace celestim
