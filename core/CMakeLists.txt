@@ -11,6 +11,7 @@ celestim_add_library(
        mesh_io.cpp
        procedural_body.cpp
        progress.cpp
+       reflectance_catalog.cpp
        render_job.cpp
   PUBLIC_LINK_LIBS Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
   PRIVATE_LINK_LIBS opencv_imgcodecs tinyobjloader::tinyobjloader)

@@ -8,6 +8,7 @@
 
 #include "core/errors.h"
 #include "core/json_reader.h"
+#include "core/reflectance_catalog.h"
 
 namespace celestim {
 namespace {
@@ -169,12 +170,15 @@ ReflectanceDesc ReadMaterial(const JsonReader& material) {
     material.FailMember("model", "unknown reflectance model (known: " + known + ")");
   }
   result.parameters.clear();
-  for (const std::string& parameter : model->second) {
-    result.parameters[parameter] = material.Number(parameter);
-  }
-  if (result.model == "lambert") {
-    const double albedo = result.parameters.at("albedo");
-    if (!(albedo >= 0 && albedo <= 1)) material.FailMember("albedo", "must be in [0, 1]");
+  for (const ReflectanceParameterSpec& spec : model->second) {
+    const double value = spec.default_value ? material.NumberOr(spec.name, *spec.default_value)
+                                            : material.Number(spec.name);
+    if (!(value >= spec.min_value && value <= spec.max_value)) {
+      material.FailMember(spec.name,
+                          "must be in [" + JsonValueText(spec.min_value) + ", " +
+                              JsonValueText(spec.max_value) + "] for model " + result.model);
+    }
+    result.parameters[spec.name] = value;
   }
   material.CheckAllKeysRead();
   return result;
@@ -189,13 +193,6 @@ nlohmann::json PoseToJson(const Pose& pose) {
 nlohmann::json VectorToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
-
-const std::map<std::string, std::vector<std::string>>& KnownReflectanceModels() {
-  static const std::map<std::string, std::vector<std::string>> models = {
-      {"lambert", {"albedo"}},
-  };
-  return models;
-}
 
 SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
   const JsonReader root(json, file);

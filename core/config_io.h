@@ -14,9 +14,6 @@
 
 namespace celestim {
 
-// The reflectance models and the parameters each requires.
-const std::map<std::string, std::vector<std::string>>& KnownReflectanceModels();
-
 SceneDesc ReadScene(const nlohmann::json& json, const std::string& file);
 GeometryDesc ReadGeometry(const nlohmann::json& json, const std::string& file);
 // Relative mesh paths are resolved against the directory of `file`.

@@ -31,7 +31,7 @@ struct ShapeDesc {
 };
 
 // A reflectance model by name with its numeric parameters, checked against the models celestim
-// knows (core/config_io.h: KnownReflectanceModels).
+// knows (core/reflectance_catalog.h: KnownReflectanceModels).
 struct ReflectanceDesc {
   std::string model = "lambert";
   std::map<std::string, double> parameters = {{"albedo", 0.1}};

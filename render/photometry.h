@@ -11,7 +11,7 @@
 // radiance L = (I/F)/π · E☉ (photometry.md, section 1). Only called with μ₀ > 0 and μ > 0.
 //
 // How to add a model: implement ReflectanceModel, register its name and parameters in
-// core/config_io.cpp (KnownReflectanceModels), construct it in CreateReflectanceModel, and test
+// core/reflectance_catalog.cpp (KnownReflectanceModels), construct it in CreateReflectanceModel, and test
 // it against values computed by hand from the published formula.
 
 #include <memory>

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <optional>
 
@@ -112,6 +113,16 @@ TEST_P(LambertSphere, RadianceAndSilhouetteMatchAnalytic) {
   const double analytic_radius_px = kFocalPx / std::sqrt(kDistance * kDistance - 1.0);
   const double measured_radius_px = std::sqrt(frame.stats.hit_pixels / std::numbers::pi);
   EXPECT_NEAR(measured_radius_px, analytic_radius_px, 0.5);
+  std::printf(
+      "phase %5.1f deg: %d px, worst |error| %.4f of peak; %d px with cos i >= 0.7, worst "
+      "relative error %.4f; silhouette radius %.3f px (analytic %.3f)\n",
+      GetParam(),
+      compared,
+      worst_absolute,
+      compared_bright,
+      worst_relative,
+      measured_radius_px,
+      analytic_radius_px);
 }
 
 INSTANTIATE_TEST_SUITE_P(PhaseAngles,
