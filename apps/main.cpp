@@ -42,7 +42,7 @@ void PrintSummary(const RenderJob& job, const JobRunResult& result, const std::s
     if (s.skipped) continue;
     ++rendered;
     render_s += s.stats.seconds;
-    rays += s.stats.primary_rays + s.stats.shadow_rays;
+    rays += s.stats.TotalRays();
   }
   std::printf("celestim: %zu of %zu samples rendered (%zu resumed) into %s\n",
               rendered,

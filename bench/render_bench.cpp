@@ -31,7 +31,7 @@ void BM_RenderDemo(benchmark::State& state) {
   for (auto _ : state) {
     RenderedFrame frame = renderer.Render(job.scene, job.geometry.samples[0]);
     benchmark::DoNotOptimize(frame.radiance.data);
-    rays += static_cast<double>(frame.stats.primary_rays + frame.stats.shadow_rays);
+    rays += static_cast<double>(frame.stats.TotalRays());
   }
   state.counters["Mrays/s"] = benchmark::Counter(rays * 1e-6, benchmark::Counter::kIsRate);
   state.counters["frames/s"] =

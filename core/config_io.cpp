@@ -75,6 +75,65 @@ double PositiveMember(const JsonReader& reader, const std::string& key, double f
   return value;
 }
 
+// A number in [min_value, max_value], or `fallback` when absent.
+double NumberInRange(const JsonReader& reader, const std::string& key, double fallback,
+                     double min_value, double max_value) {
+  const double value = reader.NumberOr(key, fallback);
+  if (!(value >= min_value && value <= max_value)) {
+    reader.FailMember(key, "must be in [" + JsonValueText(min_value) + ", " +
+                               JsonValueText(max_value) + "]");
+  }
+  return value;
+}
+
+void ReadSun(const JsonReader& sun, SunDesc& out) {
+  if (sun.Has("irradiance_W_m2")) out.irradiance_W_m2 = PositiveMember(sun, "irradiance_W_m2", 1.0);
+  if (sun.Has("distance_au")) out.distance_au = PositiveMember(sun, "distance_au", 1.0);
+  out.extended_disk = sun.BoolOr("extended_disk", out.extended_disk);
+  sun.CheckAllKeysRead();
+}
+
+SensorDesc ReadSensor(const JsonReader& sensor) {
+  SensorDesc out;
+  out.aperture_diameter_m = sensor.Number("aperture_diameter_m");
+  if (!(out.aperture_diameter_m > 0)) sensor.FailMember("aperture_diameter_m", "must be positive");
+  out.exposure_s = sensor.Number("exposure_s");
+  if (!(out.exposure_s > 0)) sensor.FailMember("exposure_s", "must be positive");
+  out.transmission = NumberInRange(sensor, "transmission", out.transmission, 1e-6, 1.0);
+  out.quantum_efficiency =
+      NumberInRange(sensor, "quantum_efficiency", out.quantum_efficiency, 1e-6, 1.0);
+  out.wavelength_nm = NumberInRange(sensor, "wavelength_nm", out.wavelength_nm, 100.0, 20000.0);
+  out.full_well_e = PositiveMember(sensor, "full_well_e", out.full_well_e);
+  sensor.CheckAllKeysRead();
+  return out;
+}
+
+void ReadRenderSettings(const JsonReader& render, RenderSettings& out) {
+  out.shadows = render.BoolOr("shadows", out.shadows);
+  out.samples_per_pixel = render.IntOr("samples_per_pixel", out.samples_per_pixel);
+  const int side = static_cast<int>(std::lround(std::sqrt(std::max(out.samples_per_pixel, 0))));
+  if (out.samples_per_pixel < 1 || out.samples_per_pixel > 65536 ||
+      side * side != out.samples_per_pixel) {
+    render.FailMember("samples_per_pixel", "must be a square number (1, 4, 9, 16, ...) up to 65536");
+  }
+  const std::string filter = render.StringOr("pixel_filter", out.gaussian_filter ? "gaussian" : "box");
+  if (filter != "box" && filter != "gaussian") {
+    render.FailMember("pixel_filter", "expected \"box\" or \"gaussian\"");
+  }
+  out.gaussian_filter = filter == "gaussian";
+  out.filter_sigma_px = NumberInRange(render, "filter_sigma_px", out.filter_sigma_px, 0.05, 10.0);
+  out.bounces = render.IntOr("bounces", out.bounces);
+  if (out.bounces < 0 || out.bounces > 8) render.FailMember("bounces", "must be in [0, 8]");
+  if (render.Has("seed")) {
+    const JsonReader seed = render.Child("seed");
+    if (!seed.value().is_number_unsigned()) seed.Fail("seed must be a non-negative integer");
+    out.seed = seed.value().get<std::uint64_t>();
+  }
+  out.min_resolved_diameter_px =
+      NumberInRange(render, "min_resolved_diameter_px", out.min_resolved_diameter_px, 0.0, 1e6);
+  render.CheckAllKeysRead();
+}
+
 Pose ReadPose(const JsonReader& pose) {
   Pose result;
   result.position_m = pose.Child("position_m").AsVector3();
@@ -199,10 +258,7 @@ SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
   SceneDesc scene;
   scene.source_file = file;
   scene.camera = ReadCamera(root.Child("camera"));
-  if (auto sun = root.OptionalChild("sun")) {
-    scene.sun.irradiance_W_m2 = PositiveMember(*sun, "irradiance_W_m2", scene.sun.irradiance_W_m2);
-    sun->CheckAllKeysRead();
-  }
+  if (auto sun = root.OptionalChild("sun")) ReadSun(*sun, scene.sun);
   if (auto image = root.OptionalChild("image")) {
     scene.image.bit_depth = image->IntOr("bit_depth", scene.image.bit_depth);
     if (scene.image.bit_depth != 8 && scene.image.bit_depth != 16) {
@@ -214,18 +270,20 @@ SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
     }
     image->CheckAllKeysRead();
   }
+  if (auto sensor = root.OptionalChild("sensor")) scene.sensor = ReadSensor(*sensor);
   if (auto outputs = root.OptionalChild("outputs")) {
     scene.outputs.image_png = outputs->BoolOr("image_png", scene.outputs.image_png);
     scene.outputs.radiance_tiff = outputs->BoolOr("radiance_tiff", scene.outputs.radiance_tiff);
-    if (!scene.outputs.image_png && !scene.outputs.radiance_tiff) {
-      outputs->Fail("no output selected: set image_png or radiance_tiff");
+    scene.outputs.electrons_tiff = outputs->BoolOr("electrons_tiff", scene.outputs.electrons_tiff);
+    if (scene.outputs.electrons_tiff && !scene.sensor) {
+      outputs->FailMember("electrons_tiff", "needs a \"sensor\" block in the scene");
+    }
+    if (!scene.outputs.image_png && !scene.outputs.radiance_tiff && !scene.outputs.electrons_tiff) {
+      outputs->Fail("no output selected: set image_png, radiance_tiff or electrons_tiff");
     }
     outputs->CheckAllKeysRead();
   }
-  if (auto render = root.OptionalChild("render")) {
-    scene.render.shadows = render->BoolOr("shadows", scene.render.shadows);
-    render->CheckAllKeysRead();
-  }
+  if (auto render = root.OptionalChild("render")) ReadRenderSettings(*render, scene.render);
   root.CheckAllKeysRead();
   return scene;
 }
@@ -289,13 +347,36 @@ nlohmann::json SceneToJson(const SceneDesc& scene) {
   if (scene.image.radiance_full_scale_W_m2_sr) {
     image["radiance_full_scale_W_m2_sr"] = *scene.image.radiance_full_scale_W_m2_sr;
   }
-  return {
+  nlohmann::json sun = {{"extended_disk", scene.sun.extended_disk}};
+  if (scene.sun.irradiance_W_m2) sun["irradiance_W_m2"] = *scene.sun.irradiance_W_m2;
+  if (scene.sun.distance_au) sun["distance_au"] = *scene.sun.distance_au;
+  const RenderSettings& r = scene.render;
+  nlohmann::json json = {
       {"camera", camera},
-      {"sun", {{"irradiance_W_m2", scene.sun.irradiance_W_m2}}},
+      {"sun", sun},
       {"image", image},
       {"outputs",
-       {{"image_png", scene.outputs.image_png}, {"radiance_tiff", scene.outputs.radiance_tiff}}},
-      {"render", {{"shadows", scene.render.shadows}}}};
+       {{"image_png", scene.outputs.image_png},
+        {"radiance_tiff", scene.outputs.radiance_tiff},
+        {"electrons_tiff", scene.outputs.electrons_tiff}}},
+      {"render",
+       {{"shadows", r.shadows},
+        {"samples_per_pixel", r.samples_per_pixel},
+        {"pixel_filter", r.gaussian_filter ? "gaussian" : "box"},
+        {"filter_sigma_px", r.filter_sigma_px},
+        {"bounces", r.bounces},
+        {"seed", r.seed},
+        {"min_resolved_diameter_px", r.min_resolved_diameter_px}}}};
+  if (scene.sensor) {
+    const SensorDesc& sensor = *scene.sensor;
+    json["sensor"] = {{"aperture_diameter_m", sensor.aperture_diameter_m},
+                      {"exposure_s", sensor.exposure_s},
+                      {"transmission", sensor.transmission},
+                      {"quantum_efficiency", sensor.quantum_efficiency},
+                      {"wavelength_nm", sensor.wavelength_nm},
+                      {"full_well_e", sensor.full_well_e}};
+  }
+  return json;
 }
 
 nlohmann::json GeometryToJson(const GeometryDesc& geometry) {

@@ -7,6 +7,7 @@
 // are loaded by LoadBodyMeshes once everything has been validated.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -50,35 +51,69 @@ struct BodyDesc {
 // ---- Scene ----------------------------------------------------------------------------------
 
 struct SunDesc {
-  double irradiance_W_m2 = 1361.0;  // solar irradiance at the body, normal to the Sun direction
+  // Solar irradiance at the bodies, normal to the Sun direction. nullopt: 1361 W/m² × (1 au/d)²,
+  // with d the body's heliocentric distance (from a geometry Sun position, else distance_au).
+  std::optional<double> irradiance_W_m2;
+  std::optional<double> distance_au;  // heliocentric distance when the geometry gives a direction
+  // Soft shadows: shadow rays sample the solar disk of its true angular size at the body's
+  // heliocentric distance (1 au when unknown). false: a point Sun, hard shadows.
+  bool extended_disk = false;
 };
 
 struct ImageDesc {
   int bit_depth = 16;  // 8 or 16 (PNG)
   // Radiance mapped to the largest digital number; nullopt: irradiance/π (a white Lambertian
-  // surface lit at normal incidence is exactly full scale).
+  // surface lit at normal incidence is exactly full scale). Ignored with a sensor: then the
+  // sensor's full well is full scale.
   std::optional<double> radiance_full_scale_W_m2_sr;
 };
 
+// Radiometric camera: turns radiance at the aperture into photo-electrons per pixel.
+struct SensorDesc {
+  double aperture_diameter_m = 0.01;
+  double exposure_s = 0.01;
+  double transmission = 1.0;        // optics, in (0, 1]
+  double quantum_efficiency = 1.0;  // in (0, 1]
+  double wavelength_nm = 550.0;     // effective wavelength of the band (photon energy h c / λ)
+  double full_well_e = 20000.0;     // electrons mapped to the largest digital number
+};
+
 struct OutputsDesc {
-  bool image_png = true;       // img/NNNNNN.png, bit_depth bits
-  bool radiance_tiff = false;  // radiance/NNNNNN.tiff, float32 W m⁻² sr⁻¹
+  bool image_png = true;        // img/NNNNNN.png, bit_depth bits
+  bool radiance_tiff = false;   // radiance/NNNNNN.tiff, float32 W m⁻² sr⁻¹
+  bool electrons_tiff = false;  // electrons/NNNNNN.tiff, float32 e⁻ (needs a sensor)
 };
 
 struct RenderSettings {
-  bool shadows = true;  // trace shadow rays towards the Sun
+  bool shadows = true;         // trace shadow rays towards the Sun
+  int samples_per_pixel = 1;   // k² stratified samples per pixel; 1 = the pixel centre
+  bool gaussian_filter = false;  // false: box filter over the pixel; true: Gaussian
+  double filter_sigma_px = 0.5;  // Gaussian filter standard deviation (support ±3σ)
+  int bounces = 0;             // diffuse inter-reflections between surface facets (0: direct)
+  std::uint64_t seed = 0;      // sampling seed; the image depends on nothing else
+  // A body whose projected diameter is below this is not ray traced: its disk-integrated flux
+  // is deposited as a point source at its sub-pixel position.
+  double min_resolved_diameter_px = 2.0;
 };
 
 struct SceneDesc {
   CameraModel camera = CameraModel::FromFieldOfView(1024, 1024, 0.1745329251994330);
   SunDesc sun;
   ImageDesc image;
+  std::optional<SensorDesc> sensor;
   OutputsDesc outputs;
   RenderSettings render;
   std::string source_file;
 
+  // Irradiance used for the default full scale: the given one, else 1361 W/m² at distance_au
+  // (1 au when absent).
+  double NominalIrradiance() const {
+    if (sun.irradiance_W_m2) return *sun.irradiance_W_m2;
+    const double d_au = sun.distance_au.value_or(1.0);
+    return 1361.0 / (d_au * d_au);
+  }
   double RadianceFullScale() const {
-    return image.radiance_full_scale_W_m2_sr.value_or(sun.irradiance_W_m2 / 3.14159265358979323846);
+    return image.radiance_full_scale_W_m2_sr.value_or(NominalIrradiance() / 3.14159265358979323846);
   }
 };
 

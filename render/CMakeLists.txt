@@ -1,7 +1,9 @@
 celestim_add_library(
   NAME render
   SRCS job_runner.cpp
+       photometric_models.cpp
        photometry.cpp
+       radiometry.cpp
        renderer.cpp
   PUBLIC_LINK_LIBS celestim::core opencv_core
   PRIVATE_LINK_LIBS embree TBB::tbb spdlog::spdlog)

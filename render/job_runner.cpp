@@ -8,8 +8,10 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/errors.h"
 #include "core/image_io.h"
 #include "core/progress.h"
+#include "render/radiometry.h"
 
 namespace celestim {
 namespace {
@@ -18,6 +20,22 @@ std::string IndexName(std::size_t index) {
   char name[32];
   std::snprintf(name, sizeof(name), "%06zu", index);
   return name;
+}
+
+// Writes the files SampleOutputFiles named, in the same order.
+void WriteSampleOutputs(const SceneDesc& scene, const cv::Mat& radiance,
+                        const std::vector<std::string>& files) {
+  cv::Mat electrons;
+  if (scene.sensor) electrons = ElectronsFromRadiance(radiance, scene.camera, *scene.sensor);
+  std::size_t next_file = 0;
+  if (scene.outputs.image_png) {
+    const cv::Mat dn = scene.sensor
+                           ? QuantizeRadiance(electrons, scene.sensor->full_well_e, scene.image.bit_depth)
+                           : QuantizeRadiance(radiance, scene.RadianceFullScale(), scene.image.bit_depth);
+    WritePng(files[next_file++], dn);
+  }
+  if (scene.outputs.radiance_tiff) WriteFloatTiff(files[next_file++], radiance);
+  if (scene.outputs.electrons_tiff) WriteFloatTiff(files[next_file++], electrons);
 }
 
 }  // namespace
@@ -32,6 +50,9 @@ std::vector<std::string> SampleOutputFiles(const SceneDesc& scene,
     files.push_back((fs::path(output_dir) / "img" / (name + ".png")).string());
   if (scene.outputs.radiance_tiff) {
     files.push_back((fs::path(output_dir) / "radiance" / (name + ".tiff")).string());
+  }
+  if (scene.outputs.electrons_tiff) {
+    files.push_back((fs::path(output_dir) / "electrons" / (name + ".tiff")).string());
   }
   return files;
 }
@@ -58,7 +79,7 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
                  mesh->NumVertices(),
                  mesh->BoundingRadius());
     result.total_faces += mesh->NumFaces();
-    renderer.AddBody(std::move(mesh), body.material, body.pass_index);
+    renderer.AddBody(std::move(mesh), body.material, body.pass_index, body.name);
   }
   result.build_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
@@ -79,18 +100,17 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
         continue;
       }
     }
-    RenderedFrame frame = renderer.Render(job.scene, job.geometry.samples[i]);
+    RenderedFrame frame;
+    try {
+      frame = renderer.Render(job.scene, job.geometry.samples[i]);
+    } catch (const InputError& e) {
+      throw InputError(job.geometry.source_file + ": sample " + std::to_string(i) + ": " + e.what());
+    }
     double max_value = 0;
     cv::minMaxLoc(frame.radiance, nullptr, &max_value);
     sample.max_radiance = static_cast<float>(max_value);
     sample.stats = frame.stats;
-    std::size_t next_file = 0;
-    if (job.scene.outputs.image_png) {
-      WritePng(sample.files[next_file++],
-               QuantizeRadiance(
-                   frame.radiance, job.scene.RadianceFullScale(), job.scene.image.bit_depth));
-    }
-    if (job.scene.outputs.radiance_tiff) WriteFloatTiff(sample.files[next_file++], frame.radiance);
+    WriteSampleOutputs(job.scene, frame.radiance, sample.files);
     spdlog::debug("sample {}: {:.1f} ms, {} body pixels",
                   i,
                   1e3 * frame.stats.seconds,

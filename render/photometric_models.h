@@ -20,6 +20,16 @@
 
 namespace celestim {
 
+// Lambert: r = A·μ₀/π, so I/F = A·μ₀ (A: Lambertian albedo; photometry.md section 1).
+class LambertModel final : public ReflectanceModel {
+ public:
+  explicit LambertModel(double albedo) : albedo_(albedo) {}
+  double RadianceFactor(double mu0, double mu, double cos_phase) const override;
+
+ private:
+  double albedo_;
+};
+
 // c₁g + c₂g² + c₃g³ with g in degrees: the phase polynomial of Takir et al. 2015 and Golish et
 // al. 2021, used as an exponent (natural or magnitude) by several models below.
 struct PhasePolynomialDeg {
@@ -164,15 +174,15 @@ class MinnaertModel final : public ReflectanceModel {
 //   ψ between the incidence and emission planes, cos g = cos i cos e + sin i sin e cos ψ (ψ = 0
 //   when i or e is 0). θ̄ = 0 gives S = 1, μ₀ₑ = μ₀, μₑ = μ.
 struct HapkeParameters {
-  double w = 0.1;             // single-scattering albedo
-  double b = 0.0;             // Henyey–Greenstein asymmetry, (−1, 1)
-  double c = 0.0;             // weight of the HG(−b) lobe
+  double w = 0.1;              // single-scattering albedo
+  double b = 0.0;              // Henyey–Greenstein asymmetry, (−1, 1)
+  double c = 0.0;              // weight of the HG(−b) lobe
   double theta_bar_rad = 0.0;  // mean slope angle of macroscopic roughness, [0, π/3]
-  double bs0 = 0.0;           // shadow-hiding amplitude
-  double hs = 0.05;           // shadow-hiding angular width, > 0
-  double bc0 = 0.0;           // coherent-backscatter amplitude
-  double hc = 0.05;           // coherent-backscatter angular width, > 0
-  double phi = 0.0;           // filling factor, [0, 0.752)
+  double bs0 = 0.0;            // shadow-hiding amplitude
+  double hs = 0.05;            // shadow-hiding angular width, > 0
+  double bc0 = 0.0;            // coherent-backscatter amplitude
+  double hc = 0.05;            // coherent-backscatter angular width, > 0
+  double phi = 0.0;            // filling factor, [0, 0.752)
 };
 
 class HapkeModel final : public ReflectanceModel {

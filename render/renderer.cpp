@@ -3,7 +3,6 @@
 #include "render/renderer.h"
 
 #include <embree3/rtcore.h>
-#include <spdlog/spdlog.h>
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -12,7 +11,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
@@ -21,6 +19,8 @@
 #include "core/errors.h"
 #include "core/frames.h"
 #include "render/photometry.h"
+#include "render/radiometry.h"
+#include "render/sampling.h"
 
 namespace celestim {
 namespace {
@@ -39,7 +39,7 @@ void OnEmbreeError(void* user, RTCError code, const char* message) {
                        (message ? message : "(no message)");
 }
 
-// Shadow-ray origins are offset along the normal by this fraction of the largest coordinate
+// Secondary-ray origins are offset along the normal by this fraction of the largest coordinate
 // magnitude involved: float32 rounding of the hit point and of the instance transform is about
 // 6e-8 of those magnitudes, so 2^-18 ≈ 3.8e-6 clears it with a wide margin.
 constexpr double kRelativeRayOffset = 1.0 / (1 << 18);
@@ -47,11 +47,15 @@ constexpr double kRelativeRayOffset = 1.0 / (1 << 18);
 struct MeshEntry {
   std::shared_ptr<const TriangleMesh> mesh;
   RTCScene scene = nullptr;
+  double bounding_radius_m = 0;
+  double equivalent_radius_m = 0;  // radius of the sphere of the same volume
 };
 
 struct BodyEntry {
+  std::string name;
   std::size_t mesh_index = 0;
   std::unique_ptr<ReflectanceModel> model;
+  std::unique_ptr<SphereIntensityTable> sphere_intensity;  // built when first needed
   int pass_index = 0;
   RTCGeometry instance = nullptr;
 };
@@ -59,9 +63,48 @@ struct BodyEntry {
 // Per-frame, per-body quantities in the camera frame.
 struct BodyInCamera {
   RigidTransform camera_from_body;
-  Eigen::Vector3d sun_dir_in_camera;
-  double offset_scale_m = 0;  // magnitude used to scale ray offsets
+  Eigen::Vector3d sun_dir;          // unit vector towards the Sun's centre
+  double irradiance_W_m2 = 0;       // solar irradiance at the body
+  double sun_angular_radius = 0;    // > 0: sample the solar disk
+  double offset_scale_m = 0;        // magnitude used to scale ray offsets
+  bool resolved = true;             // ray traced (else a point source)
 };
+
+struct SurfaceHit {
+  unsigned body = 0;
+  Eigen::Vector3d point;   // camera frame, metres
+  Eigen::Vector3d normal;  // camera frame, unit, outward
+};
+
+struct RayCounts {
+  std::size_t primary = 0, shadow = 0, bounce = 0;
+};
+
+RTCRayHit MakeRayHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) {
+  RTCRayHit ray_hit{};
+  ray_hit.ray.org_x = static_cast<float>(origin.x());
+  ray_hit.ray.org_y = static_cast<float>(origin.y());
+  ray_hit.ray.org_z = static_cast<float>(origin.z());
+  ray_hit.ray.dir_x = static_cast<float>(dir.x());
+  ray_hit.ray.dir_y = static_cast<float>(dir.y());
+  ray_hit.ray.dir_z = static_cast<float>(dir.z());
+  ray_hit.ray.tnear = 0.0f;
+  ray_hit.ray.tfar = std::numeric_limits<float>::infinity();
+  ray_hit.ray.mask = 0xFFFFFFFFu;
+  ray_hit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  ray_hit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  return ray_hit;
+}
+
+// Volume of a closed mesh by the divergence theorem (≤ 0 for open or inward meshes).
+double MeshVolume(const TriangleMesh& mesh) {
+  double six_volume = 0;
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    six_volume += mesh.vertices_m[f[0]].cast<double>().dot(
+        mesh.vertices_m[f[1]].cast<double>().cross(mesh.vertices_m[f[2]].cast<double>()));
+  }
+  return six_volume / 6.0;
+}
 
 }  // namespace
 
@@ -72,6 +115,10 @@ struct Renderer::Impl {
   std::vector<MeshEntry> meshes;
   std::vector<BodyEntry> bodies;
   tbb::task_arena arena;
+
+  // Frame state, valid during one Render() call.
+  const SceneDesc* scene = nullptr;
+  std::vector<BodyInCamera> placed;
 
   explicit Impl(int num_threads)
       : arena(num_threads > 0 ? num_threads : tbb::task_arena::automatic) {
@@ -99,25 +146,19 @@ struct Renderer::Impl {
     for (std::size_t i = 0; i < meshes.size(); ++i) {
       if (meshes[i].mesh == mesh) return i;
     }
-    meshes.push_back({mesh, BuildMeshScene(*mesh)});
+    MeshEntry entry{mesh, BuildMeshScene(*mesh), mesh->BoundingRadius(), 0};
+    const double volume = MeshVolume(*mesh);
+    entry.equivalent_radius_m =
+        volume > 0 ? std::cbrt(3.0 * volume / (4.0 * std::numbers::pi)) : entry.bounding_radius_m;
+    meshes.push_back(std::move(entry));
     return meshes.size() - 1;
   }
 
   RTCScene BuildMeshScene(const TriangleMesh& mesh) {
     RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     Check("rtcNewGeometry");
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry,
-                                                                 RTC_BUFFER_TYPE_VERTEX,
-                                                                 0,
-                                                                 RTC_FORMAT_FLOAT3,
-                                                                 3 * sizeof(float),
-                                                                 mesh.NumVertices()));
-    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry,
-                                                                   RTC_BUFFER_TYPE_INDEX,
-                                                                   0,
-                                                                   RTC_FORMAT_UINT3,
-                                                                   3 * sizeof(unsigned),
-                                                                   mesh.NumFaces()));
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.NumVertices()));
+    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.NumFaces()));
     Check("rtcSetNewGeometryBuffer");
     for (std::size_t v = 0; v < mesh.NumVertices(); ++v) {
       for (int k = 0; k < 3; ++k) vertices[3 * v + k] = mesh.vertices_m[v][k];
@@ -126,15 +167,228 @@ struct Renderer::Impl {
       for (int k = 0; k < 3; ++k) indices[3 * f + k] = static_cast<unsigned>(mesh.faces[f][k]);
     }
     rtcCommitGeometry(geometry);
-    RTCScene scene = rtcNewScene(device);
+    RTCScene mesh_scene = rtcNewScene(device);
     // Robust traversal: no shortcuts that trade arithmetic accuracy for speed.
-    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
-    rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
-    rtcAttachGeometry(scene, geometry);
+    rtcSetSceneFlags(mesh_scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(mesh_scene, RTC_BUILD_QUALITY_HIGH);
+    rtcAttachGeometry(mesh_scene, geometry);
     rtcReleaseGeometry(geometry);  // the scene holds its own reference
-    arena.execute([&] { rtcCommitScene(scene); });
+    arena.execute([&] { rtcCommitScene(mesh_scene); });
     Check("rtcCommitScene (mesh)");
-    return scene;
+    return mesh_scene;
+  }
+
+  // ---- Frame set-up --------------------------------------------------------------------------
+
+  void PlaceBodies(const SceneDesc& frame_scene, const GeometrySample& sample) {
+    scene = &frame_scene;
+    const Eigen::Matrix3d camera_from_inertial =
+        sample.camera.orientation.toRotationMatrix().transpose();
+    placed.assign(bodies.size(), BodyInCamera{});
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      BodyInCamera& p = placed[b];
+      const MeshEntry& mesh = meshes[bodies[b].mesh_index];
+      p.camera_from_body = CameraFromBody(sample.camera, sample.bodies[b]);
+      p.sun_dir = camera_from_inertial * sample.sun.DirectionFrom(sample.bodies[b].position_m);
+      const double sun_distance_m =
+          sample.sun.position_m
+              ? (*sample.sun.position_m - sample.bodies[b].position_m).norm()
+              : frame_scene.sun.distance_au.value_or(1.0) * kAstronomicalUnit_m;
+      p.irradiance_W_m2 = frame_scene.sun.irradiance_W_m2.value_or(SolarIrradianceAt(sun_distance_m));
+      p.sun_angular_radius =
+          frame_scene.sun.extended_disk ? SolarAngularRadius(sun_distance_m) : 0.0;
+      const double range_m = p.camera_from_body.translation.norm();
+      p.offset_scale_m = range_m + mesh.bounding_radius_m;
+      p.resolved = ProjectedDiameterPx(frame_scene.camera, range_m, mesh.bounding_radius_m) >=
+                   frame_scene.render.min_resolved_diameter_px;
+      if (p.resolved && range_m <= mesh.bounding_radius_m) CheckCameraOutside(b);
+      SetInstance(b, p);
+    }
+    arena.execute([&] { rtcCommitScene(top); });
+    Check("rtcCommitScene (instances)");
+  }
+
+  static double ProjectedDiameterPx(const CameraModel& camera, double range_m, double radius_m) {
+    if (range_m <= radius_m) return std::numeric_limits<double>::infinity();
+    const double f_px = std::max(camera.fx(), camera.fy());
+    return 2.0 * f_px * radius_m / std::sqrt(range_m * range_m - radius_m * radius_m);
+  }
+
+  void SetInstance(std::size_t b, const BodyInCamera& p) {
+    RTCGeometry instance = bodies[b].instance;
+    if (!p.resolved) {
+      rtcDisableGeometry(instance);
+      return;
+    }
+    rtcEnableGeometry(instance);
+    float xfm[12];  // column-major 3×4: three rotation columns, then the translation
+    for (int col = 0; col < 3; ++col) {
+      for (int row = 0; row < 3; ++row) {
+        xfm[3 * col + row] = static_cast<float>(p.camera_from_body.rotation(row, col));
+      }
+    }
+    for (int row = 0; row < 3; ++row) {
+      xfm[9 + row] = static_cast<float>(p.camera_from_body.translation[row]);
+    }
+    rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
+    rtcCommitGeometry(instance);
+  }
+
+  // The camera is inside a closed body when rays from it leave through the inside of the
+  // surface; three directions vote so that a ray grazing an edge cannot decide alone.
+  void CheckCameraOutside(std::size_t b) {
+    const MeshEntry& mesh = meshes[bodies[b].mesh_index];
+    const RigidTransform body_from_camera = placed[b].camera_from_body.Inverse();
+    const Eigen::Vector3d origin = body_from_camera.translation;
+    int inside_votes = 0;
+    for (const Eigen::Vector3d& dir :
+         {Eigen::Vector3d(0.267, 0.535, 0.802), Eigen::Vector3d(-0.707, 0.1, -0.7),
+          Eigen::Vector3d(0.3, -0.9, 0.316)}) {
+      const Eigen::Vector3d d = dir.normalized();
+      RTCRayHit ray_hit = MakeRayHit(origin, d);
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      rtcIntersect1(mesh.scene, &context, &ray_hit);
+      if (ray_hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      inside_votes += FaceNormalInBody(*mesh.mesh, ray_hit.hit.primID).dot(d) > 0;
+    }
+    if (inside_votes >= 2) {
+      throw InputError("camera is inside body '" + bodies[b].name + "' (" +
+                       std::to_string(origin.norm()) + " m from its centre)");
+    }
+  }
+
+  static Eigen::Vector3d FaceNormalInBody(const TriangleMesh& mesh, unsigned face_index) {
+    const Eigen::Vector3i& face = mesh.faces[face_index];
+    const Eigen::Vector3d v0 = mesh.vertices_m[face[0]].cast<double>();
+    return (mesh.vertices_m[face[1]].cast<double>() - v0)
+        .cross(mesh.vertices_m[face[2]].cast<double>() - v0)
+        .normalized();
+  }
+
+  // ---- Tracing -------------------------------------------------------------------------------
+
+  bool Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                 RTCIntersectContext& context, SurfaceHit& hit) const {
+    RTCRayHit ray_hit = MakeRayHit(origin, dir);
+    rtcIntersect1(top, &context, &ray_hit);
+    if (ray_hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+    hit.body = ray_hit.hit.instID[0];
+    const BodyInCamera& p = placed[hit.body];
+    const TriangleMesh& mesh = *meshes[bodies[hit.body].mesh_index].mesh;
+    // The face normal from the body-frame vertices, in double, rotated to the camera frame.
+    hit.normal = p.camera_from_body.RotateDirection(FaceNormalInBody(mesh, ray_hit.hit.primID));
+    hit.point = origin + static_cast<double>(ray_hit.ray.tfar) * dir;
+    return true;
+  }
+
+  bool Occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                RTCIntersectContext& context) const {
+    RTCRayHit ray_hit = MakeRayHit(origin, dir);
+    rtcOccluded1(top, &context, &ray_hit.ray);
+    return ray_hit.ray.tfar < 0;  // Embree sets tfar = −inf when occluded
+  }
+
+  // The one place where secondary rays leave a surface.
+  Eigen::Vector3d OffsetOrigin(const SurfaceHit& hit) const {
+    const double offset_m =
+        kRelativeRayOffset * (placed[hit.body].offset_scale_m + hit.point.norm());
+    return hit.point + offset_m * hit.normal;
+  }
+
+  // Radiance scattered by `hit` towards unit `to_viewer` under direct sunlight.
+  double DirectRadiance(const SurfaceHit& hit, const Eigen::Vector3d& to_viewer,
+                        SampleStream& stream, RTCIntersectContext& shadow_context,
+                        RayCounts& counts) const {
+    const BodyInCamera& p = placed[hit.body];
+    Eigen::Vector3d sun = p.sun_dir;
+    if (p.sun_angular_radius > 0) {
+      const double u1 = stream.Next(), u2 = stream.Next();
+      sun = UniformCone(p.sun_dir, p.sun_angular_radius, u1, u2);
+    }
+    const double mu0 = hit.normal.dot(sun);
+    const double mu = hit.normal.dot(to_viewer);
+    if (mu0 <= 0 || mu <= 0) return 0.0;  // unlit, or seen from inside the surface
+    if (scene->render.shadows) {
+      ++counts.shadow;
+      if (Occluded(OffsetOrigin(hit), sun, shadow_context)) return 0.0;
+    }
+    const double radiance_factor =
+        bodies[hit.body].model->RadianceFactor(mu0, mu, sun.dot(to_viewer));
+    return radiance_factor / std::numbers::pi * p.irradiance_W_m2;
+  }
+
+  // Radiance along one camera ray (direct light plus `bounces` diffuse inter-reflections).
+  double TraceCameraRay(const Eigen::Vector3d& dir, SampleStream& stream,
+                        RTCIntersectContext& primary_context, RTCIntersectContext& context,
+                        RayCounts& counts, bool& hit_any) const {
+    ++counts.primary;
+    SurfaceHit hit;
+    if (!Intersect(Eigen::Vector3d::Zero(), dir, primary_context, hit)) return 0.0;
+    hit_any = true;
+    Eigen::Vector3d to_viewer = -dir;
+    double radiance = DirectRadiance(hit, to_viewer, stream, context, counts);
+    double throughput = 1.0;
+    for (int bounce = 0; bounce < scene->render.bounces; ++bounce) {
+      // Cosine-weighted incoming direction: the estimator weight is BRDF·cos/pdf = (I/F)/μᵢ.
+      Eigen::Vector3d t1, t2;
+      OrthonormalBasis(hit.normal, t1, t2);
+      const Eigen::Vector3d local = CosineHemisphere(stream.Next(), stream.Next());
+      const Eigen::Vector3d incoming = local.x() * t1 + local.y() * t2 + local.z() * hit.normal;
+      const double mu_i = local.z();
+      const double mu_v = hit.normal.dot(to_viewer);
+      if (mu_i <= 1e-9 || mu_v <= 0) break;
+      throughput *= bodies[hit.body].model->RadianceFactor(mu_i, mu_v, incoming.dot(to_viewer)) / mu_i;
+      if (!(throughput > 0)) break;
+      ++counts.bounce;
+      SurfaceHit next;
+      if (!Intersect(OffsetOrigin(hit), incoming, context, next)) break;
+      to_viewer = -incoming;
+      hit = next;
+      radiance += throughput * DirectRadiance(hit, to_viewer, stream, context, counts);
+    }
+    return radiance;
+  }
+
+  // ---- Point sources -------------------------------------------------------------------------
+
+  // Deposits an unresolved body's flux at its projected centre, split bilinearly over the four
+  // nearest pixel centres; a resolved body in front of it hides it.
+  void DepositPointSource(std::size_t b, cv::Mat& radiance) {
+    const BodyInCamera& p = placed[b];
+    const CameraModel& camera = scene->camera;
+    const Eigen::Vector3d centre = p.camera_from_body.translation;
+    const auto pixel = camera.Project(centre);
+    if (!pixel) return;
+    const double range_m = centre.norm();
+    const Eigen::Vector3d to_camera = -centre / range_m;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    SurfaceHit blocker;
+    if (Intersect(Eigen::Vector3d::Zero(), centre / range_m, context, blocker) &&
+        blocker.point.norm() < range_m) {
+      return;
+    }
+    BodyEntry& body = bodies[b];
+    if (!body.sphere_intensity) body.sphere_intensity = std::make_unique<SphereIntensityTable>(*body.model);
+    const double phase_rad = std::acos(std::clamp(p.sun_dir.dot(to_camera), -1.0, 1.0));
+    const double radius_m = meshes[body.mesh_index].equivalent_radius_m;
+    // Irradiance at the aperture: E · R² · I(g) / d², with I the intensity of a unit sphere.
+    const double irradiance_at_camera =
+        p.irradiance_W_m2 * radius_m * radius_m * (*body.sphere_intensity)(phase_rad) /
+        (range_m * range_m);
+    const double x = pixel->x() - 0.5, y = pixel->y() - 0.5;  // pixel-centre coordinates
+    const int col0 = static_cast<int>(std::floor(x)), row0 = static_cast<int>(std::floor(y));
+    const double fx = x - col0, fy = y - row0;
+    for (int dr = 0; dr <= 1; ++dr) {
+      for (int dc = 0; dc <= 1; ++dc) {
+        const int row = row0 + dr, col = col0 + dc;
+        if (row < 0 || col < 0 || row >= radiance.rows || col >= radiance.cols) continue;
+        const double weight = (dc ? fx : 1 - fx) * (dr ? fy : 1 - fy);
+        const double solid_angle = PixelSolidAngle(camera, {col + 0.5, row + 0.5});
+        radiance.at<float>(row, col) += static_cast<float>(weight * irradiance_at_camera / solid_angle);
+      }
+    }
   }
 };
 
@@ -142,14 +396,15 @@ Renderer::Renderer(int num_threads) : impl_(std::make_unique<Impl>(num_threads))
 Renderer::~Renderer() = default;
 
 int Renderer::NumBodies() const { return static_cast<int>(impl_->bodies.size()); }
+int Renderer::NumMeshes() const { return static_cast<int>(impl_->meshes.size()); }
 
-int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh,
-                      const ReflectanceDesc& material,
-                      int pass_index) {
-  if (!mesh || mesh->NumFaces() == 0) throw InputError("Renderer::AddBody: empty mesh");
+int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh, const ReflectanceDesc& material,
+                      int pass_index, const std::string& name) {
+  if (!mesh || mesh->NumFaces() == 0) throw InputError("body '" + name + "': empty mesh");
   BodyEntry body;
-  body.mesh_index = impl_->MeshIndex(mesh);
+  body.name = name;
   body.model = CreateReflectanceModel(material);
+  body.mesh_index = impl_->MeshIndex(mesh);
   body.pass_index = pass_index;
   body.instance = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE);
   impl_->Check("rtcNewGeometry (instance)");
@@ -168,114 +423,75 @@ RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sam
     throw InputError("geometry sample has " + std::to_string(sample.bodies.size()) +
                      " body poses for " + std::to_string(impl.bodies.size()) + " bodies");
   }
-  // Place each body in the camera frame (double), then hand Embree the float transform.
-  const Eigen::Matrix3d camera_from_inertial =
-      sample.camera.orientation.toRotationMatrix().transpose();
-  std::vector<BodyInCamera> placed(impl.bodies.size());
-  for (std::size_t b = 0; b < impl.bodies.size(); ++b) {
-    BodyInCamera& p = placed[b];
-    p.camera_from_body = CameraFromBody(sample.camera, sample.bodies[b]);
-    p.sun_dir_in_camera =
-        camera_from_inertial * sample.sun.DirectionFrom(sample.bodies[b].position_m);
-    const double body_radius_m = impl.meshes[impl.bodies[b].mesh_index].mesh->BoundingRadius();
-    p.offset_scale_m = p.camera_from_body.translation.norm() + body_radius_m;
-    float xfm[12];  // column-major 3×4: three rotation columns, then the translation
-    for (int col = 0; col < 3; ++col) {
-      for (int row = 0; row < 3; ++row) {
-        xfm[3 * col + row] = static_cast<float>(p.camera_from_body.rotation(row, col));
-      }
-    }
-    for (int row = 0; row < 3; ++row)
-      xfm[9 + row] = static_cast<float>(p.camera_from_body.translation[row]);
-    rtcSetGeometryTransform(impl.bodies[b].instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
-    rtcCommitGeometry(impl.bodies[b].instance);
-  }
-  impl.arena.execute([&] { rtcCommitScene(impl.top); });
-  impl.Check("rtcCommitScene (instances)");
+  impl.PlaceBodies(scene, sample);
 
   const CameraModel& camera = scene.camera;
+  const RenderSettings& settings = scene.render;
   RenderedFrame frame;
   frame.radiance = cv::Mat::zeros(camera.height(), camera.width(), CV_32FC1);
-  const double radiance_per_radiance_factor = scene.sun.irradiance_W_m2 / std::numbers::pi;
-  std::atomic<std::size_t> shadow_rays{0}, hit_pixels{0};
+  const int side = static_cast<int>(std::lround(std::sqrt(settings.samples_per_pixel)));
+  const bool centre_only = side == 1 && !settings.gaussian_filter;
+  const double footprint_px = settings.gaussian_filter ? 6.0 * settings.filter_sigma_px : 1.0;
+  const double inv_two_sigma2 = 0.5 / (settings.filter_sigma_px * settings.filter_sigma_px);
+  std::atomic<std::size_t> primary{0}, shadow{0}, bounce{0}, hit_pixels{0};
 
   constexpr int kTile = 16;
   impl.arena.execute([&] {
     tbb::parallel_for(
         tbb::blocked_range2d<int>(0, camera.height(), kTile, 0, camera.width(), kTile),
         [&](const tbb::blocked_range2d<int>& tile) {
-          RTCIntersectContext primary_context;
+          RTCIntersectContext primary_context, context;
           rtcInitIntersectContext(&primary_context);
           primary_context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-          RTCIntersectContext shadow_context;
-          rtcInitIntersectContext(&shadow_context);
-          std::size_t tile_shadow_rays = 0, tile_hits = 0;
+          rtcInitIntersectContext(&context);
+          RayCounts counts;
+          std::size_t tile_hits = 0;
           for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
             float* out = frame.radiance.ptr<float>(row);
             for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
-              const Eigen::Vector3d dir = camera.Unproject({col + 0.5, row + 0.5});
-              RTCRayHit ray_hit{};
-              ray_hit.ray.org_x = ray_hit.ray.org_y = ray_hit.ray.org_z = 0.0f;
-              ray_hit.ray.dir_x = static_cast<float>(dir.x());
-              ray_hit.ray.dir_y = static_cast<float>(dir.y());
-              ray_hit.ray.dir_z = static_cast<float>(dir.z());
-              ray_hit.ray.tnear = 0.0f;
-              ray_hit.ray.tfar = std::numeric_limits<float>::infinity();
-              ray_hit.ray.mask = 0xFFFFFFFFu;
-              ray_hit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-              ray_hit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-              rtcIntersect1(impl.top, &primary_context, &ray_hit);
-              if (ray_hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-              ++tile_hits;
-              const unsigned body_index = ray_hit.hit.instID[0];
-              const BodyEntry& body = impl.bodies[body_index];
-              const BodyInCamera& p = placed[body_index];
-              const TriangleMesh& mesh = *impl.meshes[body.mesh_index].mesh;
-              // Face normal from the body-frame vertices, in double, rotated to the camera frame.
-              const Eigen::Vector3i& face = mesh.faces[ray_hit.hit.primID];
-              const Eigen::Vector3d v0 = mesh.vertices_m[face[0]].cast<double>();
-              const Eigen::Vector3d n_in_body =
-                  (mesh.vertices_m[face[1]].cast<double>() - v0)
-                      .cross(mesh.vertices_m[face[2]].cast<double>() - v0)
-                      .normalized();
-              const Eigen::Vector3d n = p.camera_from_body.RotateDirection(n_in_body);
-              const Eigen::Vector3d& s = p.sun_dir_in_camera;
-              const double mu0 = n.dot(s);
-              const double mu = -n.dot(dir);
-              if (mu0 <= 0 || mu <= 0) continue;  // unlit, or the inside of the surface
-              if (scene.render.shadows) {
-                const Eigen::Vector3d hit_point = static_cast<double>(ray_hit.ray.tfar) * dir;
-                const double offset_m = kRelativeRayOffset * (p.offset_scale_m + hit_point.norm());
-                const Eigen::Vector3d origin = hit_point + offset_m * n;
-                RTCRay shadow{};
-                shadow.org_x = static_cast<float>(origin.x());
-                shadow.org_y = static_cast<float>(origin.y());
-                shadow.org_z = static_cast<float>(origin.z());
-                shadow.dir_x = static_cast<float>(s.x());
-                shadow.dir_y = static_cast<float>(s.y());
-                shadow.dir_z = static_cast<float>(s.z());
-                shadow.tnear = 0.0f;
-                shadow.tfar = std::numeric_limits<float>::infinity();
-                shadow.mask = 0xFFFFFFFFu;
-                rtcOccluded1(impl.top, &shadow_context, &shadow);
-                ++tile_shadow_rays;
-                if (shadow.tfar < 0) continue;  // Embree sets tfar = −inf when occluded
+              const std::uint64_t pixel_index =
+                  static_cast<std::uint64_t>(row) * camera.width() + col;
+              double sum = 0, weight_sum = 0;
+              bool hit_any = false;
+              for (int s = 0; s < side * side; ++s) {
+                SampleStream stream(settings.seed, pixel_index, s);
+                // Stratum (s mod k, s div k), jittered; one sample is the pixel centre.
+                double ox = 0.5, oy = 0.5;
+                if (!centre_only) {
+                  ox = ((s % side) + stream.Next()) / side;
+                  oy = ((s / side) + stream.Next()) / side;
+                }
+                const double dx = (ox - 0.5) * footprint_px, dy = (oy - 0.5) * footprint_px;
+                const double weight =
+                    settings.gaussian_filter ? std::exp(-(dx * dx + dy * dy) * inv_two_sigma2) : 1.0;
+                const Eigen::Vector3d dir = camera.Unproject({col + 0.5 + dx, row + 0.5 + dy});
+                sum += weight *
+                       impl.TraceCameraRay(dir, stream, primary_context, context, counts, hit_any);
+                weight_sum += weight;
               }
-              const double cos_phase = -s.dot(dir);
-              out[col] = static_cast<float>(body.model->RadianceFactor(mu0, mu, cos_phase) *
-                                            radiance_per_radiance_factor);
+              out[col] = static_cast<float>(sum / weight_sum);
+              tile_hits += hit_any;
             }
           }
-          shadow_rays += tile_shadow_rays;
+          primary += counts.primary;
+          shadow += counts.shadow;
+          bounce += counts.bounce;
           hit_pixels += tile_hits;
         });
   });
 
-  frame.stats.primary_rays = static_cast<std::size_t>(camera.width()) * camera.height();
-  frame.stats.shadow_rays = shadow_rays;
+  for (std::size_t b = 0; b < impl.bodies.size(); ++b) {
+    if (impl.placed[b].resolved) continue;
+    impl.DepositPointSource(b, frame.radiance);
+    ++frame.stats.point_bodies;
+  }
+  frame.stats.primary_rays = primary;
+  frame.stats.shadow_rays = shadow;
+  frame.stats.bounce_rays = bounce;
   frame.stats.hit_pixels = hit_pixels;
   frame.stats.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  impl.scene = nullptr;
   return frame;
 }
 

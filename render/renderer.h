@@ -2,20 +2,26 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-// Embree 3 ray tracer for scenes of rigid bodies lit by a directional Sun.
+// Embree 3 ray tracer for scenes of rigid bodies lit by the Sun.
 //
-// Phases (as Embree's build → commit → query): AddBody() builds one BVH per mesh (bodies sharing
-// a mesh share it) in the body frame; Render() places every body as an instance in the CAMERA
-// frame — camera at the origin, camera_from_body formed in double from the inertial poses
-// (core/frames.h) — so precision depends only on camera-relative distances. One primary ray per
-// pixel through the pixel centre (core/camera_model.h), a shadow ray to the Sun from each lit
-// hit, the body's reflectance model for the radiance.
+// Phases (as Embree's build → commit → query): AddBody() builds one BVH per mesh in the body
+// frame (bodies sharing a mesh share its BVH: instancing); Render() places every body as an
+// instance in the CAMERA frame — camera at the origin, camera_from_body formed in double from
+// the inertial poses (core/frames.h) — so precision depends only on camera-relative distances.
+//
+// Per pixel: k² stratified samples (RenderSettings), each a primary ray through the camera model,
+// direct sunlight (a point Sun or samples over the solar disk) with a shadow ray, and optionally
+// diffuse bounces between facets. Every random number depends on (seed, pixel, sample) only, so
+// the image does not depend on the number of threads. Bodies smaller than
+// min_resolved_diameter_px are not traced: their disk-integrated flux is deposited at their
+// sub-pixel position.
 //
 // Thread safety: Render() parallelises internally over image tiles (TBB); calls to AddBody() and
 // Render() on one Renderer must not overlap.
 
 #include <memory>
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 #include "core/mesh.h"
@@ -26,12 +32,15 @@ namespace celestim {
 struct RenderStats {
   std::size_t primary_rays = 0;
   std::size_t shadow_rays = 0;
-  std::size_t hit_pixels = 0;  // pixels whose primary ray hit a body
-  double seconds = 0;          // wall time of Render()
+  std::size_t bounce_rays = 0;
+  std::size_t hit_pixels = 0;     // pixels where at least one primary sample hit a body
+  std::size_t point_bodies = 0;   // unresolved bodies deposited as point sources
+  double seconds = 0;             // wall time of Render()
+  std::size_t TotalRays() const { return primary_rays + shadow_rays + bounce_rays; }
 };
 
 struct RenderedFrame {
-  cv::Mat radiance;  // CV_32FC1, W m⁻² sr⁻¹, one value per pixel
+  cv::Mat radiance;  // CV_32FC1, W m⁻² sr⁻¹ (pixel value × pixel solid angle = irradiance)
   RenderStats stats;
 };
 
@@ -44,13 +53,15 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   // Adds a body; builds its BVH unless `mesh` was added before. Returns its index, which is its
-  // position in GeometrySample::bodies.
-  int AddBody(std::shared_ptr<const TriangleMesh> mesh,
-              const ReflectanceDesc& material,
-              int pass_index);
+  // position in GeometrySample::bodies. Throws InputError for an unknown reflectance model.
+  int AddBody(std::shared_ptr<const TriangleMesh> mesh, const ReflectanceDesc& material,
+              int pass_index, const std::string& name = "body");
   int NumBodies() const;
+  // Number of distinct BVHs (meshes shared by several bodies count once).
+  int NumMeshes() const;
 
-  // Renders one sample. Throws InputError when the sample has the wrong number of body poses.
+  // Renders one sample. Throws InputError when the sample has the wrong number of body poses or
+  // the camera is inside a body.
   RenderedFrame Render(const SceneDesc& scene, const GeometrySample& sample);
 
  private:

@@ -65,7 +65,7 @@ TEST(ReadScene, AllFields) {
   EXPECT_NEAR(scene.camera.fx(), 240.0 / std::tan(10.0 * std::numbers::pi / 180), 1e-9);
   EXPECT_DOUBLE_EQ(scene.camera.cx(), 320.5);
   EXPECT_DOUBLE_EQ(scene.camera.distortion().k1, -0.1);
-  EXPECT_DOUBLE_EQ(scene.sun.irradiance_W_m2, 1000);
+  EXPECT_DOUBLE_EQ(*scene.sun.irradiance_W_m2, 1000);
   EXPECT_EQ(scene.image.bit_depth, 8);
   EXPECT_DOUBLE_EQ(scene.RadianceFullScale(), 50);
   EXPECT_TRUE(scene.outputs.radiance_tiff);
@@ -77,7 +77,8 @@ TEST(ReadScene, Defaults) {
                                                "pixel_pitch_um": 5}})");
   EXPECT_NEAR(scene.camera.fx(), 10000, 1e-6);
   EXPECT_DOUBLE_EQ(scene.camera.cx(), 50);
-  EXPECT_DOUBLE_EQ(scene.sun.irradiance_W_m2, 1361);
+  EXPECT_FALSE(scene.sun.irradiance_W_m2);
+  EXPECT_DOUBLE_EQ(scene.NominalIrradiance(), 1361);
   EXPECT_EQ(scene.image.bit_depth, 16);
   EXPECT_NEAR(scene.RadianceFullScale(), 1361 / std::numbers::pi, 1e-9);
   EXPECT_TRUE(scene.outputs.image_png);

@@ -31,7 +31,7 @@ TEST(CortoImport, SceneFields) {
   EXPECT_NEAR(corto.scene.camera.fx(), 512.0 / std::tan(5.0 * std::numbers::pi / 180), 1e-9);
   EXPECT_DOUBLE_EQ(corto.scene.camera.cx(), 512.0);
   EXPECT_DOUBLE_EQ(corto.scene.camera.cy(), 256.0);
-  EXPECT_DOUBLE_EQ(corto.scene.sun.irradiance_W_m2, 7.0);
+  EXPECT_DOUBLE_EQ(*corto.scene.sun.irradiance_W_m2, 7.0);
   EXPECT_DOUBLE_EQ(corto.scene.RadianceFullScale(), 0.25);
   EXPECT_EQ(corto.scene.image.bit_depth, 8);
   ASSERT_EQ(corto.pass_indices.size(), 1u);

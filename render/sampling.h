@@ -1,0 +1,65 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Deterministic sampling: every random number depends only on (seed, pixel, sample, dimension),
+// never on the thread that draws it, so a render is the same on one thread or many and a single
+// pixel can be re-run alone.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+
+namespace celestim {
+
+// SplitMix64 finaliser: a bijective 64-bit mix with good avalanche.
+inline std::uint64_t MixBits(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// A counter-based stream: the n-th number of (seed, pixel, sample) is a pure function of them.
+class SampleStream {
+ public:
+  SampleStream(std::uint64_t seed, std::uint64_t pixel, std::uint64_t sample)
+      : key_(MixBits(MixBits(MixBits(seed) ^ pixel) ^ sample)) {}
+  // Uniform in [0, 1), 53 random bits.
+  double Next() { return static_cast<double>(MixBits(key_ + counter_++) >> 11) * 0x1.0p-53; }
+
+ private:
+  std::uint64_t key_;
+  std::uint64_t counter_ = 0;
+};
+
+// Cosine-weighted direction about +Z from two uniforms (pdf cos θ / π).
+inline Eigen::Vector3d CosineHemisphere(double u1, double u2) {
+  const double r = std::sqrt(u1);
+  const double phi = 2.0 * std::numbers::pi * u2;
+  return {r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0, 1.0 - u1))};
+}
+
+// Two unit vectors completing `n` to a right-handed orthonormal basis (Duff et al. 2017).
+inline void OrthonormalBasis(const Eigen::Vector3d& n, Eigen::Vector3d& t1, Eigen::Vector3d& t2) {
+  const double sign = std::copysign(1.0, n.z());
+  const double a = -1.0 / (sign + n.z());
+  const double b = n.x() * n.y() * a;
+  t1 = {1.0 + sign * n.x() * n.x() * a, sign * b, -sign * n.x()};
+  t2 = {b, sign + n.y() * n.y() * a, -n.y()};
+}
+
+// A direction uniformly distributed over the cone of half-angle `radius_rad` about unit `axis`.
+inline Eigen::Vector3d UniformCone(const Eigen::Vector3d& axis, double radius_rad, double u1,
+                                   double u2) {
+  const double cos_max = std::cos(radius_rad);
+  const double cos_theta = 1.0 - u1 * (1.0 - cos_max);
+  const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
+  const double phi = 2.0 * std::numbers::pi * u2;
+  Eigen::Vector3d t1, t2;
+  OrthonormalBasis(axis, t1, t2);
+  return (cos_theta * axis + sin_theta * (std::cos(phi) * t1 + std::sin(phi) * t2)).normalized();
+}
+
+}  // namespace celestim
