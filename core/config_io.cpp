@@ -76,12 +76,15 @@ double PositiveMember(const JsonReader& reader, const std::string& key, double f
 }
 
 // A number in [min_value, max_value], or `fallback` when absent.
-double NumberInRange(const JsonReader& reader, const std::string& key, double fallback,
-                     double min_value, double max_value) {
+double NumberInRange(const JsonReader& reader,
+                     const std::string& key,
+                     double fallback,
+                     double min_value,
+                     double max_value) {
   const double value = reader.NumberOr(key, fallback);
   if (!(value >= min_value && value <= max_value)) {
-    reader.FailMember(key, "must be in [" + JsonValueText(min_value) + ", " +
-                               JsonValueText(max_value) + "]");
+    reader.FailMember(
+        key, "must be in [" + JsonValueText(min_value) + ", " + JsonValueText(max_value) + "]");
   }
   return value;
 }
@@ -114,9 +117,11 @@ void ReadRenderSettings(const JsonReader& render, RenderSettings& out) {
   const int side = static_cast<int>(std::lround(std::sqrt(std::max(out.samples_per_pixel, 0))));
   if (out.samples_per_pixel < 1 || out.samples_per_pixel > 65536 ||
       side * side != out.samples_per_pixel) {
-    render.FailMember("samples_per_pixel", "must be a square number (1, 4, 9, 16, ...) up to 65536");
+    render.FailMember("samples_per_pixel",
+                      "must be a square number (1, 4, 9, 16, ...) up to 65536");
   }
-  const std::string filter = render.StringOr("pixel_filter", out.gaussian_filter ? "gaussian" : "box");
+  const std::string filter =
+      render.StringOr("pixel_filter", out.gaussian_filter ? "gaussian" : "box");
   if (filter != "box" && filter != "gaussian") {
     render.FailMember("pixel_filter", "expected \"box\" or \"gaussian\"");
   }
@@ -351,22 +356,21 @@ nlohmann::json SceneToJson(const SceneDesc& scene) {
   if (scene.sun.irradiance_W_m2) sun["irradiance_W_m2"] = *scene.sun.irradiance_W_m2;
   if (scene.sun.distance_au) sun["distance_au"] = *scene.sun.distance_au;
   const RenderSettings& r = scene.render;
-  nlohmann::json json = {
-      {"camera", camera},
-      {"sun", sun},
-      {"image", image},
-      {"outputs",
-       {{"image_png", scene.outputs.image_png},
-        {"radiance_tiff", scene.outputs.radiance_tiff},
-        {"electrons_tiff", scene.outputs.electrons_tiff}}},
-      {"render",
-       {{"shadows", r.shadows},
-        {"samples_per_pixel", r.samples_per_pixel},
-        {"pixel_filter", r.gaussian_filter ? "gaussian" : "box"},
-        {"filter_sigma_px", r.filter_sigma_px},
-        {"bounces", r.bounces},
-        {"seed", r.seed},
-        {"min_resolved_diameter_px", r.min_resolved_diameter_px}}}};
+  nlohmann::json json = {{"camera", camera},
+                         {"sun", sun},
+                         {"image", image},
+                         {"outputs",
+                          {{"image_png", scene.outputs.image_png},
+                           {"radiance_tiff", scene.outputs.radiance_tiff},
+                           {"electrons_tiff", scene.outputs.electrons_tiff}}},
+                         {"render",
+                          {{"shadows", r.shadows},
+                           {"samples_per_pixel", r.samples_per_pixel},
+                           {"pixel_filter", r.gaussian_filter ? "gaussian" : "box"},
+                           {"filter_sigma_px", r.filter_sigma_px},
+                           {"bounces", r.bounces},
+                           {"seed", r.seed},
+                           {"min_resolved_diameter_px", r.min_resolved_diameter_px}}}};
   if (scene.sensor) {
     const SensorDesc& sensor = *scene.sensor;
     json["sensor"] = {{"aperture_diameter_m", sensor.aperture_diameter_m},

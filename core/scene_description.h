@@ -85,12 +85,12 @@ struct OutputsDesc {
 };
 
 struct RenderSettings {
-  bool shadows = true;         // trace shadow rays towards the Sun
-  int samples_per_pixel = 1;   // k² stratified samples per pixel; 1 = the pixel centre
+  bool shadows = true;           // trace shadow rays towards the Sun
+  int samples_per_pixel = 1;     // k² stratified samples per pixel; 1 = the pixel centre
   bool gaussian_filter = false;  // false: box filter over the pixel; true: Gaussian
   double filter_sigma_px = 0.5;  // Gaussian filter standard deviation (support ±3σ)
-  int bounces = 0;             // diffuse inter-reflections between surface facets (0: direct)
-  std::uint64_t seed = 0;      // sampling seed; the image depends on nothing else
+  int bounces = 0;               // diffuse inter-reflections between surface facets (0: direct)
+  std::uint64_t seed = 0;        // sampling seed; the image depends on nothing else
   // A body whose projected diameter is below this is not ray traced: its disk-integrated flux
   // is deposited as a point source at its sub-pixel position.
   double min_resolved_diameter_px = 2.0;

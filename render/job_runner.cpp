@@ -23,15 +23,16 @@ std::string IndexName(std::size_t index) {
 }
 
 // Writes the files SampleOutputFiles named, in the same order.
-void WriteSampleOutputs(const SceneDesc& scene, const cv::Mat& radiance,
+void WriteSampleOutputs(const SceneDesc& scene,
+                        const cv::Mat& radiance,
                         const std::vector<std::string>& files) {
   cv::Mat electrons;
   if (scene.sensor) electrons = ElectronsFromRadiance(radiance, scene.camera, *scene.sensor);
   std::size_t next_file = 0;
   if (scene.outputs.image_png) {
-    const cv::Mat dn = scene.sensor
-                           ? QuantizeRadiance(electrons, scene.sensor->full_well_e, scene.image.bit_depth)
-                           : QuantizeRadiance(radiance, scene.RadianceFullScale(), scene.image.bit_depth);
+    const cv::Mat dn =
+        scene.sensor ? QuantizeRadiance(electrons, scene.sensor->full_well_e, scene.image.bit_depth)
+                     : QuantizeRadiance(radiance, scene.RadianceFullScale(), scene.image.bit_depth);
     WritePng(files[next_file++], dn);
   }
   if (scene.outputs.radiance_tiff) WriteFloatTiff(files[next_file++], radiance);
@@ -104,7 +105,8 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
     try {
       frame = renderer.Render(job.scene, job.geometry.samples[i]);
     } catch (const InputError& e) {
-      throw InputError(job.geometry.source_file + ": sample " + std::to_string(i) + ": " + e.what());
+      throw InputError(job.geometry.source_file + ": sample " + std::to_string(i) + ": " +
+                       e.what());
     }
     double max_value = 0;
     cv::minMaxLoc(frame.radiance, nullptr, &max_value);

@@ -21,7 +21,8 @@ double PixelSolidAngle(const CameraModel& camera, const Eigen::Vector2d& pixel) 
   return cos_theta * cos_theta * cos_theta / (camera.fx() * camera.fy());
 }
 
-cv::Mat ElectronsFromRadiance(const cv::Mat& radiance, const CameraModel& camera,
+cv::Mat ElectronsFromRadiance(const cv::Mat& radiance,
+                              const CameraModel& camera,
                               const SensorDesc& sensor) {
   CV_Assert(radiance.type() == CV_32FC1);
   const double aperture_area_m2 =

@@ -13,8 +13,8 @@
 namespace celestim {
 
 inline constexpr double kAstronomicalUnit_m = 1.495978707e11;
-inline constexpr double kSolarRadius_m = 6.957e8;          // IAU 2015 nominal
-inline constexpr double kSolarConstant_W_m2 = 1361.0;      // total solar irradiance at 1 au
+inline constexpr double kSolarRadius_m = 6.957e8;      // IAU 2015 nominal
+inline constexpr double kSolarConstant_W_m2 = 1361.0;  // total solar irradiance at 1 au
 inline constexpr double kPlanck_J_s = 6.62607015e-34;
 inline constexpr double kSpeedOfLight_m_s = 299792458.0;
 
@@ -30,7 +30,8 @@ double PixelSolidAngle(const CameraModel& camera, const Eigen::Vector2d& pixel);
 // Electrons per pixel from radiance (CV_32FC1, W m⁻² sr⁻¹): power through the aperture
 // L · (π D²/4) · Ω_pixel · cos θ, times exposure, transmission and quantum efficiency, divided by
 // the energy h c / λ of a photon at the effective wavelength (one band, no spectrum).
-cv::Mat ElectronsFromRadiance(const cv::Mat& radiance, const CameraModel& camera,
+cv::Mat ElectronsFromRadiance(const cv::Mat& radiance,
+                              const CameraModel& camera,
                               const SensorDesc& sensor);
 
 }  // namespace celestim

@@ -63,17 +63,23 @@ struct BodyEntry {
 // Per-frame, per-body quantities in the camera frame.
 struct BodyInCamera {
   RigidTransform camera_from_body;
-  Eigen::Vector3d sun_dir;          // unit vector towards the Sun's centre
-  double irradiance_W_m2 = 0;       // solar irradiance at the body
-  double sun_angular_radius = 0;    // > 0: sample the solar disk
-  double offset_scale_m = 0;        // magnitude used to scale ray offsets
-  bool resolved = true;             // ray traced (else a point source)
+  Eigen::Vector3d sun_dir;        // unit vector towards the Sun's centre
+  double irradiance_W_m2 = 0;     // solar irradiance at the body
+  double sun_angular_radius = 0;  // > 0: sample the solar disk
+  double offset_scale_m = 0;      // magnitude used to scale ray offsets
+  bool resolved = true;           // ray traced (else a point source)
 };
 
 struct SurfaceHit {
   unsigned body = 0;
   Eigen::Vector3d point;   // camera frame, metres
   Eigen::Vector3d normal;  // camera frame, unit, outward
+};
+
+// Which sample of a pixel is being traced: sample in [0, side²).
+struct SampleIndex {
+  int sample = 0;
+  int side = 1;
 };
 
 struct RayCounts {
@@ -157,8 +163,18 @@ struct Renderer::Impl {
   RTCScene BuildMeshScene(const TriangleMesh& mesh) {
     RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     Check("rtcNewGeometry");
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.NumVertices()));
-    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.NumFaces()));
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry,
+                                                                 RTC_BUFFER_TYPE_VERTEX,
+                                                                 0,
+                                                                 RTC_FORMAT_FLOAT3,
+                                                                 3 * sizeof(float),
+                                                                 mesh.NumVertices()));
+    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry,
+                                                                   RTC_BUFFER_TYPE_INDEX,
+                                                                   0,
+                                                                   RTC_FORMAT_UINT3,
+                                                                   3 * sizeof(unsigned),
+                                                                   mesh.NumFaces()));
     Check("rtcSetNewGeometryBuffer");
     for (std::size_t v = 0; v < mesh.NumVertices(); ++v) {
       for (int k = 0; k < 3; ++k) vertices[3 * v + k] = mesh.vertices_m[v][k];
@@ -191,10 +207,10 @@ struct Renderer::Impl {
       p.camera_from_body = CameraFromBody(sample.camera, sample.bodies[b]);
       p.sun_dir = camera_from_inertial * sample.sun.DirectionFrom(sample.bodies[b].position_m);
       const double sun_distance_m =
-          sample.sun.position_m
-              ? (*sample.sun.position_m - sample.bodies[b].position_m).norm()
-              : frame_scene.sun.distance_au.value_or(1.0) * kAstronomicalUnit_m;
-      p.irradiance_W_m2 = frame_scene.sun.irradiance_W_m2.value_or(SolarIrradianceAt(sun_distance_m));
+          sample.sun.position_m ? (*sample.sun.position_m - sample.bodies[b].position_m).norm()
+                                : frame_scene.sun.distance_au.value_or(1.0) * kAstronomicalUnit_m;
+      p.irradiance_W_m2 =
+          frame_scene.sun.irradiance_W_m2.value_or(SolarIrradianceAt(sun_distance_m));
       p.sun_angular_radius =
           frame_scene.sun.extended_disk ? SolarAngularRadius(sun_distance_m) : 0.0;
       const double range_m = p.camera_from_body.translation.norm();
@@ -241,9 +257,9 @@ struct Renderer::Impl {
     const RigidTransform body_from_camera = placed[b].camera_from_body.Inverse();
     const Eigen::Vector3d origin = body_from_camera.translation;
     int inside_votes = 0;
-    for (const Eigen::Vector3d& dir :
-         {Eigen::Vector3d(0.267, 0.535, 0.802), Eigen::Vector3d(-0.707, 0.1, -0.7),
-          Eigen::Vector3d(0.3, -0.9, 0.316)}) {
+    for (const Eigen::Vector3d& dir : {Eigen::Vector3d(0.267, 0.535, 0.802),
+                                       Eigen::Vector3d(-0.707, 0.1, -0.7),
+                                       Eigen::Vector3d(0.3, -0.9, 0.316)}) {
       const Eigen::Vector3d d = dir.normalized();
       RTCRayHit ray_hit = MakeRayHit(origin, d);
       RTCIntersectContext context;
@@ -268,8 +284,10 @@ struct Renderer::Impl {
 
   // ---- Tracing -------------------------------------------------------------------------------
 
-  bool Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
-                 RTCIntersectContext& context, SurfaceHit& hit) const {
+  bool Intersect(const Eigen::Vector3d& origin,
+                 const Eigen::Vector3d& dir,
+                 RTCIntersectContext& context,
+                 SurfaceHit& hit) const {
     RTCRayHit ray_hit = MakeRayHit(origin, dir);
     rtcIntersect1(top, &context, &ray_hit);
     if (ray_hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
@@ -282,7 +300,8 @@ struct Renderer::Impl {
     return true;
   }
 
-  bool Occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+  bool Occluded(const Eigen::Vector3d& origin,
+                const Eigen::Vector3d& dir,
                 RTCIntersectContext& context) const {
     RTCRayHit ray_hit = MakeRayHit(origin, dir);
     rtcOccluded1(top, &context, &ray_hit.ray);
@@ -297,14 +316,19 @@ struct Renderer::Impl {
   }
 
   // Radiance scattered by `hit` towards unit `to_viewer` under direct sunlight.
-  double DirectRadiance(const SurfaceHit& hit, const Eigen::Vector3d& to_viewer,
-                        SampleStream& stream, RTCIntersectContext& shadow_context,
+  // `depth` numbers the path vertex (0: the camera ray's hit), so each gets its own strata.
+  double DirectRadiance(const SurfaceHit& hit,
+                        const Eigen::Vector3d& to_viewer,
+                        const SampleIndex& index,
+                        int depth,
+                        SampleStream& stream,
+                        RTCIntersectContext& shadow_context,
                         RayCounts& counts) const {
     const BodyInCamera& p = placed[hit.body];
     Eigen::Vector3d sun = p.sun_dir;
     if (p.sun_angular_radius > 0) {
-      const double u1 = stream.Next(), u2 = stream.Next();
-      sun = UniformCone(p.sun_dir, p.sun_angular_radius, u1, u2);
+      const Eigen::Vector2d u = StratifiedPair(index.sample, index.side, 2 * depth + 1, stream);
+      sun = UniformCone(p.sun_dir, p.sun_angular_radius, u.x(), u.y());
     }
     const double mu0 = hit.normal.dot(sun);
     const double mu = hit.normal.dot(to_viewer);
@@ -319,33 +343,40 @@ struct Renderer::Impl {
   }
 
   // Radiance along one camera ray (direct light plus `bounces` diffuse inter-reflections).
-  double TraceCameraRay(const Eigen::Vector3d& dir, SampleStream& stream,
-                        RTCIntersectContext& primary_context, RTCIntersectContext& context,
-                        RayCounts& counts, bool& hit_any) const {
+  double TraceCameraRay(const Eigen::Vector3d& dir,
+                        const SampleIndex& index,
+                        SampleStream& stream,
+                        RTCIntersectContext& primary_context,
+                        RTCIntersectContext& context,
+                        RayCounts& counts,
+                        bool& hit_any) const {
     ++counts.primary;
     SurfaceHit hit;
     if (!Intersect(Eigen::Vector3d::Zero(), dir, primary_context, hit)) return 0.0;
     hit_any = true;
     Eigen::Vector3d to_viewer = -dir;
-    double radiance = DirectRadiance(hit, to_viewer, stream, context, counts);
+    double radiance = DirectRadiance(hit, to_viewer, index, 0, stream, context, counts);
     double throughput = 1.0;
     for (int bounce = 0; bounce < scene->render.bounces; ++bounce) {
       // Cosine-weighted incoming direction: the estimator weight is BRDF·cos/pdf = (I/F)/μᵢ.
       Eigen::Vector3d t1, t2;
       OrthonormalBasis(hit.normal, t1, t2);
-      const Eigen::Vector3d local = CosineHemisphere(stream.Next(), stream.Next());
+      const Eigen::Vector2d u = StratifiedPair(index.sample, index.side, 2 * bounce + 2, stream);
+      const Eigen::Vector3d local = CosineHemisphere(u.x(), u.y());
       const Eigen::Vector3d incoming = local.x() * t1 + local.y() * t2 + local.z() * hit.normal;
       const double mu_i = local.z();
       const double mu_v = hit.normal.dot(to_viewer);
       if (mu_i <= 1e-9 || mu_v <= 0) break;
-      throughput *= bodies[hit.body].model->RadianceFactor(mu_i, mu_v, incoming.dot(to_viewer)) / mu_i;
+      throughput *=
+          bodies[hit.body].model->RadianceFactor(mu_i, mu_v, incoming.dot(to_viewer)) / mu_i;
       if (!(throughput > 0)) break;
       ++counts.bounce;
       SurfaceHit next;
       if (!Intersect(OffsetOrigin(hit), incoming, context, next)) break;
       to_viewer = -incoming;
       hit = next;
-      radiance += throughput * DirectRadiance(hit, to_viewer, stream, context, counts);
+      radiance +=
+          throughput * DirectRadiance(hit, to_viewer, index, bounce + 1, stream, context, counts);
     }
     return radiance;
   }
@@ -370,13 +401,13 @@ struct Renderer::Impl {
       return;
     }
     BodyEntry& body = bodies[b];
-    if (!body.sphere_intensity) body.sphere_intensity = std::make_unique<SphereIntensityTable>(*body.model);
+    if (!body.sphere_intensity)
+      body.sphere_intensity = std::make_unique<SphereIntensityTable>(*body.model);
     const double phase_rad = std::acos(std::clamp(p.sun_dir.dot(to_camera), -1.0, 1.0));
     const double radius_m = meshes[body.mesh_index].equivalent_radius_m;
     // Irradiance at the aperture: E · R² · I(g) / d², with I the intensity of a unit sphere.
-    const double irradiance_at_camera =
-        p.irradiance_W_m2 * radius_m * radius_m * (*body.sphere_intensity)(phase_rad) /
-        (range_m * range_m);
+    const double irradiance_at_camera = p.irradiance_W_m2 * radius_m * radius_m *
+                                        (*body.sphere_intensity)(phase_rad) / (range_m * range_m);
     const double x = pixel->x() - 0.5, y = pixel->y() - 0.5;  // pixel-centre coordinates
     const int col0 = static_cast<int>(std::floor(x)), row0 = static_cast<int>(std::floor(y));
     const double fx = x - col0, fy = y - row0;
@@ -386,7 +417,8 @@ struct Renderer::Impl {
         if (row < 0 || col < 0 || row >= radiance.rows || col >= radiance.cols) continue;
         const double weight = (dc ? fx : 1 - fx) * (dr ? fy : 1 - fy);
         const double solid_angle = PixelSolidAngle(camera, {col + 0.5, row + 0.5});
-        radiance.at<float>(row, col) += static_cast<float>(weight * irradiance_at_camera / solid_angle);
+        radiance.at<float>(row, col) +=
+            static_cast<float>(weight * irradiance_at_camera / solid_angle);
       }
     }
   }
@@ -398,8 +430,10 @@ Renderer::~Renderer() = default;
 int Renderer::NumBodies() const { return static_cast<int>(impl_->bodies.size()); }
 int Renderer::NumMeshes() const { return static_cast<int>(impl_->meshes.size()); }
 
-int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh, const ReflectanceDesc& material,
-                      int pass_index, const std::string& name) {
+int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh,
+                      const ReflectanceDesc& material,
+                      int pass_index,
+                      const std::string& name) {
   if (!mesh || mesh->NumFaces() == 0) throw InputError("body '" + name + "': empty mesh");
   BodyEntry body;
   body.name = name;
@@ -462,11 +496,17 @@ RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sam
                   oy = ((s / side) + stream.Next()) / side;
                 }
                 const double dx = (ox - 0.5) * footprint_px, dy = (oy - 0.5) * footprint_px;
-                const double weight =
-                    settings.gaussian_filter ? std::exp(-(dx * dx + dy * dy) * inv_two_sigma2) : 1.0;
+                const double weight = settings.gaussian_filter
+                                          ? std::exp(-(dx * dx + dy * dy) * inv_two_sigma2)
+                                          : 1.0;
                 const Eigen::Vector3d dir = camera.Unproject({col + 0.5 + dx, row + 0.5 + dy});
-                sum += weight *
-                       impl.TraceCameraRay(dir, stream, primary_context, context, counts, hit_any);
+                sum += weight * impl.TraceCameraRay(dir,
+                                                    SampleIndex{s, side},
+                                                    stream,
+                                                    primary_context,
+                                                    context,
+                                                    counts,
+                                                    hit_any);
                 weight_sum += weight;
               }
               out[col] = static_cast<float>(sum / weight_sum);

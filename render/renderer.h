@@ -33,9 +33,9 @@ struct RenderStats {
   std::size_t primary_rays = 0;
   std::size_t shadow_rays = 0;
   std::size_t bounce_rays = 0;
-  std::size_t hit_pixels = 0;     // pixels where at least one primary sample hit a body
-  std::size_t point_bodies = 0;   // unresolved bodies deposited as point sources
-  double seconds = 0;             // wall time of Render()
+  std::size_t hit_pixels = 0;    // pixels where at least one primary sample hit a body
+  std::size_t point_bodies = 0;  // unresolved bodies deposited as point sources
+  double seconds = 0;            // wall time of Render()
   std::size_t TotalRays() const { return primary_rays + shadow_rays + bounce_rays; }
 };
 
@@ -54,8 +54,10 @@ class Renderer {
 
   // Adds a body; builds its BVH unless `mesh` was added before. Returns its index, which is its
   // position in GeometrySample::bodies. Throws InputError for an unknown reflectance model.
-  int AddBody(std::shared_ptr<const TriangleMesh> mesh, const ReflectanceDesc& material,
-              int pass_index, const std::string& name = "body");
+  int AddBody(std::shared_ptr<const TriangleMesh> mesh,
+              const ReflectanceDesc& material,
+              int pass_index,
+              const std::string& name = "body");
   int NumBodies() const;
   // Number of distinct BVHs (meshes shared by several bodies count once).
   int NumMeshes() const;

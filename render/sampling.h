@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <numeric>
 
 namespace celestim {
 
@@ -34,6 +35,21 @@ class SampleStream {
   std::uint64_t counter_ = 0;
 };
 
+// Stratified pair in [0, 1)² for one sampling dimension (sun disk, a bounce, ...) of sample
+// `index` out of side² samples. Each dimension visits the side × side strata in its own order
+// (an affine permutation p = a·index + b mod side², a coprime to side²), so that dimensions do
+// not correlate with each other or with the pixel position.
+inline Eigen::Vector2d StratifiedPair(int index, int side, int dimension, SampleStream& stream) {
+  const double u1 = stream.Next(), u2 = stream.Next();
+  if (side <= 1) return {u1, u2};
+  const std::uint64_t n = static_cast<std::uint64_t>(side) * side;
+  std::uint64_t a = 2 * (MixBits(0x5151u + dimension) % n) + 1;
+  while (std::gcd(a, n) != 1) a += 2;
+  const std::uint64_t p =
+      (a * static_cast<std::uint64_t>(index) + MixBits(0xabcdu + dimension)) % n;
+  return {(static_cast<double>(p % side) + u1) / side, (static_cast<double>(p / side) + u2) / side};
+}
+
 // Cosine-weighted direction about +Z from two uniforms (pdf cos θ / π).
 inline Eigen::Vector3d CosineHemisphere(double u1, double u2) {
   const double r = std::sqrt(u1);
@@ -51,7 +67,9 @@ inline void OrthonormalBasis(const Eigen::Vector3d& n, Eigen::Vector3d& t1, Eige
 }
 
 // A direction uniformly distributed over the cone of half-angle `radius_rad` about unit `axis`.
-inline Eigen::Vector3d UniformCone(const Eigen::Vector3d& axis, double radius_rad, double u1,
+inline Eigen::Vector3d UniformCone(const Eigen::Vector3d& axis,
+                                   double radius_rad,
+                                   double u1,
                                    double u2) {
   const double cos_max = std::cos(radius_rad);
   const double cos_theta = 1.0 - u1 * (1.0 - cos_max);

@@ -14,6 +14,7 @@ celestim_add_test(
   SRCS render/lambert_sphere_test.cpp
        render/scene_precision_test.cpp
        render/corto_render_test.cpp
+       render/render_features_test.cpp
   LINK_LIBS celestim::render opencv_imgproc)
 
 celestim_add_test(
