@@ -190,21 +190,23 @@ ProceduralAsteroidOptions ReadProcedural(const JsonReader& p) {
   return o;
 }
 
+// A relative path resolved against the directory of the config file that names it.
+std::string ResolveExistingFile(const JsonReader& field,
+                                const std::string& config_file,
+                                const std::string& what) {
+  std::filesystem::path path = field.AsString();
+  if (path.is_relative()) path = std::filesystem::path(config_file).parent_path() / path;
+  if (!std::filesystem::is_regular_file(path)) field.Fail(what + " not found: " + path.string());
+  return path.string();
+}
+
 ShapeDesc ReadShape(const JsonReader& shape, const std::string& body_file) {
   const int given = shape.Has("file") + shape.Has("procedural") + shape.Has("sphere");
   if (given != 1) shape.Fail("give exactly one of file, procedural or sphere");
   ShapeDesc result;
   if (shape.Has("file")) {
     result.kind = ShapeDesc::Kind::kFile;
-    const JsonReader file = shape.Child("file");
-    std::filesystem::path mesh_path = file.AsString();
-    if (mesh_path.is_relative()) {
-      mesh_path = std::filesystem::path(body_file).parent_path() / mesh_path;
-    }
-    if (!std::filesystem::is_regular_file(mesh_path)) {
-      file.Fail("mesh file not found: " + mesh_path.string());
-    }
-    result.file = mesh_path.string();
+    result.file = ResolveExistingFile(shape.Child("file"), body_file, "mesh file");
     result.scale_to_m = PositiveMember(shape, "scale_to_m", 1.0);
   } else if (shape.Has("procedural")) {
     result.kind = ShapeDesc::Kind::kProcedural;
@@ -221,6 +223,27 @@ ShapeDesc ReadShape(const JsonReader& shape, const std::string& body_file) {
   }
   shape.CheckAllKeysRead();
   return result;
+}
+
+TextureDesc ReadTexture(const JsonReader& map, const std::string& body_file) {
+  TextureDesc texture;
+  texture.file = ResolveExistingFile(map.Child("file"), body_file, "albedo map");
+  const std::string mapping = map.StringOr("mapping", "equirectangular");
+  if (mapping == "uv") {
+    texture.mapping = TextureDesc::Mapping::kUv;
+  } else if (mapping != "equirectangular") {
+    map.FailMember("mapping", "expected \"equirectangular\" or \"uv\"");
+  }
+  texture.scale = map.NumberOr("scale", texture.scale);
+  if (!(texture.scale > 0)) map.FailMember("scale", "must be positive");
+  const std::string range = map.StringOr("longitude_range", "0_360");
+  if (range == "-180_180") {
+    texture.longitude_from_zero = false;
+  } else if (range != "0_360") {
+    map.FailMember("longitude_range", "expected \"0_360\" or \"-180_180\"");
+  }
+  map.CheckAllKeysRead();
+  return texture;
 }
 
 ReflectanceDesc ReadMaterial(const JsonReader& material) {
@@ -328,6 +351,7 @@ BodyDesc ReadBody(const nlohmann::json& json, const std::string& file) {
   }
   body.shape = ReadShape(root.Child("shape"), file);
   body.material = ReadMaterial(root.Child("material"));
+  if (auto map = root.OptionalChild("albedo_map")) body.albedo_map = ReadTexture(*map, file);
   root.CheckAllKeysRead();
   return body;
 }
@@ -426,10 +450,19 @@ nlohmann::json BodyToJson(const BodyDesc& body) {
   }
   nlohmann::json material = {{"model", body.material.model}};
   for (const auto& [name, value] : body.material.parameters) material[name] = value;
-  return {{"name", body.name},
-          {"pass_index", body.pass_index},
-          {"shape", shape},
-          {"material", material}};
+  nlohmann::json json = {{"name", body.name},
+                         {"pass_index", body.pass_index},
+                         {"shape", shape},
+                         {"material", material}};
+  if (body.albedo_map) {
+    const TextureDesc& map = *body.albedo_map;
+    json["albedo_map"] = {
+        {"file", map.file},
+        {"mapping", map.mapping == TextureDesc::Mapping::kUv ? "uv" : "equirectangular"},
+        {"scale", map.scale},
+        {"longitude_range", map.longitude_from_zero ? "0_360" : "-180_180"}};
+  }
+  return json;
 }
 
 }  // namespace celestim

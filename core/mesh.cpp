@@ -48,6 +48,30 @@ void CheckFaceIndices(const TriangleMesh& mesh, const std::string& source) {
   }
 }
 
+void CheckTexcoordIndices(const TriangleMesh& mesh, const std::string& source) {
+  if (!mesh.HasTexcoords()) return;
+  if (mesh.face_texcoords.size() != mesh.faces.size()) {
+    throw InputError(source + ": " + std::to_string(mesh.face_texcoords.size()) +
+                     " faces have texture coordinates, but the mesh has " +
+                     std::to_string(mesh.faces.size()) + " faces");
+  }
+  const auto num_texcoords = static_cast<long long>(mesh.texcoords.size());
+  for (std::size_t f = 0; f < mesh.face_texcoords.size(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const long long index = mesh.face_texcoords[f][k];
+      if (index >= -1 && index < num_texcoords) continue;
+      throw InputError(source + ": face " + std::to_string(f) + " has texture coordinate index " +
+                       std::to_string(index) + " outside [0, " + std::to_string(num_texcoords) +
+                       ")");
+    }
+  }
+  for (std::size_t t = 0; t < mesh.texcoords.size(); ++t) {
+    if (!std::isfinite(mesh.texcoords[t].x()) || !std::isfinite(mesh.texcoords[t].y())) {
+      throw InputError(source + ": texture coordinate " + std::to_string(t) + " is not finite");
+    }
+  }
+}
+
 bool IsDegenerate(const TriangleMesh& mesh, const Eigen::Vector3i& face, double min_area) {
   if (face[0] == face[1] || face[1] == face[2] || face[2] == face[0]) return true;
   // Double precision: the cross product of float edges of a small face loses the area otherwise.
@@ -109,13 +133,19 @@ MeshCleanReport CheckAndCleanMesh(TriangleMesh& mesh, const std::string& source)
 
   const double radius = mesh.BoundingRadius();
   const double min_area = kDegenerateAreaFraction * radius * radius;
-  const auto kept_end =
-      std::remove_if(mesh.faces.begin(), mesh.faces.end(), [&](const Eigen::Vector3i& face) {
-        return IsDegenerate(mesh, face, min_area);
-      });
+  CheckTexcoordIndices(mesh, source);
+  // Compact in place, keeping the per-face texture coordinates aligned with the faces.
+  std::size_t kept = 0;
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    if (IsDegenerate(mesh, mesh.faces[f], min_area)) continue;
+    mesh.faces[kept] = mesh.faces[f];
+    if (mesh.HasTexcoords()) mesh.face_texcoords[kept] = mesh.face_texcoords[f];
+    ++kept;
+  }
   MeshCleanReport report;
-  report.degenerate_faces_dropped = static_cast<std::size_t>(mesh.faces.end() - kept_end);
-  mesh.faces.erase(kept_end, mesh.faces.end());
+  report.degenerate_faces_dropped = mesh.faces.size() - kept;
+  mesh.faces.resize(kept);
+  if (mesh.HasTexcoords()) mesh.face_texcoords.resize(kept);
 
   if (mesh.faces.empty()) {
     std::ostringstream message;
@@ -129,6 +159,7 @@ MeshCleanReport CheckAndCleanMesh(TriangleMesh& mesh, const std::string& source)
   // point inwards and the body would render black, so turn every face around.
   if (IsClosed(mesh) && SignedVolumeTimesSix(mesh) < 0) {
     for (Eigen::Vector3i& face : mesh.faces) std::swap(face[1], face[2]);
+    for (Eigen::Vector3i& corners : mesh.face_texcoords) std::swap(corners[1], corners[2]);
     report.winding_flipped = true;
   }
   return report;

@@ -19,6 +19,13 @@ namespace celestim {
 struct TriangleMesh {
   std::vector<Eigen::Vector3f> vertices_m;  // body-fixed frame, metres
   std::vector<Eigen::Vector3i> faces;       // 0-based vertex indices, CCW from outside
+  // Optional texture coordinates (OBJ `vt`, u right, v up): face_texcoords[f][k] indexes
+  // texcoords for corner k of face f, −1 where a corner has none. Both empty when the mesh has
+  // no texture coordinates; otherwise face_texcoords has one entry per face.
+  std::vector<Eigen::Vector2f> texcoords;
+  std::vector<Eigen::Vector3i> face_texcoords;
+
+  bool HasTexcoords() const { return !face_texcoords.empty(); }
 
   std::size_t NumFaces() const { return faces.size(); }
   std::size_t NumVertices() const { return vertices_m.size(); }

@@ -177,7 +177,8 @@ void AppendObjShapeFaces(const tinyobj::mesh_t& shape_mesh,
                          int num_vertices,
                          const std::string& path,
                          std::size_t* polygon,
-                         std::vector<Eigen::Vector3i>* faces) {
+                         std::vector<Eigen::Vector3i>* faces,
+                         std::vector<Eigen::Vector3i>* face_texcoords) {
   // num_face_vertices is an unsigned char, so a polygon of 256 or more vertices wraps around and
   // its count no longer matches the index list.
   std::size_t total = 0;
@@ -195,6 +196,9 @@ void AppendObjShapeFaces(const tinyobj::mesh_t& shape_mesh,
     for (unsigned k = 1; k + 1 < n; ++k) {
       faces->emplace_back(
           corners[0].vertex_index, corners[k].vertex_index, corners[k + 1].vertex_index);
+      // tinyobjloader gives −1 for a corner without `vt`.
+      face_texcoords->emplace_back(
+          corners[0].texcoord_index, corners[k].texcoord_index, corners[k + 1].texcoord_index);
     }
     offset += n;
     ++*polygon;
@@ -717,7 +721,18 @@ LoadedMesh LoadObj(const std::string& path) {
   const int num_vertices = static_cast<int>(mesh.vertices_m.size());
   std::size_t polygon = 0;
   for (const tinyobj::shape_t& shape : reader.GetShapes()) {
-    AppendObjShapeFaces(shape.mesh, num_vertices, path, &polygon, &mesh.faces);
+    AppendObjShapeFaces(
+        shape.mesh, num_vertices, path, &polygon, &mesh.faces, &mesh.face_texcoords);
+  }
+  const std::vector<float>& uv = reader.GetAttrib().texcoords;
+  for (std::size_t i = 0; i + 1 < uv.size(); i += 2) mesh.texcoords.emplace_back(uv[i], uv[i + 1]);
+  const bool any_texcoord = std::any_of(
+      mesh.face_texcoords.begin(), mesh.face_texcoords.end(), [](const Eigen::Vector3i& c) {
+        return c[0] >= 0 || c[1] >= 0 || c[2] >= 0;
+      });
+  if (!any_texcoord) {
+    mesh.face_texcoords.clear();
+    mesh.texcoords.clear();
   }
   const std::size_t short_polygons = CountOccurrences(reader.Warning(), "Degenerated face");
   loaded.report = CheckAndCleanMesh(mesh, path);

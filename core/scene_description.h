@@ -39,13 +39,31 @@ struct ReflectanceDesc {
   double Parameter(const std::string& name) const { return parameters.at(name); }
 };
 
+// A map that scales the radiance factor I/F of a body's reflectance model point by point:
+// I/F = I/F_model · scale · texel, texel = DN / (2^bits − 1) for 8/16-bit images, or the value of
+// a float image. Colour images are read as their luminance.
+struct TextureDesc {
+  enum class Mapping {
+    kEquirectangular,  // longitude/latitude of the body-fixed frame: column 0 at the west edge
+                       // of the longitude range, row 0 at +90° latitude
+    kUv,               // the mesh's texture coordinates (OBJ vt; v = 0 at the bottom row)
+  };
+  std::string file;
+  Mapping mapping = Mapping::kEquirectangular;
+  double scale = 1.0;
+  // Equirectangular only: longitudes (east-positive, atan2(y, x)) span [0°, 360°) when true,
+  // [−180°, 180°) when false.
+  bool longitude_from_zero = true;
+};
+
 struct BodyDesc {
   std::string name = "body";
   ShapeDesc shape;
   ReflectanceDesc material;
-  int pass_index = 1;             // instance id in labels; 0 is the background
-  bool pass_index_given = false;  // set in the Body JSON (else a CORTO scene may set it)
-  std::string source_file;        // the Body JSON it came from ("" when built in code)
+  std::optional<TextureDesc> albedo_map;  // loaded only when given
+  int pass_index = 1;                     // instance id in labels; 0 is the background
+  bool pass_index_given = false;          // set in the Body JSON (else a CORTO scene may set it)
+  std::string source_file;                // the Body JSON it came from ("" when built in code)
 };
 
 // ---- Scene ----------------------------------------------------------------------------------

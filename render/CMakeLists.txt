@@ -5,5 +5,6 @@ celestim_add_library(
        photometry.cpp
        radiometry.cpp
        renderer.cpp
+       texture.cpp
   PUBLIC_LINK_LIBS celestim::core opencv_core
-  PRIVATE_LINK_LIBS embree TBB::tbb spdlog::spdlog)
+  PRIVATE_LINK_LIBS embree TBB::tbb spdlog::spdlog opencv_imgproc)

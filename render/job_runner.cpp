@@ -7,7 +7,9 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 
+#include "core/config_io.h"
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/progress.h"
@@ -63,24 +65,30 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
   JobRunResult result;
   const auto build_start = std::chrono::steady_clock::now();
   Renderer renderer(options.num_threads);
+  // Bodies with the same shape share one mesh and so one BVH (e.g. a swarm of boulders).
+  std::map<std::string, std::shared_ptr<const TriangleMesh>> meshes_by_shape;
   for (const BodyDesc& body : job.bodies) {
-    MeshCleanReport report;
-    auto mesh = BuildBodyMesh(body, &report);
-    if (report.degenerate_faces_dropped > 0) {
-      spdlog::warn(
-          "{}: dropped {} degenerate triangles", body.name, report.degenerate_faces_dropped);
-    }
-    if (report.winding_flipped) {
-      spdlog::warn("{}: faces wind clockwise seen from outside (negative volume); turned around",
-                   body.name);
+    const std::string shape_key = BodyToJson(body)["shape"].dump();
+    auto& mesh = meshes_by_shape[shape_key];
+    if (!mesh) {
+      MeshCleanReport report;
+      mesh = BuildBodyMesh(body, &report);
+      if (report.degenerate_faces_dropped > 0) {
+        spdlog::warn(
+            "{}: dropped {} degenerate triangles", body.name, report.degenerate_faces_dropped);
+      }
+      if (report.winding_flipped) {
+        spdlog::warn("{}: faces wind clockwise seen from outside (negative volume); turned around",
+                     body.name);
+      }
+      result.total_faces += mesh->NumFaces();
     }
     spdlog::info("body '{}': {} faces, {} vertices, bounding radius {:.6g} m",
                  body.name,
                  mesh->NumFaces(),
                  mesh->NumVertices(),
                  mesh->BoundingRadius());
-    result.total_faces += mesh->NumFaces();
-    renderer.AddBody(std::move(mesh), body.material, body.pass_index, body.name);
+    renderer.AddBody(mesh, body);
   }
   result.build_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();

@@ -217,7 +217,7 @@ HapkeModel::HapkeModel(const HapkeParameters& parameters)
       cot_theta_(1.0 / tan_theta_),
       chi_(1.0 / std::sqrt(1.0 + kPi * tan_theta_ * tan_theta_)) {}
 
-// Hapke 1984 eqs. 46–51 (Hapke 2012 sec. 12.3.4); photometry.md section 7.
+// Hapke 1984 roughness correction, as written in photometry.md section 7.
 HapkeModel::Roughness HapkeModel::RoughSurface(double mu0, double mu, double cos_phase) const {
   if (!(p_.theta_bar_rad > 0.0)) return {mu0, mu, 1.0};
   const RoughnessTerms in = MakeRoughnessTerms(mu0, tan_theta_, cot_theta_, chi_);

@@ -57,8 +57,10 @@ class LommelSeeligerModel final : public ReflectanceModel {
 // Disk-resolved ROLO model (Buratti et al. 2011 phase function; Takir et al. 2015; Golish et al.
 // 2021; photometry.md section 3a):
 //   I/F = μ₀/(μ₀ + μ)·max(0, C₀e^{−C₁g} + A₀ + A₁g + A₂g² + A₃g³ + A₄g⁴),  g in degrees.
-// The max(0, …) is ours: the fitted polynomials turn negative at phase angles beyond the fit
-// (Bennu's near 150°), where the surface must come out black rather than negative.
+// The max(0, …) is ours: a fitted polynomial can turn negative outside the phase range of its fit,
+// where the surface must come out black rather than negative. (Bennu's stays positive but rises
+// again beyond its minimum at g ≈ 91°, to 0.28 at 170°, three times its g = 0 value: an
+// extrapolation, not an observation.)
 struct RoloCoefficients {
   double c0 = 0.0101;  // opposition surge amplitude (Bennu MapCam pan, Golish et al. 2021)
   double c1_per_deg = 0.2729;
@@ -120,7 +122,7 @@ class LinearAkimovModel final : public ReflectanceModel {
 //   I/F = A·f(g)·[2L(g)·μ₀/(μ₀ + μ) + (1 − L(g))·μ₀],
 //   L(g) = 1 + l₁g + l₂g² + l₃g³,  f(g) = exp(βg + γg² + δg³),  g in degrees.
 // L is clamped to [0, 1], its physical range (L = 1: doubled Lommel–Seeliger, L = 0: Lambert).
-// The McEwen lunar cubic falls below 0 beyond g ≈ 105°, where the unclamped bracket would turn
+// The McEwen lunar cubic falls below 0 beyond g ≈ 103.9°, where the unclamped bracket would turn
 // negative near the limb; clamped, the surface is Lambertian there.
 struct LunarLambertLimbPolynomial {
   double l1_per_deg = -0.019;  // McEwen lunar values
@@ -143,8 +145,8 @@ class LunarLambertModel final : public ReflectanceModel {
 // photometry.md section 6):
 //   I/F = π·A_M·10^{−0.4(βg + γg² + δg³)}·μ₀^k·μ^{k−1},  k = k₀ + b·g,  g in degrees.
 // k is clamped to ≥ 0. For k < 1, μ^{k−1} diverges at the limb; there μ is replaced by
-// max(μ, kMinnaertLimbMu) in that factor only (e ≤ 89.94°; the limb pixels this touches carry a
-// negligible share of a body's light). k = 1 is Lambert with albedo π·A_M.
+// max(μ, kMinnaertLimbMu) in that factor only, which acts beyond e = 89.94° on a sliver of limb
+// carrying a negligible share of a body's light. k = 1 is Lambert with albedo π·A_M.
 inline constexpr double kMinnaertLimbMu = 1e-3;
 
 class MinnaertModel final : public ReflectanceModel {
@@ -160,7 +162,8 @@ class MinnaertModel final : public ReflectanceModel {
 };
 
 // Hapke's isotropic multiple-scattering approximation with both opposition effects, porosity and
-// macroscopic roughness (photometry.md section 7; Hapke 1984, 2002, 2008, 2012 ch. 12):
+// macroscopic roughness (photometry.md section 7; Hapke 1984, Icarus 59; Hapke 2002, Icarus 157;
+// Hapke 2008, Icarus 195; Hapke 2012, Theory of Reflectance and Emittance Spectroscopy, ch. 12):
 //   r = K·(w/4π)·μ₀ₑ/(μ₀ₑ + μₑ)·{p(g)[1 + B_S(g)] + [H(μ₀ₑ/K)H(μₑ/K) − 1]}·[1 + B_C(g)]·S,
 //   I/F = π·r.
 // - p(g) = (1 − c)·HG(b) + c·HG(−b), HG(b) = (1 − b²)/(1 + 2b cos g + b²)^{3/2}; b < 0 is
@@ -170,7 +173,7 @@ class MinnaertModel final : public ReflectanceModel {
 // - H: Hapke 2002 approximation (HapkeH below).
 // - K = −ln(1 − 1.209φ^{2/3})/(1.209φ^{2/3}) (Hapke 2008), φ the filling factor (volume fraction
 //   of solids, 1 − porosity); φ = 0 gives K = 1, the classical model.
-// - Roughness (Hapke 1984 eqs. 46–51): μ₀ₑ, μₑ and S from i, e, the mean slope θ̄ and the azimuth
+// - Roughness (Hapke 1984): μ₀ₑ, μₑ and S from i, e, the mean slope θ̄ and the azimuth
 //   ψ between the incidence and emission planes, cos g = cos i cos e + sin i sin e cos ψ (ψ = 0
 //   when i or e is 0). θ̄ = 0 gives S = 1, μ₀ₑ = μ₀, μₑ = μ.
 struct HapkeParameters {

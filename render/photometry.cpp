@@ -7,7 +7,9 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/errors.h"
 #include "core/reflectance_catalog.h"
@@ -21,7 +23,29 @@ constexpr double kRadPerDeg = kPi / 180.0;
 
 // ---- Parameters -----------------------------------------------------------------------------
 
-// A material's parameters completed with catalog defaults and checked against catalog ranges.
+std::string NumberText(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
+// The value of one parameter: given, else the catalog default; checked against the range.
+double ResolveParameter(const ReflectanceDesc& material, const ReflectanceParameterSpec& spec) {
+  const auto given = material.parameters.find(spec.name);
+  if (given == material.parameters.end() && !spec.default_value) {
+    throw InputError("reflectance model " + material.model + " needs parameter " + spec.name);
+  }
+  const double value = given != material.parameters.end() ? given->second : *spec.default_value;
+  if (!(value >= spec.min_value && value <= spec.max_value)) {
+    throw InputError("reflectance model " + material.model + ": parameter " + spec.name + " = " +
+                     NumberText(value) + " is outside [" + NumberText(spec.min_value) + ", " +
+                     NumberText(spec.max_value) + "]");
+  }
+  return value;
+}
+
+// A material's parameters completed with catalog defaults and checked against the catalog: the
+// same rules the config reader applies, for materials built in code.
 class ResolvedParameters {
  public:
   explicit ResolvedParameters(const ReflectanceDesc& material) {
@@ -30,28 +54,15 @@ class ResolvedParameters {
     if (model == models.end()) {
       throw InputError("unknown reflectance model: " + material.model);
     }
+    const std::vector<ReflectanceParameterSpec>& specs = model->second;
     for (const auto& [name, value] : material.parameters) {
-      const bool known = std::any_of(
-          model->second.begin(), model->second.end(), [&](const ReflectanceParameterSpec& s) {
-            return s.name == name;
-          });
-      if (!known) {
+      const auto is_named = [&](const ReflectanceParameterSpec& s) { return s.name == name; };
+      if (std::none_of(specs.begin(), specs.end(), is_named)) {
         throw InputError("reflectance model " + material.model + " has no parameter " + name);
       }
     }
-    for (const ReflectanceParameterSpec& spec : model->second) {
-      const auto given = material.parameters.find(spec.name);
-      if (given == material.parameters.end() && !spec.default_value) {
-        throw InputError("reflectance model " + material.model + " needs parameter " + spec.name);
-      }
-      const double value = given != material.parameters.end() ? given->second : *spec.default_value;
-      if (!(value >= spec.min_value && value <= spec.max_value)) {
-        throw InputError("reflectance model " + material.model + ": parameter " + spec.name +
-                         " = " + std::to_string(value) + " is outside [" +
-                         std::to_string(spec.min_value) + ", " + std::to_string(spec.max_value) +
-                         "]");
-      }
-      values_[spec.name] = value;
+    for (const ReflectanceParameterSpec& spec : specs) {
+      values_[spec.name] = ResolveParameter(material, spec);
     }
   }
 
@@ -212,23 +223,20 @@ double SphereIntensity(const ReflectanceModel& model, double phase_rad) {
 SphereIntensityTable::SphereIntensityTable(const ReflectanceModel& model, int samples)
     : step_(1.0 / (std::max(samples, kMinTableSamples) - 1)) {
   const int n = std::max(samples, kMinTableSamples);
-  values_.resize(n);
-  for (int k = 0; k < n; ++k) values_[k] = SphereIntensity(model, TablePhase(k * step_));
-  // I(π) = 0; every other sample positive allows log interpolation.
-  log_space_ = std::all_of(values_.begin(), values_.end() - 1, [](double v) { return v > 0.0; });
-  std::vector<double> f(n);
-  for (int k = 0; k < n; ++k) f[k] = log_space_ ? std::log(std::max(values_[k], 1e-300)) : values_[k];
-  nodes_ = f;
-  slopes_.resize(n);
-  // The table variable u reflects g about 0 (g(−u) = g(u)), so f is even there and samples at −k
-  // equal those at +k; at the far end one-sided differences serve.
-  auto at = [&](int k) { return f[std::abs(k)]; };
-  for (int k = 0; k < n; ++k) {
-    if (k + 2 < n) {
-      slopes_[k] = (at(k - 2) - 8.0 * at(k - 1) + 8.0 * at(k + 1) - at(k + 2)) / 12.0;
-    } else {
-      slopes_[k] = 0.5 * (3.0 * f[k] - 4.0 * f[k - 1] + f[k - 2]);
-    }
+  std::vector<double> values(n);
+  for (int k = 0; k < n; ++k) values[k] = SphereIntensity(model, TablePhase(k * step_));
+  // The last sample is I(π) = 0 and is reached linearly; log I needs all the others positive.
+  log_space_ = std::all_of(values.begin(), values.end() - 1, [](double v) { return v > 0.0; });
+  nodes_.resize(n - 1);
+  for (int k = 0; k + 1 < n; ++k) nodes_[k] = log_space_ ? std::log(values[k]) : values[k];
+  // Fourth-order central differences. g(u) is even about u = 0, so the samples at −k equal those
+  // at +k there; near u = 1 second-order backward differences avoid the last sample.
+  const int m = n - 1;
+  const auto at = [&](int k) { return nodes_[std::abs(k)]; };
+  slopes_.resize(m);
+  for (int k = 0; k < m; ++k) {
+    slopes_[k] = k + 2 < m ? (at(k - 2) - 8.0 * at(k - 1) + 8.0 * at(k + 1) - at(k + 2)) / 12.0
+                           : 0.5 * (3.0 * at(k) - 4.0 * at(k - 1) + at(k - 2));
   }
 }
 
@@ -236,10 +244,10 @@ double SphereIntensityTable::operator()(double phase_rad) const {
   const double g = std::abs(phase_rad);
   if (!(g < kPi)) return 0.0;
   const double position = TableVariable(g) / step_;
-  const int last = static_cast<int>(values_.size()) - 1;
-  const int k = std::min(static_cast<int>(position), last - 1);
+  const int last = static_cast<int>(nodes_.size()) - 1;  // the sample before I(π) = 0
+  const int k = std::min(static_cast<int>(position), last);
   const double t = position - k;
-  if (k == last - 1) return values_[k] * (1.0 - t);  // towards I(π) = 0
+  if (k == last) return (log_space_ ? std::exp(nodes_[k]) : nodes_[k]) * std::max(1.0 - t, 0.0);
   const double t2 = t * t;
   const double t3 = t2 * t;
   const double f = (2 * t3 - 3 * t2 + 1) * nodes_[k] + (t3 - 2 * t2 + t) * slopes_[k] +

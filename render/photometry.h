@@ -40,16 +40,21 @@ std::unique_ptr<ReflectanceModel> CreateReflectanceModel(const ReflectanceDesc& 
 // r = (I/F)/π. A body of radius R lit by E at range d thus gives the flux E·R²·I(g)/d² at the
 // observer. Computed by Gauss–Legendre quadrature in photometric coordinates (longitude γ from
 // the sub-observer meridian towards the Sun, latitude β), over the lune γ ∈ [g − π/2, π/2]
-// where μ = cos β cos γ and μ₀ = cos β cos(g − γ) are both positive; relative error ≤ 1e-5 for
-// smooth models and g ≤ 179°. Lambert gives (2A/3)(sin g + (π − g) cos g)/π. Phase angles
-// outside [0, π] are folded into it (|g|, then 0 beyond π). Costs about 5000 model evaluations.
+// where μ = cos β cos γ and μ₀ = cos β cos(g − γ) are both positive. Relative error at g ≤ 179°:
+// ~1e-12 for Lambert and Lommel–Seeliger, ≤ 1e-7 for the rough Hapke rows of photometry.md, up
+// to 5e-5 for Minnaert with k < 1 (μ^k at the limb, and its μ floor). Lambert gives
+// (2A/3)(sin g + (π − g) cos g)/π. Phase angles outside [0, π] are folded (|g|, then 0 from π
+// on). Costs 5184 model evaluations; thread-safe if the model is.
 double SphereIntensity(const ReflectanceModel& model, double phase_rad);
 
 // SphereIntensity tabulated for renderers that need it per frame and per body. Samples are
 // evenly spaced in u with g = π·sin²(πu/2), dense near g = 0 (narrow opposition surges) and near
 // g = π (where I falls to 0), and interpolated by cubic Hermite splines in log I (in I itself if
-// some I(g < π) is 0). The model is used only while constructing (~3.7 million evaluations for
-// 721 samples). Queries take O(1) and are thread-safe.
+// some I(g < π) is 0). Against SphereIntensity the relative error is ≤ 3e-6 for g ≤ 179°, also
+// with opposition surges as narrow as h = 0.001; a phase curve with a kink (a ROLO bracket
+// clamped at 0) is off by up to 1e-3·I(0) next to the kink. The model is used only while
+// constructing (3.7 million evaluations for 721 samples, 0.02–0.4 s). Queries take O(1) and are
+// thread-safe.
 class SphereIntensityTable {
  public:
   explicit SphereIntensityTable(const ReflectanceModel& model, int samples = 721);
@@ -59,9 +64,8 @@ class SphereIntensityTable {
  private:
   double step_;                 // of u
   bool log_space_;              // nodes_ hold log I, else I
-  std::vector<double> values_;  // I at u = k·step_
-  std::vector<double> nodes_;   // interpolated quantity at the samples
-  std::vector<double> slopes_;  // its derivative per step, for the Hermite spline
+  std::vector<double> nodes_;   // at u = k·step_, k < samples − 1 (the last sample is I(π) = 0)
+  std::vector<double> slopes_;  // d(nodes_)/dk, for the Hermite spline
 };
 
 }  // namespace celestim

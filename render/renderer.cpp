@@ -13,6 +13,7 @@
 #include <limits>
 #include <mutex>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -21,6 +22,7 @@
 #include "render/photometry.h"
 #include "render/radiometry.h"
 #include "render/sampling.h"
+#include "render/texture.h"
 
 namespace celestim {
 namespace {
@@ -58,6 +60,9 @@ struct BodyEntry {
   std::unique_ptr<SphereIntensityTable> sphere_intensity;  // built when first needed
   int pass_index = 0;
   RTCGeometry instance = nullptr;
+  std::optional<Texture> texture;  // albedo map, when the body has one
+  TextureDesc texture_desc;
+  double mean_texture_factor = 1.0;  // what a point source uses in place of the map
 };
 
 // Per-frame, per-body quantities in the camera frame.
@@ -72,6 +77,8 @@ struct BodyInCamera {
 
 struct SurfaceHit {
   unsigned body = 0;
+  unsigned face = 0;
+  double bu = 0, bv = 0;   // barycentric coordinates of the hit in the face (Embree's u, v)
   Eigen::Vector3d point;   // camera frame, metres
   Eigen::Vector3d normal;  // camera frame, unit, outward
 };
@@ -110,6 +117,22 @@ double MeshVolume(const TriangleMesh& mesh) {
         mesh.vertices_m[f[1]].cast<double>().cross(mesh.vertices_m[f[2]].cast<double>()));
   }
   return six_volume / 6.0;
+}
+
+// Mean of a map over the surface it covers: area-weighted (cos latitude) for an equirectangular
+// map, the plain mean for a UV map. A point-source body uses it in place of the map.
+double MeanTexel(const Texture& texture, TextureDesc::Mapping mapping) {
+  double sum = 0, weight_sum = 0;
+  for (int row = 0; row < texture.height(); ++row) {
+    const double latitude = std::numbers::pi * (0.5 - (row + 0.5) / texture.height());
+    const double weight =
+        mapping == TextureDesc::Mapping::kEquirectangular ? std::cos(latitude) : 1.0;
+    for (int col = 0; col < texture.width(); ++col) {
+      sum += weight * texture.Bilinear(col + 0.5, row + 0.5, false, false);
+      weight_sum += weight;
+    }
+  }
+  return sum / weight_sum;
 }
 
 }  // namespace
@@ -292,6 +315,9 @@ struct Renderer::Impl {
     rtcIntersect1(top, &context, &ray_hit);
     if (ray_hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
     hit.body = ray_hit.hit.instID[0];
+    hit.face = ray_hit.hit.primID;
+    hit.bu = ray_hit.hit.u;
+    hit.bv = ray_hit.hit.v;
     const BodyInCamera& p = placed[hit.body];
     const TriangleMesh& mesh = *meshes[bodies[hit.body].mesh_index].mesh;
     // The face normal from the body-frame vertices, in double, rotated to the camera frame.
@@ -306,6 +332,30 @@ struct Renderer::Impl {
     RTCRayHit ray_hit = MakeRayHit(origin, dir);
     rtcOccluded1(top, &context, &ray_hit.ray);
     return ray_hit.ray.tfar < 0;  // Embree sets tfar = −inf when occluded
+  }
+
+  // The albedo map's factor on I/F at a hit (1 without a map).
+  double TextureFactor(const SurfaceHit& hit) const {
+    const BodyEntry& body = bodies[hit.body];
+    if (!body.texture) return 1.0;
+    const TriangleMesh& mesh = *meshes[body.mesh_index].mesh;
+    const double w0 = 1.0 - hit.bu - hit.bv;
+    double texel = 0;
+    if (body.texture_desc.mapping == TextureDesc::Mapping::kUv) {
+      const Eigen::Vector3i& c = mesh.face_texcoords[hit.face];
+      const Eigen::Vector2d uv = w0 * mesh.texcoords[c[0]].cast<double>() +
+                                 hit.bu * mesh.texcoords[c[1]].cast<double>() +
+                                 hit.bv * mesh.texcoords[c[2]].cast<double>();
+      texel = body.texture->SampleUv(uv.x(), uv.y());
+    } else {
+      const Eigen::Vector3i& f = mesh.faces[hit.face];
+      const Eigen::Vector3d point_in_body = w0 * mesh.vertices_m[f[0]].cast<double>() +
+                                            hit.bu * mesh.vertices_m[f[1]].cast<double>() +
+                                            hit.bv * mesh.vertices_m[f[2]].cast<double>();
+      texel =
+          body.texture->SampleEquirectangular(point_in_body, body.texture_desc.longitude_from_zero);
+    }
+    return body.texture_desc.scale * texel;
   }
 
   // The one place where secondary rays leave a surface.
@@ -338,7 +388,7 @@ struct Renderer::Impl {
       if (Occluded(OffsetOrigin(hit), sun, shadow_context)) return 0.0;
     }
     const double radiance_factor =
-        bodies[hit.body].model->RadianceFactor(mu0, mu, sun.dot(to_viewer));
+        bodies[hit.body].model->RadianceFactor(mu0, mu, sun.dot(to_viewer)) * TextureFactor(hit);
     return radiance_factor / std::numbers::pi * p.irradiance_W_m2;
   }
 
@@ -367,8 +417,8 @@ struct Renderer::Impl {
       const double mu_i = local.z();
       const double mu_v = hit.normal.dot(to_viewer);
       if (mu_i <= 1e-9 || mu_v <= 0) break;
-      throughput *=
-          bodies[hit.body].model->RadianceFactor(mu_i, mu_v, incoming.dot(to_viewer)) / mu_i;
+      throughput *= bodies[hit.body].model->RadianceFactor(mu_i, mu_v, incoming.dot(to_viewer)) *
+                    TextureFactor(hit) / mu_i;
       if (!(throughput > 0)) break;
       ++counts.bounce;
       SurfaceHit next;
@@ -448,6 +498,34 @@ int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh,
   impl_->Check("rtcAttachGeometryByID");
   impl_->bodies.push_back(std::move(body));
   return static_cast<int>(id);
+}
+
+int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh, const BodyDesc& body) {
+  std::optional<Texture> texture;
+  double mean_factor = 1.0;
+  if (body.albedo_map) {
+    const TextureDesc& map = *body.albedo_map;
+    if (map.mapping == TextureDesc::Mapping::kUv) {
+      if (!mesh->HasTexcoords()) {
+        throw InputError("body '" + body.name + "': albedo_map uses texture coordinates, but " +
+                         "the mesh has none");
+      }
+      for (std::size_t f = 0; f < mesh->face_texcoords.size(); ++f) {
+        if (mesh->face_texcoords[f].minCoeff() < 0) {
+          throw InputError("body '" + body.name + "': albedo_map uses texture coordinates, but " +
+                           "face " + std::to_string(f) + " has none");
+        }
+      }
+    }
+    texture = Texture::Load(map.file);
+    mean_factor = map.scale * MeanTexel(*texture, map.mapping);
+  }
+  const int id = AddBody(std::move(mesh), body.material, body.pass_index, body.name);
+  BodyEntry& entry = impl_->bodies[static_cast<std::size_t>(id)];
+  entry.texture = std::move(texture);
+  if (body.albedo_map) entry.texture_desc = *body.albedo_map;
+  entry.mean_texture_factor = mean_factor;
+  return id;
 }
 
 RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sample) {

@@ -58,6 +58,9 @@ class Renderer {
               const ReflectanceDesc& material,
               int pass_index,
               const std::string& name = "body");
+  // Adds a body with its material, pass index, name and albedo map (loaded here). Throws
+  // InputError for an unreadable map or a UV map on a mesh without texture coordinates.
+  int AddBody(std::shared_ptr<const TriangleMesh> mesh, const BodyDesc& body);
   int NumBodies() const;
   // Number of distinct BVHs (meshes shared by several bodies count once).
   int NumMeshes() const;

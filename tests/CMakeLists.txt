@@ -15,7 +15,10 @@ celestim_add_test(
        render/scene_precision_test.cpp
        render/corto_render_test.cpp
        render/render_features_test.cpp
-  LINK_LIBS celestim::render opencv_imgproc)
+       render/texture_test.cpp
+       render/photometry_test.cpp
+       render/sphere_intensity_test.cpp
+  LINK_LIBS celestim::render opencv_imgproc opencv_imgcodecs)
 
 celestim_add_test(
   MODULE apps
