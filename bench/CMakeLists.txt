@@ -1,2 +1,5 @@
 add_executable(celestim_bench render_bench.cpp)
 target_link_libraries(celestim_bench PRIVATE celestim::render benchmark::benchmark celestim_flags)
+
+add_executable(celestim_sampling_table sampling_table.cpp)
+target_link_libraries(celestim_sampling_table PRIVATE celestim::render celestim_flags)
