@@ -1,6 +1,7 @@
 celestim_add_library(
   NAME render
   SRCS job_runner.cpp
+       lunar_reference.cpp
        photometric_models.cpp
        photometry.cpp
        radiometry.cpp

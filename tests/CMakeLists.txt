@@ -18,6 +18,7 @@ celestim_add_test(
        render/texture_test.cpp
        render/photometry_test.cpp
        render/sphere_intensity_test.cpp
+       render/lunar_reference_test.cpp
   LINK_LIBS celestim::render opencv_imgproc opencv_imgcodecs)
 
 celestim_add_test(
