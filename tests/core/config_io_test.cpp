@@ -256,3 +256,87 @@ TEST(ConfigIo, WrittenJsonReadsBackTheSame) {
 
 }  // namespace
 }  // namespace celestim
+
+namespace celestim {
+namespace {
+
+TEST(ReadScene, RenderSensorAndSunFields) {
+  const SceneDesc scene = ReadScene(ParseJsonText(R"({
+    "camera": {"resolution_px": [32, 32], "fov_deg": 5},
+    "sun": {"distance_au": 2.0, "extended_disk": true},
+    "sensor": {"aperture_diameter_m": 0.02, "exposure_s": 0.1, "quantum_efficiency": 0.5,
+               "full_well_e": 1e5},
+    "outputs": {"electrons_tiff": true},
+    "render": {"samples_per_pixel": 16, "pixel_filter": "gaussian", "filter_sigma_px": 0.7,
+               "bounces": 2, "seed": 42, "min_resolved_diameter_px": 3}})",
+                                                  "s.json"),
+                                    "s.json");
+  EXPECT_FALSE(scene.sun.irradiance_W_m2);
+  EXPECT_DOUBLE_EQ(scene.NominalIrradiance(), 1361.0 / 4.0);
+  EXPECT_TRUE(scene.sun.extended_disk);
+  ASSERT_TRUE(scene.sensor);
+  EXPECT_DOUBLE_EQ(scene.sensor->quantum_efficiency, 0.5);
+  EXPECT_DOUBLE_EQ(scene.sensor->transmission, 1.0);
+  EXPECT_TRUE(scene.outputs.electrons_tiff);
+  EXPECT_EQ(scene.render.samples_per_pixel, 16);
+  EXPECT_TRUE(scene.render.gaussian_filter);
+  EXPECT_EQ(scene.render.bounces, 2);
+  EXPECT_EQ(scene.render.seed, 42u);
+  // Round trip.
+  const SceneDesc again = ReadScene(SceneToJson(scene), "again.json");
+  EXPECT_EQ(again.render.samples_per_pixel, 16);
+  EXPECT_DOUBLE_EQ(again.sensor->full_well_e, 1e5);
+  EXPECT_TRUE(again.sun.extended_disk);
+}
+
+TEST(ReadScene, RenderFieldErrors) {
+  const std::string camera = R"("camera": {"resolution_px": [32, 32], "fov_deg": 5})";
+  const std::pair<std::string, std::string> cases[] = {
+      {R"("render": {"samples_per_pixel": 8})", "/render/samples_per_pixel"},
+      {R"("render": {"pixel_filter": "tent"})", "/render/pixel_filter"},
+      {R"("render": {"bounces": 9})", "/render/bounces"},
+      {R"("outputs": {"electrons_tiff": true})", "/outputs/electrons_tiff"},
+      {R"("sensor": {"exposure_s": 1})", "/sensor/aperture_diameter_m"},
+      {R"("sensor": {"aperture_diameter_m": 0.1, "exposure_s": 1, "quantum_efficiency": 1.5})",
+       "/sensor/quantum_efficiency"},
+  };
+  for (const auto& [fragment, path] : cases) {
+    try {
+      ReadScene(ParseJsonText("{" + camera + ", " + fragment + "}", "s.json"), "s.json");
+      ADD_FAILURE() << fragment;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.json_path(), path) << e.what();
+    }
+  }
+}
+
+TEST(ReadBody, AlbedoMap) {
+  const auto dir = std::filesystem::temp_directory_path() / "celestim_config_albedo";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "map.png") << "not read here";
+  const std::string file = (dir / "body.json").string();
+  const BodyDesc body = ReadBody(ParseJsonText(R"({"shape": {"sphere": {}},
+      "material": {"model": "hapke", "w": 0.3},
+      "albedo_map": {"file": "map.png", "mapping": "uv", "scale": 0.5}})",
+                                               file),
+                                 file);
+  ASSERT_TRUE(body.albedo_map);
+  EXPECT_EQ(body.albedo_map->file, (dir / "map.png").string());
+  EXPECT_EQ(body.albedo_map->mapping, TextureDesc::Mapping::kUv);
+  EXPECT_DOUBLE_EQ(body.albedo_map->scale, 0.5);
+  EXPECT_DOUBLE_EQ(body.material.Parameter("hs"), 0.05);  // catalog default filled in
+  try {
+    ReadBody(
+        ParseJsonText(R"({"shape": {"sphere": {}}, "material": {"model": "lambert", "albedo": 0.1},
+        "albedo_map": {"file": "missing.png"}})",
+                      file),
+        file);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.json_path(), "/albedo_map/file");
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace celestim
