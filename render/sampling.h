@@ -7,33 +7,14 @@
 // pixel can be re-run alone.
 
 #include <Eigen/Core>
+
 #include <cmath>
 #include <cstdint>
 #include <numbers>
 #include <numeric>
+#include "core/random.h"
 
 namespace celestim {
-
-// SplitMix64 finaliser: a bijective 64-bit mix with good avalanche.
-inline std::uint64_t MixBits(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-// A counter-based stream: the n-th number of (seed, pixel, sample) is a pure function of them.
-class SampleStream {
- public:
-  SampleStream(std::uint64_t seed, std::uint64_t pixel, std::uint64_t sample)
-      : key_(MixBits(MixBits(MixBits(seed) ^ pixel) ^ sample)) {}
-  // Uniform in [0, 1), 53 random bits.
-  double Next() { return static_cast<double>(MixBits(key_ + counter_++) >> 11) * 0x1.0p-53; }
-
- private:
-  std::uint64_t key_;
-  std::uint64_t counter_ = 0;
-};
 
 // Stratified pair in [0, 1)² for one sampling dimension (sun disk, a bounce, ...) of sample
 // `index` out of side² samples. Each dimension visits the side × side strata in its own order
