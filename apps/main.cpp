@@ -68,7 +68,7 @@ void PrintSummary(const RenderJob& job, const JobRunResult& result, const std::s
                 s.stats.hit_pixels,
                 s.max_radiance,
                 100.0 * s.max_radiance / full);
-    for (const std::string& f : s.files) std::printf("\n    %s", f.c_str());
+    for (const std::string& f : s.files.All()) std::printf("\n    %s", f.c_str());
     std::printf("\n");
     if (result.samples.size() > 8 && s.index >= 7) {
       std::printf("  ...\n");
@@ -78,10 +78,12 @@ void PrintSummary(const RenderJob& job, const JobRunResult& result, const std::s
 }
 
 int RunRender(const RenderJobFiles& files,
+              const std::string& labels,
               const std::string& output_dir,
               bool resume,
               const CommonOptions& common) {
   RenderJob job = LoadRenderJob(files);
+  if (!labels.empty()) job.scene.outputs.labels = ParseLabelList(labels, "--labels");
   for (const std::string& warning : job.warnings) spdlog::warn("{}", warning);
   JobRunOptions options{output_dir, resume, common.threads, !common.no_progress && !common.quiet};
   const JobRunResult result = RunRenderJob(job, options);
@@ -128,6 +130,7 @@ int Main(int argc, char** argv) {
   RenderJobFiles files;
   std::string render_output;
   bool resume = false;
+  std::string labels;
   render->add_option("--scene", files.scene, "Scene JSON (celestim or CORTO format)")->required();
   render->add_option("--geometry", files.geometry, "Geometry JSON (celestim or CORTO format)")
       ->required();
@@ -135,6 +138,10 @@ int Main(int argc, char** argv) {
       ->required();
   render->add_option("-o,--output", render_output, "Output directory")->required();
   render->add_flag("--resume", resume, "Skip samples whose outputs already exist");
+  render->add_option("--labels",
+                     labels,
+                     "Comma-separated labels to write (replaces the scene's outputs.labels), e.g. "
+                     "l1,mask_lit,depth_range; see docs/config.md");
   render
       ->add_option(
           "--corto-unit-m", files.corto_unit_m, "Metres per Blender unit when reading CORTO files")
@@ -157,7 +164,7 @@ int Main(int argc, char** argv) {
   spdlog::set_level(common.verbose ? spdlog::level::debug
                                    : (common.quiet ? spdlog::level::warn : spdlog::level::info));
   try {
-    if (*render) return RunRender(files, render_output, resume, common);
+    if (*render) return RunRender(files, labels, render_output, resume, common);
     if (*demo) return RunDemo(demo_output, common);
   } catch (const InputError& e) {
     spdlog::error("{}", e.what());

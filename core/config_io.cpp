@@ -2,9 +2,11 @@
 // SPDX-License-Identifier: MIT
 #include "core/config_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <set>
 
 #include "core/errors.h"
 #include "core/json_reader.h"
@@ -208,9 +210,11 @@ ShapeDesc ReadShape(const JsonReader& shape, const std::string& body_file) {
     result.kind = ShapeDesc::Kind::kFile;
     result.file = ResolveExistingFile(shape.Child("file"), body_file, "mesh file");
     result.scale_to_m = PositiveMember(shape, "scale_to_m", 1.0);
+    result.smooth_normals = shape.BoolOr("smooth_normals", false);
   } else if (shape.Has("procedural")) {
     result.kind = ShapeDesc::Kind::kProcedural;
     result.procedural = ReadProcedural(shape.Child("procedural"));
+    result.smooth_normals = shape.BoolOr("smooth_normals", false);
   } else {
     result.kind = ShapeDesc::Kind::kSphere;
     const JsonReader sphere = shape.Child("sphere");
@@ -220,6 +224,7 @@ ShapeDesc ReadShape(const JsonReader& shape, const std::string& body_file) {
       sphere.FailMember("frequency", "must be in [1, 2000]");
     }
     sphere.CheckAllKeysRead();
+    result.smooth_normals = shape.BoolOr("smooth_normals", false);
   }
   shape.CheckAllKeysRead();
   return result;
@@ -279,7 +284,57 @@ nlohmann::json PoseToJson(const Pose& pose) {
 
 nlohmann::json VectorToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+std::set<std::string> ReadLabelNames(const JsonReader& labels) {
+  std::set<std::string> names;
+  const auto& known = KnownLabels();
+  for (std::size_t i = 0; i < labels.ArraySize(); ++i) {
+    const JsonReader element = labels.Element(i);
+    const std::string name = element.AsString();
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      element.Fail("unknown label (known: " + list + ")");
+    }
+    names.insert(name);
+  }
+  return names;
+}
+
 }  // namespace
+
+const std::vector<std::string>& KnownLabels() {
+  static const std::vector<std::string> labels = {"mask_lit",
+                                                  "mask_silhouette",
+                                                  "instance",
+                                                  "depth_range",
+                                                  "depth_z",
+                                                  "normal_camera",
+                                                  "normal_body",
+                                                  "slope",
+                                                  "incidence",
+                                                  "emission",
+                                                  "phase",
+                                                  "longitude_latitude",
+                                                  "body_xyz",
+                                                  "class_texture",
+                                                  "class_group",
+                                                  "terminator",
+                                                  "l1"};
+  return labels;
+}
+
+std::set<std::string> ParseLabelList(const std::string& comma_separated,
+                                     const std::string& source) {
+  nlohmann::json names = nlohmann::json::array();
+  std::size_t start = 0;
+  while (start <= comma_separated.size()) {
+    const std::size_t end = std::min(comma_separated.find(',', start), comma_separated.size());
+    const std::string name = comma_separated.substr(start, end - start);
+    if (!name.empty()) names.push_back(name);
+    start = end + 1;
+  }
+  return ReadLabelNames(JsonReader(names, source));
+}
 
 SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
   const JsonReader root(json, file);
@@ -303,11 +358,14 @@ SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
     scene.outputs.image_png = outputs->BoolOr("image_png", scene.outputs.image_png);
     scene.outputs.radiance_tiff = outputs->BoolOr("radiance_tiff", scene.outputs.radiance_tiff);
     scene.outputs.electrons_tiff = outputs->BoolOr("electrons_tiff", scene.outputs.electrons_tiff);
+    if (auto labels = outputs->OptionalChild("labels"))
+      scene.outputs.labels = ReadLabelNames(*labels);
     if (scene.outputs.electrons_tiff && !scene.sensor) {
       outputs->FailMember("electrons_tiff", "needs a \"sensor\" block in the scene");
     }
-    if (!scene.outputs.image_png && !scene.outputs.radiance_tiff && !scene.outputs.electrons_tiff) {
-      outputs->Fail("no output selected: set image_png, radiance_tiff or electrons_tiff");
+    if (!scene.outputs.image_png && !scene.outputs.radiance_tiff && !scene.outputs.electrons_tiff &&
+        scene.outputs.labels.empty()) {
+      outputs->Fail("no output selected: set image_png, radiance_tiff, electrons_tiff or labels");
     }
     outputs->CheckAllKeysRead();
   }
@@ -352,6 +410,26 @@ BodyDesc ReadBody(const nlohmann::json& json, const std::string& file) {
   body.shape = ReadShape(root.Child("shape"), file);
   body.material = ReadMaterial(root.Child("material"));
   if (auto map = root.OptionalChild("albedo_map")) body.albedo_map = ReadTexture(*map, file);
+  if (auto map = root.OptionalChild("label_map")) {
+    LabelTextureDesc label;
+    label.file = ResolveExistingFile(map->Child("file"), file, "label map");
+    const std::string range = map->StringOr("longitude_range", "0_360");
+    if (range == "-180_180") {
+      label.longitude_from_zero = false;
+    } else if (range != "0_360") {
+      map->FailMember("longitude_range", "expected \"0_360\" or \"-180_180\"");
+    }
+    map->CheckAllKeysRead();
+    body.label_map = label;
+  }
+  if (auto groups = root.OptionalChild("group_classes")) {
+    for (const auto& [name, value] : groups->value().items()) {
+      const int class_value = groups->Int(name);
+      if (class_value < 0 || class_value > 65535) groups->FailMember(name, "must be in [0, 65535]");
+      body.group_classes[name] = class_value;
+      (void)value;
+    }
+  }
   root.CheckAllKeysRead();
   return body;
 }
@@ -386,7 +464,8 @@ nlohmann::json SceneToJson(const SceneDesc& scene) {
                          {"outputs",
                           {{"image_png", scene.outputs.image_png},
                            {"radiance_tiff", scene.outputs.radiance_tiff},
-                           {"electrons_tiff", scene.outputs.electrons_tiff}}},
+                           {"electrons_tiff", scene.outputs.electrons_tiff},
+                           {"labels", scene.outputs.labels}}},
                          {"render",
                           {{"shadows", r.shadows},
                            {"samples_per_pixel", r.samples_per_pixel},
@@ -454,6 +533,13 @@ nlohmann::json BodyToJson(const BodyDesc& body) {
                          {"pass_index", body.pass_index},
                          {"shape", shape},
                          {"material", material}};
+  if (body.shape.smooth_normals) json["shape"]["smooth_normals"] = true;
+  if (body.label_map) {
+    json["label_map"] = {
+        {"file", body.label_map->file},
+        {"longitude_range", body.label_map->longitude_from_zero ? "0_360" : "-180_180"}};
+  }
+  if (!body.group_classes.empty()) json["group_classes"] = body.group_classes;
   if (body.albedo_map) {
     const TextureDesc& map = *body.albedo_map;
     json["albedo_map"] = {

@@ -7,6 +7,7 @@
 // unknown keys. Angles are degrees in the files (fields end in _deg), radians inside.
 
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,10 @@ SceneDesc ReadScene(const nlohmann::json& json, const std::string& file);
 GeometryDesc ReadGeometry(const nlohmann::json& json, const std::string& file);
 // Relative mesh paths are resolved against the directory of `file`.
 BodyDesc ReadBody(const nlohmann::json& json, const std::string& file);
+
+// Label names from "a,b,c" (the --labels option); throws ConfigError naming `source` for an
+// unknown name.
+std::set<std::string> ParseLabelList(const std::string& comma_separated, const std::string& source);
 
 SceneDesc ReadSceneFile(const std::string& path);
 GeometryDesc ReadGeometryFile(const std::string& path);

@@ -82,7 +82,7 @@ void WritePng(const std::string& path, const cv::Mat& image) {
 }
 
 void WriteFloatTiff(const std::string& path, const cv::Mat& image) {
-  CV_Assert(image.type() == CV_32FC1);
+  CV_Assert(image.type() == CV_32FC1 || image.type() == CV_32FC3);
   EncodeAndWrite(path, ".tiff", image, {});
 }
 

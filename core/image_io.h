@@ -21,7 +21,8 @@ void WriteTextAtomically(const std::string& path, const std::string& text);
 // as CV_8UC1 or CV_16UC1.
 cv::Mat QuantizeRadiance(const cv::Mat& radiance, double radiance_full_scale, int bit_depth);
 
-// PNG of a CV_8UC1/CV_16UC1 image; float32 TIFF of a CV_32FC1 image (exact round trip).
+// PNG of a CV_8UC1/CV_16UC1 image; float32 TIFF of a CV_32FC1 or CV_32FC3 image (exact round
+// trip through ReadImage; channel 0 of a 3-channel map reads back as channel 0).
 void WritePng(const std::string& path, const cv::Mat& image);
 void WriteFloatTiff(const std::string& path, const cv::Mat& image);
 

@@ -134,18 +134,23 @@ MeshCleanReport CheckAndCleanMesh(TriangleMesh& mesh, const std::string& source)
   const double radius = mesh.BoundingRadius();
   const double min_area = kDegenerateAreaFraction * radius * radius;
   CheckTexcoordIndices(mesh, source);
+  if (mesh.HasGroups() && mesh.face_groups.size() != mesh.faces.size()) {
+    throw InputError(source + ": face groups do not match the faces");
+  }
   // Compact in place, keeping the per-face texture coordinates aligned with the faces.
   std::size_t kept = 0;
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
     if (IsDegenerate(mesh, mesh.faces[f], min_area)) continue;
     mesh.faces[kept] = mesh.faces[f];
     if (mesh.HasTexcoords()) mesh.face_texcoords[kept] = mesh.face_texcoords[f];
+    if (mesh.HasGroups()) mesh.face_groups[kept] = mesh.face_groups[f];
     ++kept;
   }
   MeshCleanReport report;
   report.degenerate_faces_dropped = mesh.faces.size() - kept;
   mesh.faces.resize(kept);
   if (mesh.HasTexcoords()) mesh.face_texcoords.resize(kept);
+  if (mesh.HasGroups()) mesh.face_groups.resize(kept);
 
   if (mesh.faces.empty()) {
     std::ostringstream message;

@@ -25,7 +25,13 @@ struct TriangleMesh {
   std::vector<Eigen::Vector2f> texcoords;
   std::vector<Eigen::Vector3i> face_texcoords;
 
+  // Optional face groups (OBJ `o`/`g` shapes): face_groups[f] indexes group_names. Empty when the
+  // file has no groups; otherwise one entry per face. Labels turn them into class maps.
+  std::vector<int> face_groups;
+  std::vector<std::string> group_names;
+
   bool HasTexcoords() const { return !face_texcoords.empty(); }
+  bool HasGroups() const { return !face_groups.empty(); }
 
   std::size_t NumFaces() const { return faces.size(); }
   std::size_t NumVertices() const { return vertices_m.size(); }

@@ -723,6 +723,13 @@ LoadedMesh LoadObj(const std::string& path) {
   for (const tinyobj::shape_t& shape : reader.GetShapes()) {
     AppendObjShapeFaces(
         shape.mesh, num_vertices, path, &polygon, &mesh.faces, &mesh.face_texcoords);
+    mesh.face_groups.resize(mesh.faces.size(), static_cast<int>(mesh.group_names.size()));
+    mesh.group_names.push_back(shape.name);
+  }
+  // A file without `o`/`g` statements has one unnamed group: no groups at all.
+  if (mesh.group_names.size() == 1 && mesh.group_names[0].empty()) {
+    mesh.face_groups.clear();
+    mesh.group_names.clear();
   }
   const std::vector<float>& uv = reader.GetAttrib().texcoords;
   for (std::size_t i = 0; i + 1 < uv.size(); i += 2) mesh.texcoords.emplace_back(uv[i], uv[i + 1]);

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,9 @@ struct ShapeDesc {
   ProceduralAsteroidOptions procedural;  // kProcedural
   double sphere_radius_m = 1.0;          // kSphere: geodesic sphere, vertices on the sphere
   int sphere_frequency = 100;            // kSphere: 20·frequency² faces
+  // Shade with vertex normals interpolated across faces (area-weighted face normals at each
+  // vertex) instead of flat facet normals; cast shadows still follow the facets.
+  bool smooth_normals = false;
 };
 
 // A reflectance model by name with its numeric parameters, checked against the models celestim
@@ -56,14 +60,24 @@ struct TextureDesc {
   bool longitude_from_zero = true;
 };
 
+// An integer class map in body-fixed longitude/latitude (e.g. craters or boulders), read with
+// nearest-neighbour lookup into the class_texture label: value = DN of an 8/16-bit image.
+struct LabelTextureDesc {
+  std::string file;
+  bool longitude_from_zero = true;  // as TextureDesc
+};
+
 struct BodyDesc {
   std::string name = "body";
   ShapeDesc shape;
   ReflectanceDesc material;
-  std::optional<TextureDesc> albedo_map;  // loaded only when given
-  int pass_index = 1;                     // instance id in labels; 0 is the background
-  bool pass_index_given = false;          // set in the Body JSON (else a CORTO scene may set it)
-  std::string source_file;                // the Body JSON it came from ("" when built in code)
+  std::optional<TextureDesc> albedo_map;      // loaded only when given
+  std::optional<LabelTextureDesc> label_map;  // for the class_texture label, loaded only then
+  // class_group label: OBJ group name → class value; groups not listed get (group index + 1).
+  std::map<std::string, int> group_classes;
+  int pass_index = 1;             // instance id in labels; 0 is the background
+  bool pass_index_given = false;  // set in the Body JSON (else a CORTO scene may set it)
+  std::string source_file;        // the Body JSON it came from ("" when built in code)
 };
 
 // ---- Scene ----------------------------------------------------------------------------------
@@ -96,10 +110,14 @@ struct SensorDesc {
   double full_well_e = 20000.0;     // electrons mapped to the largest digital number
 };
 
+// The L2 label maps a run can ask for (docs/config.md, "Labels"), and "l1" for the per-image JSON.
+const std::vector<std::string>& KnownLabels();
+
 struct OutputsDesc {
-  bool image_png = true;        // img/NNNNNN.png, bit_depth bits
-  bool radiance_tiff = false;   // radiance/NNNNNN.tiff, float32 W m⁻² sr⁻¹
-  bool electrons_tiff = false;  // electrons/NNNNNN.tiff, float32 e⁻ (needs a sensor)
+  std::set<std::string> labels;  // names from KnownLabels(); empty: no labels
+  bool image_png = true;         // img/NNNNNN.png, bit_depth bits
+  bool radiance_tiff = false;    // radiance/NNNNNN.tiff, float32 W m⁻² sr⁻¹
+  bool electrons_tiff = false;   // electrons/NNNNNN.tiff, float32 e⁻ (needs a sensor)
 };
 
 struct RenderSettings {

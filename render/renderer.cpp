@@ -3,6 +3,7 @@
 #include "render/renderer.h"
 
 #include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -14,11 +15,13 @@
 #include <mutex>
 #include <numbers>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 
 #include "core/errors.h"
 #include "core/frames.h"
+#include "core/image_io.h"
 #include "render/photometry.h"
 #include "render/radiometry.h"
 #include "render/sampling.h"
@@ -50,8 +53,26 @@ struct MeshEntry {
   std::shared_ptr<const TriangleMesh> mesh;
   RTCScene scene = nullptr;
   double bounding_radius_m = 0;
-  double equivalent_radius_m = 0;  // radius of the sphere of the same volume
+  double equivalent_radius_m = 0;               // radius of the sphere of the same volume
+  std::vector<Eigen::Vector3f> vertex_normals;  // built when a body shades smoothly
 };
+
+// Area-weighted sum of the faces' normals at each vertex, normalised.
+std::vector<Eigen::Vector3f> VertexNormals(const TriangleMesh& mesh) {
+  std::vector<Eigen::Vector3d> sums(mesh.NumVertices(), Eigen::Vector3d::Zero());
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    const Eigen::Vector3d v0 = mesh.vertices_m[f[0]].cast<double>();
+    const Eigen::Vector3d area_normal = (mesh.vertices_m[f[1]].cast<double>() - v0)
+                                            .cross(mesh.vertices_m[f[2]].cast<double>() - v0);
+    for (int k = 0; k < 3; ++k) sums[f[k]] += area_normal;
+  }
+  std::vector<Eigen::Vector3f> normals(sums.size());
+  for (std::size_t v = 0; v < sums.size(); ++v) {
+    normals[v] = sums[v].norm() > 0 ? Eigen::Vector3f(sums[v].normalized().cast<float>())
+                                    : Eigen::Vector3f::UnitZ();
+  }
+  return normals;
+}
 
 struct BodyEntry {
   std::string name;
@@ -60,7 +81,11 @@ struct BodyEntry {
   std::unique_ptr<SphereIntensityTable> sphere_intensity;  // built when first needed
   int pass_index = 0;
   RTCGeometry instance = nullptr;
+  bool smooth_normals = false;
   std::optional<Texture> texture;  // albedo map, when the body has one
+  cv::Mat label_map;               // class_texture label source (CV_32SC1), when given
+  bool label_map_longitude_from_zero = true;
+  std::vector<int> group_classes;  // class value per mesh group, for the class_group label
   TextureDesc texture_desc;
   double mean_texture_factor = 1.0;  // what a point source uses in place of the map
 };
@@ -79,8 +104,10 @@ struct SurfaceHit {
   unsigned body = 0;
   unsigned face = 0;
   double bu = 0, bv = 0;   // barycentric coordinates of the hit in the face (Embree's u, v)
+  double t = 0;            // distance along the (unit) ray, metres
   Eigen::Vector3d point;   // camera frame, metres
-  Eigen::Vector3d normal;  // camera frame, unit, outward
+  Eigen::Vector3d normal;  // camera frame, unit, outward: the shading normal
+  Eigen::Vector3d geometric_normal;  // camera frame, unit, outward: the facet's normal
 };
 
 // Which sample of a pixel is being traced: sample in [0, side²).
@@ -175,7 +202,7 @@ struct Renderer::Impl {
     for (std::size_t i = 0; i < meshes.size(); ++i) {
       if (meshes[i].mesh == mesh) return i;
     }
-    MeshEntry entry{mesh, BuildMeshScene(*mesh), mesh->BoundingRadius(), 0};
+    MeshEntry entry{mesh, BuildMeshScene(*mesh), mesh->BoundingRadius(), 0, {}};
     const double volume = MeshVolume(*mesh);
     entry.equivalent_radius_m =
         volume > 0 ? std::cbrt(3.0 * volume / (4.0 * std::numbers::pi)) : entry.bounding_radius_m;
@@ -319,10 +346,14 @@ struct Renderer::Impl {
     hit.bu = ray_hit.hit.u;
     hit.bv = ray_hit.hit.v;
     const BodyInCamera& p = placed[hit.body];
-    const TriangleMesh& mesh = *meshes[bodies[hit.body].mesh_index].mesh;
-    // The face normal from the body-frame vertices, in double, rotated to the camera frame.
-    hit.normal = p.camera_from_body.RotateDirection(FaceNormalInBody(mesh, ray_hit.hit.primID));
-    hit.point = origin + static_cast<double>(ray_hit.ray.tfar) * dir;
+    // Normals from the body-frame mesh, in double, rotated to the camera frame.
+    hit.geometric_normal = p.camera_from_body.RotateDirection(
+        FaceNormalInBody(*meshes[bodies[hit.body].mesh_index].mesh, hit.face));
+    hit.normal = bodies[hit.body].smooth_normals
+                     ? p.camera_from_body.RotateDirection(ShadingNormalInBody(hit))
+                     : hit.geometric_normal;
+    hit.t = static_cast<double>(ray_hit.ray.tfar);
+    hit.point = origin + hit.t * dir;
     return true;
   }
 
@@ -362,7 +393,28 @@ struct Renderer::Impl {
   Eigen::Vector3d OffsetOrigin(const SurfaceHit& hit) const {
     const double offset_m =
         kRelativeRayOffset * (placed[hit.body].offset_scale_m + hit.point.norm());
-    return hit.point + offset_m * hit.normal;
+    return hit.point + offset_m * hit.geometric_normal;
+  }
+
+  // Vertex normals interpolated at the hit (bodies with smooth_normals).
+  Eigen::Vector3d ShadingNormalInBody(const SurfaceHit& hit) const {
+    const MeshEntry& mesh = meshes[bodies[hit.body].mesh_index];
+    const Eigen::Vector3i& f = mesh.mesh->faces[hit.face];
+    const double w0 = 1.0 - hit.bu - hit.bv;
+    return (w0 * mesh.vertex_normals[f[0]].cast<double>() +
+            hit.bu * mesh.vertex_normals[f[1]].cast<double>() +
+            hit.bv * mesh.vertex_normals[f[2]].cast<double>())
+        .normalized();
+  }
+
+  // The hit point in the body frame, from the barycentric coordinates (exact, double).
+  Eigen::Vector3d PointInBody(const SurfaceHit& hit) const {
+    const TriangleMesh& mesh = *meshes[bodies[hit.body].mesh_index].mesh;
+    const Eigen::Vector3i& f = mesh.faces[hit.face];
+    const double w0 = 1.0 - hit.bu - hit.bv;
+    return w0 * mesh.vertices_m[f[0]].cast<double>() +
+           hit.bu * mesh.vertices_m[f[1]].cast<double>() +
+           hit.bv * mesh.vertices_m[f[2]].cast<double>();
   }
 
   // Radiance scattered by `hit` towards unit `to_viewer` under direct sunlight.
@@ -429,6 +481,357 @@ struct Renderer::Impl {
           throughput * DirectRadiance(hit, to_viewer, index, bounce + 1, stream, context, counts);
     }
     return radiance;
+  }
+
+  // ---- Labels --------------------------------------------------------------------------------
+
+  // What the centre ray of a pixel met.
+  struct PixelRecord {
+    int body = -1;  // −1: background
+    unsigned face = 0;
+    float bu = 0, bv = 0, t = 0;
+    bool lit = false;  // the point sees the Sun's centre (μ₀ > 0 and no shadow)
+  };
+
+  SurfaceHit HitFromRecord(const PixelRecord& r, const Eigen::Vector3d& dir) const {
+    SurfaceHit hit;
+    hit.body = static_cast<unsigned>(r.body);
+    hit.face = r.face;
+    hit.bu = r.bu;
+    hit.bv = r.bv;
+    hit.t = r.t;
+    hit.point = hit.t * dir;
+    const BodyInCamera& p = placed[hit.body];
+    hit.geometric_normal = p.camera_from_body.RotateDirection(
+        FaceNormalInBody(*meshes[bodies[hit.body].mesh_index].mesh, hit.face));
+    hit.normal = bodies[hit.body].smooth_normals
+                     ? p.camera_from_body.RotateDirection(ShadingNormalInBody(hit))
+                     : hit.geometric_normal;
+    return hit;
+  }
+
+  // One centre ray per pixel (and a shadow ray where `need_lit`), in parallel.
+  std::vector<PixelRecord> TraceLabelRays(bool need_lit, RayCounts& counts) {
+    const CameraModel& camera = scene->camera;
+    std::vector<PixelRecord> records(static_cast<std::size_t>(camera.width()) * camera.height());
+    std::atomic<std::size_t> primary{0}, shadow{0};
+    arena.execute([&] {
+      tbb::parallel_for(
+          tbb::blocked_range<int>(0, camera.height()), [&](const tbb::blocked_range<int>& rows) {
+            RTCIntersectContext context;
+            rtcInitIntersectContext(&context);
+            std::size_t local_primary = 0, local_shadow = 0;
+            for (int row = rows.begin(); row < rows.end(); ++row) {
+              for (int col = 0; col < camera.width(); ++col) {
+                const Eigen::Vector3d dir = camera.Unproject({col + 0.5, row + 0.5});
+                SurfaceHit hit;
+                ++local_primary;
+                if (!Intersect(Eigen::Vector3d::Zero(), dir, context, hit)) continue;
+                PixelRecord& r = records[static_cast<std::size_t>(row) * camera.width() + col];
+                r.body = static_cast<int>(hit.body);
+                r.face = hit.face;
+                r.bu = static_cast<float>(hit.bu);
+                r.bv = static_cast<float>(hit.bv);
+                r.t = static_cast<float>(hit.t);
+                if (need_lit && hit.normal.dot(placed[hit.body].sun_dir) > 0) {
+                  ++local_shadow;
+                  r.lit = !Occluded(OffsetOrigin(hit), placed[hit.body].sun_dir, context);
+                }
+              }
+            }
+            primary += local_primary;
+            shadow += local_shadow;
+          });
+    });
+    counts.primary += primary;
+    counts.shadow += shadow;
+    return records;
+  }
+
+  static void Put3(cv::Mat& map, int row, int col, const Eigen::Vector3d& v) {
+    map.at<cv::Vec3f>(row, col) =
+        cv::Vec3f(static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()));
+  }
+
+  void ComputeLabelMaps(const std::set<std::string>& wanted,
+                        const std::vector<PixelRecord>& records,
+                        RenderedFrame& frame) {
+    const CameraModel& camera = scene->camera;
+    const int w = camera.width(), h = camera.height();
+    auto want = [&](const char* name) { return wanted.count(name) > 0; };
+    std::map<std::string, cv::Mat>& out = frame.labels;
+    auto make = [&](const std::string& name, int type) -> cv::Mat& {
+      return out[name] = cv::Mat::zeros(h, w, type);
+    };
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      if (want("mask_lit")) make("mask_lit/" + bodies[b].name, CV_8UC1);
+      if (want("mask_silhouette")) make("mask_silhouette/" + bodies[b].name, CV_8UC1);
+    }
+    cv::Mat* instance = want("instance") ? &make("instance", CV_16UC1) : nullptr;
+    cv::Mat* range = want("depth_range") ? &make("depth_range", CV_32FC1) : nullptr;
+    cv::Mat* depth_z = want("depth_z") ? &make("depth_z", CV_32FC1) : nullptr;
+    cv::Mat* normal_camera = want("normal_camera") ? &make("normal_camera", CV_32FC3) : nullptr;
+    cv::Mat* normal_body = want("normal_body") ? &make("normal_body", CV_32FC3) : nullptr;
+    cv::Mat* slope = want("slope") ? &make("slope", CV_32FC1) : nullptr;
+    cv::Mat* incidence = want("incidence") ? &make("incidence", CV_32FC1) : nullptr;
+    cv::Mat* emission = want("emission") ? &make("emission", CV_32FC1) : nullptr;
+    cv::Mat* phase = want("phase") ? &make("phase", CV_32FC1) : nullptr;
+    cv::Mat* longitude = want("longitude_latitude") ? &make("longitude", CV_32FC1) : nullptr;
+    cv::Mat* latitude = want("longitude_latitude") ? &make("latitude", CV_32FC1) : nullptr;
+    cv::Mat* xyz = want("body_xyz") ? &make("body_xyz", CV_32FC3) : nullptr;
+    cv::Mat* class_texture = want("class_texture") ? &make("class_texture", CV_16UC1) : nullptr;
+    cv::Mat* class_group = want("class_group") ? &make("class_group", CV_16UC1) : nullptr;
+    cv::Mat cos_incidence;  // for the terminator
+    if (want("terminator")) cos_incidence = cv::Mat::zeros(h, w, CV_32FC1);
+    std::vector<cv::Mat*> lit_masks, silhouette_masks;
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      lit_masks.push_back(want("mask_lit") ? &out["mask_lit/" + bodies[b].name] : nullptr);
+      silhouette_masks.push_back(want("mask_silhouette") ? &out["mask_silhouette/" + bodies[b].name]
+                                                         : nullptr);
+    }
+    const bool need_geometry = range || depth_z || normal_camera || normal_body || slope ||
+                               incidence || emission || phase || longitude || xyz ||
+                               class_texture || !cos_incidence.empty();
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+        for (int row = rows.begin(); row < rows.end(); ++row) {
+          for (int col = 0; col < w; ++col) {
+            const PixelRecord& r = records[static_cast<std::size_t>(row) * w + col];
+            if (r.body < 0) continue;
+            const BodyEntry& body = bodies[static_cast<std::size_t>(r.body)];
+            if (silhouette_masks[r.body]) silhouette_masks[r.body]->at<uint8_t>(row, col) = 255;
+            if (lit_masks[r.body] && r.lit) lit_masks[r.body]->at<uint8_t>(row, col) = 255;
+            if (instance) instance->at<uint16_t>(row, col) = static_cast<uint16_t>(body.pass_index);
+            if (class_group && !body.group_classes.empty()) {
+              const TriangleMesh& mesh = *meshes[body.mesh_index].mesh;
+              class_group->at<uint16_t>(row, col) =
+                  static_cast<uint16_t>(body.group_classes[mesh.face_groups[r.face]]);
+            }
+            if (!need_geometry) continue;
+            const Eigen::Vector3d dir = camera.Unproject({col + 0.5, row + 0.5});
+            const SurfaceHit hit = HitFromRecord(r, dir);
+            const BodyInCamera& p = placed[hit.body];
+            const Eigen::Vector3d point_in_body = PointInBody(hit);
+            if (range) range->at<float>(row, col) = r.t;
+            // z from the body-frame point, so that it does not inherit the float ray distance.
+            if (depth_z)
+              depth_z->at<float>(row, col) =
+                  static_cast<float>((p.camera_from_body * point_in_body).z());
+            if (normal_camera) Put3(*normal_camera, row, col, hit.normal);
+            if (normal_body)
+              Put3(*normal_body, row, col, p.camera_from_body.rotation.transpose() * hit.normal);
+            if (slope) {
+              const Eigen::Vector3d n_body =
+                  p.camera_from_body.rotation.transpose() * hit.geometric_normal;
+              slope->at<float>(row, col) = static_cast<float>(
+                  std::acos(std::clamp(n_body.dot(point_in_body.normalized()), -1.0, 1.0)));
+            }
+            const double mu0 = hit.normal.dot(p.sun_dir);
+            if (incidence)
+              incidence->at<float>(row, col) =
+                  static_cast<float>(std::acos(std::clamp(mu0, -1.0, 1.0)));
+            if (emission) {
+              emission->at<float>(row, col) =
+                  static_cast<float>(std::acos(std::clamp(-hit.normal.dot(dir), -1.0, 1.0)));
+            }
+            if (phase)
+              phase->at<float>(row, col) =
+                  static_cast<float>(std::acos(std::clamp(-p.sun_dir.dot(dir), -1.0, 1.0)));
+            if (longitude) {
+              longitude->at<float>(row, col) =
+                  static_cast<float>(std::atan2(point_in_body.y(), point_in_body.x()));
+              latitude->at<float>(row, col) = static_cast<float>(
+                  std::asin(std::clamp(point_in_body.z() / point_in_body.norm(), -1.0, 1.0)));
+            }
+            if (xyz) Put3(*xyz, row, col, point_in_body);
+            if (class_texture && !body.label_map.empty()) {
+              class_texture->at<uint16_t>(row, col) = static_cast<uint16_t>(
+                  NearestLabel(body.label_map, point_in_body, body.label_map_longitude_from_zero));
+            }
+            if (!cos_incidence.empty()) cos_incidence.at<float>(row, col) = static_cast<float>(mu0);
+          }
+        }
+      });
+    });
+    if (!cos_incidence.empty())
+      ComputeTerminator(records, cos_incidence, make("terminator", CV_8UC1));
+  }
+
+  // Nearest texel of an equirectangular class map.
+  static int NearestLabel(const cv::Mat& map, const Eigen::Vector3d& p, bool longitude_from_zero) {
+    double longitude = std::atan2(p.y(), p.x());
+    if (longitude_from_zero) {
+      if (longitude < 0) longitude += 2.0 * std::numbers::pi;
+    } else {
+      longitude += std::numbers::pi;
+    }
+    const double latitude = std::asin(std::clamp(p.z() / p.norm(), -1.0, 1.0));
+    int col = static_cast<int>(std::floor(longitude / (2.0 * std::numbers::pi) * map.cols));
+    int row = static_cast<int>(
+        std::floor((0.5 * std::numbers::pi - latitude) / std::numbers::pi * map.rows));
+    col = std::clamp(col, 0, map.cols - 1);
+    row = std::clamp(row, 0, map.rows - 1);
+    return map.at<int>(row, col);
+  }
+
+  // Pixels on a body where the sign of cos(incidence) differs from a 4-neighbour on the same
+  // body: the attached-shadow boundary (cast-shadow edges are not terminator).
+  static void ComputeTerminator(const std::vector<PixelRecord>& records,
+                                const cv::Mat& cos_incidence,
+                                cv::Mat& terminator) {
+    const int w = cos_incidence.cols, h = cos_incidence.rows;
+    for (int row = 0; row < h; ++row) {
+      for (int col = 0; col < w; ++col) {
+        const PixelRecord& r = records[static_cast<std::size_t>(row) * w + col];
+        if (r.body < 0) continue;
+        const bool lit_side = cos_incidence.at<float>(row, col) > 0;
+        for (const auto& [dr, dc] : {std::pair{0, 1}, {1, 0}, {0, -1}, {-1, 0}}) {
+          const int nr = row + dr, nc = col + dc;
+          if (nr < 0 || nc < 0 || nr >= h || nc >= w) continue;
+          if (records[static_cast<std::size_t>(nr) * w + nc].body != r.body) continue;
+          if ((cos_incidence.at<float>(nr, nc) > 0) != lit_side) {
+            terminator.at<uint8_t>(row, col) = 255;
+            break;
+          }
+        }
+      }
+    }
+  }
+
+  static nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+  static nlohmann::json Quat(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+  static nlohmann::json Angle(double rad) {
+    return {{"rad", rad}, {"deg", rad * 180.0 / std::numbers::pi}};
+  }
+
+  nlohmann::json CameraJson(const Pose& camera_pose) const {
+    const CameraModel& c = scene->camera;
+    const BrownConrady& d = c.distortion();
+    return {
+        {"position_m", Vec(camera_pose.position_m)},
+        {"orientation", Quat(camera_pose.orientation)},
+        {"intrinsics",
+         {{"width_px", c.width()},
+          {"height_px", c.height()},
+          {"fx_px", c.fx()},
+          {"fy_px", c.fy()},
+          {"cx_px", c.cx()},
+          {"cy_px", c.cy()},
+          {"distortion", {{"k1", d.k1}, {"k2", d.k2}, {"k3", d.k3}, {"p1", d.p1}, {"p2", d.p2}}},
+          {"pixel_centre", "pixel (col, row) is centred at (col + 0.5, row + 0.5)"},
+          {"K_opencv",
+           {{c.fx(), 0.0, c.cx() - 0.5}, {0.0, c.fy(), c.cy() - 0.5}, {0.0, 0.0, 1.0}}}}}};
+  }
+
+  // Per-body L1 record; `records` gives the bounding boxes and pixel counts.
+  nlohmann::json BodyL1(std::size_t b,
+                        const Pose& body_pose,
+                        const std::vector<PixelRecord>& records) {
+    const BodyInCamera& p = placed[b];
+    const CameraModel& camera = scene->camera;
+    const Eigen::Vector3d t = p.camera_from_body.translation;
+    const double range_m = t.norm();
+    const Eigen::Vector3d to_camera = -t / range_m;
+    nlohmann::json body = {
+        {"name", bodies[b].name},
+        {"pass_index", bodies[b].pass_index},
+        {"position_m", Vec(body_pose.position_m)},
+        {"orientation", Quat(body_pose.orientation)},
+        {"position_in_camera_m", Vec(t)},
+        {"orientation_camera_from_body", Quat(Eigen::Quaterniond(p.camera_from_body.rotation))},
+        {"camera_position_in_body_m", Vec(p.camera_from_body.Inverse().translation)},
+        {"range_m", range_m},
+        {"sun_direction_camera", Vec(p.sun_dir)},
+        {"sun_direction_body", Vec(p.camera_from_body.rotation.transpose() * p.sun_dir)},
+        {"solar_irradiance_W_m2", p.irradiance_W_m2},
+        {"phase_angle", Angle(std::acos(std::clamp(p.sun_dir.dot(to_camera), -1.0, 1.0)))},
+        {"resolved", p.resolved}};
+    // Centre of figure: the projection of the centre of mass (the body frame's origin).
+    const auto cof = camera.Project(t);
+    if (cof) {
+      const bool in_image = cof->x() >= 0 && cof->y() >= 0 && cof->x() <= camera.width() &&
+                            cof->y() <= camera.height();
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      SurfaceHit first;
+      bool occluded = false;
+      if (Intersect(Eigen::Vector3d::Zero(), t / range_m, context, first)) {
+        occluded = first.body != b && first.t < range_m;
+      }
+      body["centre_of_figure_px"] = {cof->x(), cof->y()};
+      body["centre_of_figure_visible"] = in_image && !occluded;
+      body["centre_of_figure_in_image"] = in_image;
+    } else {
+      body["centre_of_figure_px"] = nullptr;
+      body["centre_of_figure_visible"] = false;
+      body["centre_of_figure_in_image"] = false;
+    }
+    // Bounding boxes [x, y, width, height] of the body's pixels, without and with shadows.
+    int min_c[2] = {INT32_MAX, INT32_MAX}, min_r[2] = {INT32_MAX, INT32_MAX};
+    int max_c[2] = {-1, -1}, max_r[2] = {-1, -1};
+    std::size_t count[2] = {0, 0};
+    for (int row = 0; row < camera.height(); ++row) {
+      for (int col = 0; col < camera.width(); ++col) {
+        const PixelRecord& r = records[static_cast<std::size_t>(row) * camera.width() + col];
+        if (r.body != static_cast<int>(b)) continue;
+        for (int k = 0; k < (r.lit ? 2 : 1); ++k) {
+          min_c[k] = std::min(min_c[k], col);
+          max_c[k] = std::max(max_c[k], col);
+          min_r[k] = std::min(min_r[k], row);
+          max_r[k] = std::max(max_r[k], row);
+          ++count[k];
+        }
+      }
+    }
+    const char* names[2] = {"silhouette", "lit"};
+    for (int k = 0; k < 2; ++k) {
+      body[std::string("bbox_") + names[k] + "_px"] =
+          count[k]
+              ? nlohmann::json{min_c[k], min_r[k], max_c[k] - min_c[k] + 1, max_r[k] - min_r[k] + 1}
+              : nlohmann::json(nullptr);
+      body[std::string("pixels_") + names[k]] = count[k];
+    }
+    return body;
+  }
+
+  nlohmann::json ComputeL1(const GeometrySample& sample,
+                           const cv::Mat& radiance,
+                           const std::vector<PixelRecord>& records) {
+    nlohmann::json l1 = {{"camera", CameraJson(sample.camera)}};
+    nlohmann::json body_list = nlohmann::json::array();
+    for (std::size_t b = 0; b < bodies.size(); ++b)
+      body_list.push_back(BodyL1(b, sample.bodies[b], records));
+    l1["bodies"] = body_list;
+    // The surface point on the boresight (the ray through the principal point).
+    const Eigen::Vector3d boresight =
+        scene->camera.Unproject({scene->camera.cx(), scene->camera.cy()});
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    SurfaceHit hit;
+    if (Intersect(Eigen::Vector3d::Zero(), boresight, context, hit)) {
+      const Eigen::Vector3d& s = placed[hit.body].sun_dir;
+      l1["boresight"] = {
+          {"body", bodies[hit.body].name},
+          {"range_m", hit.t},
+          {"solar_incidence", Angle(std::acos(std::clamp(hit.normal.dot(s), -1.0, 1.0)))},
+          {"emission", Angle(std::acos(std::clamp(-hit.normal.dot(boresight), -1.0, 1.0)))},
+          {"phase", Angle(std::acos(std::clamp(-s.dot(boresight), -1.0, 1.0)))}};
+    } else {
+      l1["boresight"] = nullptr;
+    }
+    // Centre of brightness: the radiance-weighted centroid of the image.
+    double sum = 0, sum_u = 0, sum_v = 0;
+    for (int row = 0; row < radiance.rows; ++row) {
+      const float* line = radiance.ptr<float>(row);
+      for (int col = 0; col < radiance.cols; ++col) {
+        sum += line[col];
+        sum_u += line[col] * (col + 0.5);
+        sum_v += line[col] * (row + 0.5);
+      }
+    }
+    l1["centre_of_brightness_px"] =
+        sum > 0 ? nlohmann::json{sum_u / sum, sum_v / sum} : nlohmann::json(nullptr);
+    return l1;
   }
 
   // ---- Point sources -------------------------------------------------------------------------
@@ -520,11 +923,33 @@ int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh, const BodyDesc& 
     texture = Texture::Load(map.file);
     mean_factor = map.scale * MeanTexel(*texture, map.mapping);
   }
+  cv::Mat label_map;
+  if (body.label_map) {
+    const cv::Mat image = ReadImage(body.label_map->file);
+    if (image.channels() != 1 || (image.depth() != CV_8U && image.depth() != CV_16U)) {
+      throw InputError(body.label_map->file +
+                       ": label map must be an 8- or 16-bit single-channel image");
+    }
+    image.convertTo(label_map, CV_32S);
+  }
   const int id = AddBody(std::move(mesh), body.material, body.pass_index, body.name);
   BodyEntry& entry = impl_->bodies[static_cast<std::size_t>(id)];
+  MeshEntry& mesh_entry = impl_->meshes[entry.mesh_index];
   entry.texture = std::move(texture);
   if (body.albedo_map) entry.texture_desc = *body.albedo_map;
   entry.mean_texture_factor = mean_factor;
+  entry.smooth_normals = body.shape.smooth_normals;
+  if (entry.smooth_normals && mesh_entry.vertex_normals.empty()) {
+    mesh_entry.vertex_normals = VertexNormals(*mesh_entry.mesh);
+  }
+  entry.label_map = label_map;
+  if (body.label_map) entry.label_map_longitude_from_zero = body.label_map->longitude_from_zero;
+  const std::vector<std::string>& groups = mesh_entry.mesh->group_names;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const auto mapped = body.group_classes.find(groups[g]);
+    entry.group_classes.push_back(mapped != body.group_classes.end() ? mapped->second
+                                                                     : static_cast<int>(g) + 1);
+  }
   return id;
 }
 
@@ -602,6 +1027,17 @@ RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sam
     if (impl.placed[b].resolved) continue;
     impl.DepositPointSource(b, frame.radiance);
     ++frame.stats.point_bodies;
+  }
+  // Labels: one more ray through each pixel centre, and only the maps asked for.
+  const std::set<std::string>& wanted = scene.outputs.labels;
+  if (!wanted.empty()) {
+    RayCounts label_counts;
+    const bool need_lit = wanted.count("mask_lit") || wanted.count("l1");
+    const auto records = impl.TraceLabelRays(need_lit, label_counts);
+    primary += label_counts.primary;
+    shadow += label_counts.shadow;
+    impl.ComputeLabelMaps(wanted, records, frame);
+    if (wanted.count("l1")) frame.l1 = impl.ComputeL1(sample, frame.radiance, records);
   }
   frame.stats.primary_rays = primary;
   frame.stats.shadow_rays = shadow;

@@ -19,7 +19,9 @@
 // Thread safety: Render() parallelises internally over image tiles (TBB); calls to AddBody() and
 // Render() on one Renderer must not overlap.
 
+#include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -42,6 +44,13 @@ struct RenderStats {
 struct RenderedFrame {
   cv::Mat radiance;  // CV_32FC1, W m⁻² sr⁻¹ (pixel value × pixel solid angle = irradiance)
   RenderStats stats;
+  // The L2 label maps the scene asked for (SceneDesc::outputs.labels), by output name: per-body
+  // masks are "mask_lit/<body name>" and "mask_silhouette/<body name>"; longitude_latitude gives
+  // "longitude" and "latitude". Integer maps are CV_8UC1/CV_16UC1, float maps CV_32FC1/CV_32FC3;
+  // float maps are 0 on the background. Labels are evaluated on the ray through each pixel
+  // centre, and lit means that ray's surface point sees the Sun's centre.
+  std::map<std::string, cv::Mat> labels;
+  nlohmann::json l1;  // the per-image L1 record when "l1" is asked, else null
 };
 
 class Renderer {

@@ -20,6 +20,7 @@ celestim_add_test(
        render/sphere_intensity_test.cpp
        render/lunar_reference_test.cpp
        render/job_runner_test.cpp
+       render/labels_test.cpp
   LINK_LIBS celestim::render opencv_imgproc opencv_imgcodecs)
 
 celestim_add_test(

@@ -19,7 +19,8 @@ TEST(RunRenderJob, SensorWritesElectronsAndScalesThePngByTheFullWell) {
   job.scene.camera = CameraModel(48, 48, 200, 200, 24, 24);
   job.scene.sun.irradiance_W_m2 = 1000.0;
   job.scene.sensor = SensorDesc{0.02, 1e-6, 0.9, 0.6, 550.0, 2e6};  // ~1.1e6 e⁻ at the peak
-  job.scene.outputs = {true, true, true};
+  job.scene.outputs.radiance_tiff = true;
+  job.scene.outputs.electrons_tiff = true;
   BodyDesc body;
   body.shape.kind = ShapeDesc::Kind::kSphere;
   body.shape.sphere_frequency = 20;

@@ -1,0 +1,36 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Random variates drawn from a counter-based SampleStream (core/random.h). Each function consumes
+// a variable number of draws from the stream it is given, so give every pixel, row or item its
+// own stream: then a value depends only on the stream's key, never on threads or on draw order
+// elsewhere.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/random.h"
+
+namespace celestim {
+
+// Standard normal N(0, 1): the ziggurat of Marsaglia & Tsang (J. Stat. Softw. 5(8), 2000) with
+// 128 layers, taking the layer, the sign and a 53-bit abscissa from separate bits of one 64-bit
+// draw (which avoids the layer/abscissa correlation of the original 32-bit version).
+double StandardNormal(SampleStream& stream);
+
+// Poisson(mean) for any mean ≥ 0 (0 for a mean ≤ 0 or NaN): inversion below 10, Hörmann's
+// transformed rejection PTRS (Insurance: Mathematics and Economics 12, 1993) above. Returned as
+// a double so that means far beyond the int range (MATLAB scales float images by 1e12) work.
+double Poisson(SampleStream& stream, double mean);
+
+// Uniform integer in [0, n), n ≥ 1 (53-bit resolution: bias below n / 2^53).
+std::uint64_t UniformIndex(SampleStream& stream, std::uint64_t n);
+
+// k distinct integers of [0, n), sorted ascending (Floyd's algorithm, k draws); k ≤ n.
+std::vector<std::uint64_t> DistinctIndices(SampleStream& stream, std::uint64_t k, std::uint64_t n);
+
+// ln(k!) for integral k ≥ 0: a table below 256, Stirling's series (to k⁻⁵) above.
+double LogFactorial(double k);
+
+}  // namespace celestim
