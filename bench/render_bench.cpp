@@ -7,7 +7,11 @@
 #include <benchmark/benchmark.h>
 
 #include <memory>
+#include <set>
+#include <string>
+#include <vector>
 
+#include "core/config_io.h"
 #include "core/default_scene.h"
 #include "core/render_job.h"
 #include "render/renderer.h"
@@ -42,6 +46,31 @@ BENCHMARK(BM_RenderDemo)
     ->Args({1, 0})
     ->Args({0, 0})
     ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The cost of labels: none, L1 only, masks, depth maps, every label.
+void BM_RenderDemoLabels(benchmark::State& state) {
+  RenderJob job = MakeDemoJob();
+  const std::vector<std::set<std::string>> label_sets = {
+      {},
+      {"l1"},
+      {"mask_lit", "mask_silhouette", "instance"},
+      {"depth_range", "depth_z"},
+      {KnownLabels().begin(), KnownLabels().end()}};
+  job.scene.outputs.labels = label_sets[static_cast<std::size_t>(state.range(0))];
+  Renderer renderer;
+  renderer.AddBody(DemoMesh(), job.bodies[0]);
+  for (auto _ : state) {
+    RenderedFrame frame = renderer.Render(job.scene, job.geometry.samples[0]);
+    benchmark::DoNotOptimize(frame.radiance.data);
+  }
+  static const char* kNames[] = {"none", "l1", "masks+instance", "depths", "all"};
+  state.SetLabel(kNames[state.range(0)]);
+}
+BENCHMARK(BM_RenderDemoLabels)
+    ->ArgName("label_set")
+    ->DenseRange(0, 4)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

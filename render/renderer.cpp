@@ -110,6 +110,14 @@ struct SurfaceHit {
   Eigen::Vector3d geometric_normal;  // camera frame, unit, outward: the facet's normal
 };
 
+// What the centre ray of a pixel met.
+struct PixelRecord {
+  int body = -1;  // −1: background
+  unsigned face = 0;
+  float bu = 0, bv = 0, t = 0;
+  bool lit = false;  // the point sees the Sun's centre (μ₀ > 0 and no shadow)
+};
+
 // Which sample of a pixel is being traced: sample in [0, side²).
 struct SampleIndex {
   int sample = 0;
@@ -425,7 +433,8 @@ struct Renderer::Impl {
                         int depth,
                         SampleStream& stream,
                         RTCIntersectContext& shadow_context,
-                        RayCounts& counts) const {
+                        RayCounts& counts,
+                        bool* sun_visible = nullptr) const {
     const BodyInCamera& p = placed[hit.body];
     Eigen::Vector3d sun = p.sun_dir;
     if (p.sun_angular_radius > 0) {
@@ -439,6 +448,7 @@ struct Renderer::Impl {
       ++counts.shadow;
       if (Occluded(OffsetOrigin(hit), sun, shadow_context)) return 0.0;
     }
+    if (sun_visible) *sun_visible = true;
     const double radiance_factor =
         bodies[hit.body].model->RadianceFactor(mu0, mu, sun.dot(to_viewer)) * TextureFactor(hit);
     return radiance_factor / std::numbers::pi * p.irradiance_W_m2;
@@ -451,13 +461,24 @@ struct Renderer::Impl {
                         RTCIntersectContext& primary_context,
                         RTCIntersectContext& context,
                         RayCounts& counts,
-                        bool& hit_any) const {
+                        bool& hit_any,
+                        PixelRecord* record = nullptr) const {
     ++counts.primary;
     SurfaceHit hit;
     if (!Intersect(Eigen::Vector3d::Zero(), dir, primary_context, hit)) return 0.0;
     hit_any = true;
     Eigen::Vector3d to_viewer = -dir;
-    double radiance = DirectRadiance(hit, to_viewer, index, 0, stream, context, counts);
+    bool* sun_visible = nullptr;
+    if (record) {  // the labels reuse this ray (one centre sample, point Sun, shadows on)
+      record->body = static_cast<int>(hit.body);
+      record->face = hit.face;
+      record->bu = static_cast<float>(hit.bu);
+      record->bv = static_cast<float>(hit.bv);
+      record->t = static_cast<float>(hit.t);
+      sun_visible = &record->lit;
+    }
+    double radiance =
+        DirectRadiance(hit, to_viewer, index, 0, stream, context, counts, sun_visible);
     double throughput = 1.0;
     for (int bounce = 0; bounce < scene->render.bounces; ++bounce) {
       // Cosine-weighted incoming direction: the estimator weight is BRDF·cos/pdf = (I/F)/μᵢ.
@@ -484,14 +505,6 @@ struct Renderer::Impl {
   }
 
   // ---- Labels --------------------------------------------------------------------------------
-
-  // What the centre ray of a pixel met.
-  struct PixelRecord {
-    int body = -1;  // −1: background
-    unsigned face = 0;
-    float bu = 0, bv = 0, t = 0;
-    bool lit = false;  // the point sees the Sun's centre (μ₀ > 0 and no shadow)
-  };
 
   SurfaceHit HitFromRecord(const PixelRecord& r, const Eigen::Vector3d& dir) const {
     SurfaceHit hit;
@@ -971,6 +984,14 @@ RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sam
   const double footprint_px = settings.gaussian_filter ? 6.0 * settings.filter_sigma_px : 1.0;
   const double inv_two_sigma2 = 0.5 / (settings.filter_sigma_px * settings.filter_sigma_px);
   std::atomic<std::size_t> primary{0}, shadow{0}, bounce{0}, hit_pixels{0};
+  // Labels reuse the image's rays when those are exactly the pixel-centre rays with a shadow ray
+  // to the Sun's centre; otherwise they trace their own (TraceLabelRays).
+  const std::set<std::string>& wanted = scene.outputs.labels;
+  bool point_sun = true;
+  for (const BodyInCamera& p : impl.placed) point_sun &= p.sun_angular_radius == 0;
+  const bool reuse_rays = !wanted.empty() && centre_only && point_sun && settings.shadows;
+  std::vector<PixelRecord> records;
+  if (reuse_rays) records.resize(static_cast<std::size_t>(camera.width()) * camera.height());
 
   constexpr int kTile = 16;
   impl.arena.execute([&] {
@@ -1009,7 +1030,8 @@ RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sam
                                                     primary_context,
                                                     context,
                                                     counts,
-                                                    hit_any);
+                                                    hit_any,
+                                                    reuse_rays ? &records[pixel_index] : nullptr);
                 weight_sum += weight;
               }
               out[col] = static_cast<float>(sum / weight_sum);
@@ -1028,14 +1050,15 @@ RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sam
     impl.DepositPointSource(b, frame.radiance);
     ++frame.stats.point_bodies;
   }
-  // Labels: one more ray through each pixel centre, and only the maps asked for.
-  const std::set<std::string>& wanted = scene.outputs.labels;
+  // Labels: only the maps asked for, from the pixel-centre rays.
   if (!wanted.empty()) {
-    RayCounts label_counts;
-    const bool need_lit = wanted.count("mask_lit") || wanted.count("l1");
-    const auto records = impl.TraceLabelRays(need_lit, label_counts);
-    primary += label_counts.primary;
-    shadow += label_counts.shadow;
+    if (!reuse_rays) {
+      RayCounts label_counts;
+      const bool need_lit = wanted.count("mask_lit") || wanted.count("l1");
+      records = impl.TraceLabelRays(need_lit, label_counts);
+      primary += label_counts.primary;
+      shadow += label_counts.shadow;
+    }
     impl.ComputeLabelMaps(wanted, records, frame);
     if (wanted.count("l1")) frame.l1 = impl.ComputeL1(sample, frame.radiance, records);
   }

@@ -361,3 +361,32 @@ TEST(Labels, RequestingASubsetWritesExactlyThatSubset) {
 
 }  // namespace
 }  // namespace celestim
+
+namespace celestim {
+namespace {
+
+TEST(Labels, SameLabelsWhetherTheImageRaysAreReusedOrNot) {
+  // 1 spp with a point Sun reuses the image's rays; 16 spp traces separate centre rays.
+  Renderer renderer;
+  renderer.AddBody(std::make_shared<const TriangleMesh>(MakeGeodesicSphere(40)),
+                   SphereBody("b", false));
+  SceneDesc scene;
+  scene.camera = CameraModel(96, 96, 300, 300, 48, 48);
+  scene.outputs.labels = {"mask_lit", "depth_range", "incidence", "l1"};
+  GeometrySample sample;
+  sample.bodies = {Pose{}};
+  sample.camera.position_m = {0, 0, -8};
+  sample.sun.direction = Eigen::Vector3d(0.6, 0.2, -0.77).normalized();
+  const RenderedFrame reused = renderer.Render(scene, sample);
+  scene.render.samples_per_pixel = 16;
+  const RenderedFrame traced = renderer.Render(scene, sample);
+  for (const char* key : {"mask_lit/b", "depth_range", "incidence"}) {
+    EXPECT_EQ(cv::norm(reused.labels.at(key), traced.labels.at(key), cv::NORM_INF), 0.0) << key;
+  }
+  EXPECT_EQ(reused.l1["bodies"][0]["bbox_lit_px"], traced.l1["bodies"][0]["bbox_lit_px"]);
+  EXPECT_GT(traced.stats.primary_rays, 16u * 96 * 96);  // the extra centre rays
+  EXPECT_EQ(reused.stats.primary_rays, 96u * 96);
+}
+
+}  // namespace
+}  // namespace celestim
