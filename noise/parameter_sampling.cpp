@@ -155,9 +155,8 @@ std::vector<nlohmann::json> ParameterDistribution::Extremes() const {
     }
     return {NumberJson(lo, true), NumberJson(hi, true)};
   }
-  // The midpoint plus a non-integral offset makes a real-valued draw visibly non-integral.
-  const double interior = lo + (hi - lo) * 0.5 + (hi > lo ? 0 : 0.25);
-  return {nlohmann::json(lo), nlohmann::json(hi), nlohmann::json(interior)};
+  // Real draws are JSON floats, which an integer field rejects even at an integral midpoint.
+  return {nlohmann::json(lo), nlohmann::json(hi), nlohmann::json(lo + (hi - lo) / 2)};
 }
 
 std::vector<RandomParameter> FindRandomParameters(const JsonReader& root) {

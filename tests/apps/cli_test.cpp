@@ -131,6 +131,26 @@ TEST_F(CelestimCli, RendersEverySampleAndResumes) {
   EXPECT_TRUE(fs::exists(Path("out/img/000001.png")));
 }
 
+TEST_F(CelestimCli, LabelsOptionWritesTheListedLabels) {
+  Write("scene.json", kScene);
+  Write("geometry.json", kGeometry);
+  Write("body.json", kBody);
+  Write("mesh.obj", kTetrahedron);
+  const std::string args = "render --scene " + Path("scene.json") + " --geometry " +
+                           Path("geometry.json") + " --body " + Path("body.json") + " -o " +
+                           Path("out") + " --labels ";
+  const RunResult run = Run(args + "l1,mask_lit,depth_range");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(fs::exists(Path("out/l1/000001.json")));
+  EXPECT_TRUE(fs::exists(Path("out/labels/mask_lit/body/000000.png")));
+  EXPECT_TRUE(fs::exists(Path("out/labels/depth_range/000001.tiff")));
+  EXPECT_FALSE(fs::exists(Path("out/labels/instance")));
+  EXPECT_TRUE(fs::exists(Path("out/manifest.jsonl")));
+  const RunResult bad = Run(args + "l1,depth");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--labels: /1: unknown label"), std::string::npos) << bad.output;
+}
+
 struct BadInput {
   std::string name;
   std::string scene, geometry, body, mesh;
