@@ -24,6 +24,11 @@ celestim_add_test(
   LINK_LIBS celestim::render opencv_imgproc opencv_imgcodecs)
 
 celestim_add_test(
+  MODULE validation
+  SRCS validation/metrics_test.cpp
+  LINK_LIBS celestim::validation opencv_imgproc)
+
+celestim_add_test(
   MODULE apps
   SRCS apps/cli_test.cpp
   LINK_LIBS opencv_imgcodecs opencv_imgproc)
