@@ -19,6 +19,8 @@
 #include "core/image_io.h"
 #include "core/render_job.h"
 #include "render/job_runner.h"
+#include "validation/pipeline.h"
+#include "validation/template_sources.h"
 
 namespace celestim {
 namespace {
@@ -116,6 +118,56 @@ int RunDemo(const std::string& output_dir, const CommonOptions& common) {
   return kExitOk;
 }
 
+struct ValidateArgs {
+  std::string real;
+  std::string templates;  // folder or glob
+  std::string sweep;      // or a sweep file with a scene
+  RenderJobFiles job_files;
+  std::string report_dir;
+  ValidationOptions options;
+};
+
+int RunValidate(ValidateArgs args, const CommonOptions& common) {
+  const cv::Mat real = ReadImage(args.real);
+  std::vector<TemplateSource> templates;
+  if (!args.templates.empty() == !args.sweep.empty()) {
+    throw InputError(
+        "validate: give either --templates or --sweep (with --scene, --geometry, --body)");
+  }
+  if (!args.templates.empty()) {
+    templates = TemplatesFromFiles(args.templates);
+  } else {
+    if (args.job_files.scene.empty() || args.job_files.geometry.empty() ||
+        args.job_files.bodies.empty()) {
+      throw InputError("validate: --sweep needs --scene, --geometry and --body");
+    }
+    templates = TemplatesFromSweep(LoadRenderJob(args.job_files), ReadTemplateSweep(args.sweep));
+  }
+  spdlog::info("validating {} against {} templates ({} noise combinations each for the best {})",
+               args.real,
+               templates.size(),
+               NoiseGrid(args.options).size(),
+               args.options.top_m);
+  const ValidationReport report = RunValidation(real, templates, args.options);
+  WriteValidationReport(report, real, templates, args.options, args.report_dir);
+  if (!common.quiet) {
+    std::printf("celestim: validation report in %s\n", args.report_dir.c_str());
+    for (std::size_t r = 0; r < report.best.size(); ++r) {
+      const CandidateScore& c = report.best[r];
+      std::printf("  %zu. %s  mean %g var %g blur %g brightness %g  SSIM %.4f  NRMSE %.3e\n",
+                  r + 1,
+                  c.id.c_str(),
+                  c.noise.gaussian_mean,
+                  c.noise.gaussian_variance,
+                  c.noise.blur_sigma_px,
+                  c.noise.brightness_gain,
+                  c.ssim,
+                  c.nrmse);
+    }
+  }
+  return kExitOk;
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{"celestim: synthetic images of celestial bodies with exact labels"};
   app.require_subcommand(1);
@@ -151,6 +203,25 @@ int Main(int argc, char** argv) {
   std::string demo_output = "celestim-demo";
   demo->add_option("-o,--output", demo_output, "Output directory")->capture_default_str();
 
+  CLI::App* validate = app.add_subcommand(
+      "validate", "Rank synthetic templates against a real image (NCC, NRMSE, noise grid, SSIM)");
+  ValidateArgs validate_args;
+  validate->add_option("--real", validate_args.real, "The real image")->required();
+  validate->add_option("--templates", validate_args.templates, "Folder or glob of template images");
+  validate->add_option("--sweep",
+                       validate_args.sweep,
+                       "Sweep JSON (models × albedo × irradiance) rendered on the fly");
+  validate->add_option("--scene", validate_args.job_files.scene, "Scene for --sweep");
+  validate->add_option(
+      "--geometry", validate_args.job_files.geometry, "Geometry for --sweep (first sample)");
+  validate->add_option("--body", validate_args.job_files.bodies, "Body for --sweep");
+  validate->add_option("--top-m", validate_args.options.top_m, "Templates kept after NRMSE")
+      ->capture_default_str();
+  validate->add_option("--top-l", validate_args.options.top_l, "Candidates kept after SSIM")
+      ->capture_default_str();
+  validate->add_option("--seed", validate_args.options.seed, "Noise seed")->capture_default_str();
+  validate->add_option("-o,--output", validate_args.report_dir, "Report directory")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -166,6 +237,7 @@ int Main(int argc, char** argv) {
   try {
     if (*render) return RunRender(files, labels, render_output, resume, common);
     if (*demo) return RunDemo(demo_output, common);
+    if (*validate) return RunValidate(validate_args, common);
   } catch (const InputError& e) {
     spdlog::error("{}", e.what());
     return kExitBadInput;

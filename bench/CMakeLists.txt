@@ -3,3 +3,6 @@ target_link_libraries(celestim_bench PRIVATE celestim::render benchmark::benchma
 
 add_executable(celestim_sampling_table sampling_table.cpp)
 target_link_libraries(celestim_sampling_table PRIVATE celestim::render celestim_flags)
+
+add_executable(celestim_validation_bench validation_bench.cpp)
+target_link_libraries(celestim_validation_bench PRIVATE celestim::validation celestim::render celestim_flags)

@@ -26,7 +26,8 @@ celestim_add_test(
 celestim_add_test(
   MODULE validation
   SRCS validation/metrics_test.cpp
-  LINK_LIBS celestim::validation opencv_imgproc)
+       validation/pipeline_test.cpp
+  LINK_LIBS celestim::validation celestim::render opencv_imgproc)
 
 celestim_add_test(
   MODULE apps

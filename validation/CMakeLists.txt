@@ -1,5 +1,7 @@
 celestim_add_library(
   NAME validation
   SRCS metrics.cpp
+       pipeline.cpp
+       template_sources.cpp
   PUBLIC_LINK_LIBS celestim::core opencv_core
-  PRIVATE_LINK_LIBS opencv_imgproc)
+  PRIVATE_LINK_LIBS celestim::noise celestim::render opencv_imgproc TBB::tbb)

@@ -42,11 +42,12 @@ double Nrmse(const cv::Mat& template_image, const cv::Mat& real_image) {
 
 namespace {
 
-// Σ over the window of w·x for every window fully inside the image ("valid" correlation).
-cv::Mat WindowMean(const cv::Mat& x, const cv::Mat& kernel) {
+// Σ over the window of w·x for every window fully inside the image ("valid" correlation). The
+// Gaussian window is separable: two 1-D passes instead of one 2-D one.
+cv::Mat WindowMean(const cv::Mat& x, const cv::Mat& kernel_1d) {
   cv::Mat full;
-  cv::filter2D(x, full, CV_64F, kernel, cv::Point(-1, -1), 0, cv::BORDER_CONSTANT);
-  const int r = kernel.rows / 2;
+  cv::sepFilter2D(x, full, CV_64F, kernel_1d, kernel_1d, cv::Point(-1, -1), 0, cv::BORDER_CONSTANT);
+  const int r = kernel_1d.rows / 2;
   return full(cv::Rect(r, r, x.cols - 2 * r, x.rows - 2 * r));
 }
 
@@ -58,8 +59,7 @@ double Ssim(const cv::Mat& a, const cv::Mat& b, const SsimOptions& options) {
     throw InputError("SSIM: images must be at least one (odd-sized) window large");
   }
   const cv::Mat x = ToUnitRange(a), y = ToUnitRange(b);
-  const cv::Mat g = cv::getGaussianKernel(options.window_px, options.sigma_px, CV_64F);
-  const cv::Mat kernel = g * g.t();
+  const cv::Mat kernel = cv::getGaussianKernel(options.window_px, options.sigma_px, CV_64F);
   const double c1 = std::pow(options.k1 * options.dynamic_range, 2);
   const double c2 = std::pow(options.k2 * options.dynamic_range, 2);
   const cv::Mat mu_x = WindowMean(x, kernel), mu_y = WindowMean(y, kernel);

@@ -1,0 +1,97 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// The validation pipeline of the CORTO paper (Section 3.1, Figure 15): N synthetic templates are
+// matched to a real image by normalised cross-correlation (eq. 1) to absorb pose errors, both are
+// cropped to the match, the M templates with the lowest NRMSE (eq. 2) get the J noise
+// combinations of Table 1 (Gaussian mean × variance × blur σ × brightness), and the L noisy
+// templates with the highest SSIM (eq. 3) are the best candidates.
+//
+// Templates are loaded on demand and dropped after use: stage 1 keeps only numbers, stage 2
+// reloads the M best. Both stages run in parallel (TBB) and are deterministic for a seed.
+
+#include <cstdint>
+#include <functional>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace celestim {
+
+struct ValidationOptions {
+  int top_m = 10;  // templates kept after NRMSE
+  int top_l = 5;   // candidates kept after SSIM
+  // A template is cropped to the bounding box of its pixels above this fraction of its maximum,
+  // grown by crop_margin_px, before it is matched.
+  double template_threshold = 0.02;
+  int crop_margin_px = 4;
+  // Table 1 of the paper; every combination is tried.
+  std::vector<double> gaussian_means = {0.01, 0.09, 0.17, 0.25};
+  std::vector<double> gaussian_variances = {1e-5, 1e-4, 1e-3};
+  std::vector<double> blur_sigmas_px = {0.6, 0.8, 1.0, 1.2};
+  std::vector<double> brightness_gains = {1.00, 1.17, 1.33, 1.50};
+  std::uint64_t seed = 0;  // noise seed
+  // Throws InputError naming the field.
+  void Check() const;
+};
+
+// A template: an id and a way to produce its image (single-channel, any depth).
+struct TemplateSource {
+  std::string id;
+  std::function<cv::Mat()> load;
+};
+
+struct NoiseCombination {
+  int index = 0;
+  double gaussian_mean = 0, gaussian_variance = 0, blur_sigma_px = 0, brightness_gain = 1;
+};
+
+// All combinations of the options' noise values, in the order mean, variance, blur, brightness.
+std::vector<NoiseCombination> NoiseGrid(const ValidationOptions& options);
+
+struct TemplateScore {
+  std::string id;
+  bool usable = false;     // false: blank or constant template, or larger than the real image
+  std::string problem;     // why not usable
+  cv::Rect template_crop;  // in the template image
+  cv::Rect real_crop;      // in the real image, same size
+  double ncc_peak = 0;
+  double subpixel_x = 0, subpixel_y = 0;  // refined top-left of the match in the real image
+  double nrmse = 0;
+};
+
+struct CandidateScore {
+  std::string id;
+  NoiseCombination noise;
+  double ssim = 0;
+  double nrmse = 0;  // of the noisy crop
+};
+
+struct ValidationReport {
+  std::vector<TemplateScore> templates;    // every template, in input order
+  std::vector<CandidateScore> candidates;  // M × J, in evaluation order
+  std::vector<CandidateScore> best;        // the L best, highest SSIM first
+};
+
+// Runs both stages. Throws InputError for bad options or an unusable real image.
+ValidationReport RunValidation(const cv::Mat& real,
+                               const std::vector<TemplateSource>& templates,
+                               const ValidationOptions& options);
+
+// The noisy crop of a template as stage 2 builds it (for reports and tests).
+cv::Mat NoisyCrop(const cv::Mat& template_crop_unit,
+                  const NoiseCombination& noise,
+                  std::uint64_t seed,
+                  const std::string& template_id);
+
+// Writes REPORT_DIR/templates.csv, candidates.csv, best.md (the paper's Tables 3–4 layout),
+// report.json, mosaic.png (real | best synthetic | |difference|, one row per best candidate) and
+// histograms.png (real and best synthetic). Files are written atomically.
+void WriteValidationReport(const ValidationReport& report,
+                           const cv::Mat& real,
+                           const std::vector<TemplateSource>& templates,
+                           const ValidationOptions& options,
+                           const std::string& report_dir);
+
+}  // namespace celestim
