@@ -106,6 +106,26 @@ constexpr const char* kBody =
 constexpr const char* kTetrahedron =
     "v 1 1 1\nv -1 -1 1\nv -1 1 -1\nv 1 -1 -1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
 
+TEST_F(CelestimCli, ValidateRanksTemplatesFromAFolder) {
+  Write("scene.json", R"({"camera": {"resolution_px": [96, 96], "fov_deg": 25},
+                          "image": {"bit_depth": 8}})");
+  Write("geometry.json", kGeometry);
+  Write("body.json", kBody);
+  Write("mesh.obj", kTetrahedron);
+  const RunResult render =
+      Run("render --scene " + Path("scene.json") + " --geometry " + Path("geometry.json") +
+          " --body " + Path("body.json") + " -o " + Path("out"));
+  ASSERT_EQ(render.exit_code, 0) << render.output;
+  const RunResult run = Run("validate --real " + Path("out/img/000001.png") + " --templates " +
+                            Path("out/img") + " --top-m 2 --top-l 1 -o " + Path("report"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("1. " + Path("out/img/000001.png")), std::string::npos) << run.output;
+  EXPECT_TRUE(fs::exists(Path("report/best.md")));
+  EXPECT_TRUE(fs::exists(Path("report/mosaic.png")));
+  EXPECT_EQ(Run("validate --real " + Path("out/img/000001.png") + " -o " + Path("r2")).exit_code,
+            2);
+}
+
 TEST_F(CelestimCli, RendersEverySampleAndResumes) {
   Write("scene.json", kScene);
   Write("geometry.json", kGeometry);

@@ -1,0 +1,108 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#include "postproc/recovery.h"
+
+#include <cmath>
+
+#include "core/json_reader.h"
+
+namespace celestim {
+
+SphericalPosition CartesianToSpherical(const Eigen::Vector3d& xyz) {
+  return {std::atan2(xyz.y(), xyz.x()), std::atan2(xyz.z(), xyz.head<2>().norm()), xyz.norm()};
+}
+
+// Ω of A16.
+Eigen::Vector3d SphericalToCartesian(double phi1_rad, double phi2_rad, double radius) {
+  const double c2 = std::cos(phi2_rad);
+  return radius * Eigen::Vector3d(c2 * std::cos(phi1_rad), c2 * std::sin(phi1_rad),
+                                  std::sin(phi2_rad));
+}
+
+Eigen::Vector3d RecoverCartesianS0(const PostprocTransform& transform,
+                                   const Eigen::Vector3d& xyz_s2) {
+  return transform.PositionS2ToS0(xyz_s2);  // A15
+}
+
+Eigen::Vector3d RecoverSphericalS0(const PostprocTransform& transform,
+                                   double phi1_rad,
+                                   double phi2_rad,
+                                   double range_s2) {
+  return SphericalToCartesian(phi1_rad, phi2_rad, transform.LengthS2ToS0(range_s2));  // A16
+}
+
+OpticalObservation RecoverObservation(const PostprocTransform& transform,
+                                      const Eigen::Vector2d& delta_s2_px,
+                                      double range_s2) {
+  // A17: CoF = CoB_S0 + δ_S2 γ/M; A18: ρ_S0 = ρ_S2 γ/M.
+  return {transform.cob_s0_px + transform.OffsetS2ToS0(delta_s2_px),
+          transform.LengthS2ToS0(range_s2)};
+}
+
+Eigen::Vector3d LineOfSightPinhole(const CameraModel& camera, const Eigen::Vector2d& pixel) {
+  // K⁻¹ [u, v, 1]ᵀ written out: K is upper triangular with no skew.
+  const Eigen::Vector3d o_imp((pixel.x() - camera.cx()) / camera.fx(),
+                              (pixel.y() - camera.cy()) / camera.fy(),
+                              1.0);
+  return o_imp.normalized();
+}
+
+Eigen::Vector3d LineOfSight(const CameraModel& camera, const Eigen::Vector2d& pixel) {
+  return camera.Unproject(pixel);
+}
+
+Eigen::Vector3d RecoverPositionInCamera(const PostprocTransform& transform,
+                                        const CameraModel& camera,
+                                        const Eigen::Vector2d& delta_s2_px,
+                                        double range_s2) {
+  const OpticalObservation o = RecoverObservation(transform, delta_s2_px, range_s2);
+  return o.range_s0 * LineOfSight(camera, o.cof_s0_px);
+}
+
+CameraModel CameraInS2(const CameraModel& camera_s0, const PostprocTransform& transform) {
+  const Eigen::Vector2d principal_s2 = transform.S0ToS2({camera_s0.cx(), camera_s0.cy()});
+  return CameraModel(transform.output_width_px,
+                     transform.output_height_px,
+                     transform.LengthS0ToS2(camera_s0.fx()),
+                     transform.LengthS0ToS2(camera_s0.fy()),
+                     principal_s2.x(),
+                     principal_s2.y(),
+                     camera_s0.distortion());
+}
+
+CameraModel CameraFromL1(const nlohmann::json& l1, const std::string& file) {
+  const JsonReader intrinsics = JsonReader(l1, file).Child("camera").Child("intrinsics");
+  BrownConrady d;
+  if (const auto distortion = intrinsics.OptionalChild("distortion")) {
+    d.k1 = distortion->NumberOr("k1", 0);
+    d.k2 = distortion->NumberOr("k2", 0);
+    d.k3 = distortion->NumberOr("k3", 0);
+    d.p1 = distortion->NumberOr("p1", 0);
+    d.p2 = distortion->NumberOr("p2", 0);
+  }
+  const double fx = intrinsics.Number("fx_px"), fy = intrinsics.Number("fy_px");
+  if (!(fx > 0)) intrinsics.FailMember("fx_px", "must be > 0");
+  if (!(fy > 0)) intrinsics.FailMember("fy_px", "must be > 0");
+  return CameraModel(intrinsics.Int("width_px"),
+                     intrinsics.Int("height_px"),
+                     fx,
+                     fy,
+                     intrinsics.Number("cx_px"),
+                     intrinsics.Number("cy_px"),
+                     d);
+}
+
+nlohmann::json CameraIntrinsicsJson(const CameraModel& c) {
+  const BrownConrady& d = c.distortion();
+  return {{"width_px", c.width()},
+          {"height_px", c.height()},
+          {"fx_px", c.fx()},
+          {"fy_px", c.fy()},
+          {"cx_px", c.cx()},
+          {"cy_px", c.cy()},
+          {"distortion", {{"k1", d.k1}, {"k2", d.k2}, {"k3", d.k3}, {"p1", d.p1}, {"p2", d.p2}}},
+          {"pixel_centre", "pixel (col, row) is centred at (col + 0.5, row + 0.5)"},
+          {"K_opencv", {{c.fx(), 0.0, c.cx() - 0.5}, {0.0, c.fy(), c.cy() - 0.5}, {0.0, 0.0, 1.0}}}};
+}
+
+}  // namespace celestim
