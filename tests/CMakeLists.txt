@@ -27,6 +27,7 @@ celestim_add_test(
   MODULE validation
   SRCS validation/metrics_test.cpp
        validation/pipeline_test.cpp
+       validation/template_sources_test.cpp
   LINK_LIBS celestim::validation celestim::render opencv_imgproc)
 
 celestim_add_test(
