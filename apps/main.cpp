@@ -18,6 +18,7 @@
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/render_job.h"
+#include "noise/noise_runner.h"
 #include "render/job_runner.h"
 #include "validation/pipeline.h"
 #include "validation/template_sources.h"
@@ -168,6 +169,24 @@ int RunValidate(ValidateArgs args, const CommonOptions& common) {
   return kExitOk;
 }
 
+int RunNoise(NoiseRunOptions options, const CommonOptions& common) {
+  options.num_threads = common.threads;
+  options.progress = !common.no_progress && !common.quiet;
+  const NoiseRunResult result = RunNoiseOnPath(options);
+  if (!common.quiet) {
+    std::printf("celestim: noise (run seed %llu) on %zu image(s)\n",
+                static_cast<unsigned long long>(result.run_seed),
+                result.images.size());
+    for (const NoiseImageResult& image : result.images) {
+      std::printf("  %s -> %s (labels %s)\n",
+                  image.input.c_str(),
+                  image.output.c_str(),
+                  image.labels.c_str());
+    }
+  }
+  return kExitOk;
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{"celestim: synthetic images of celestial bodies with exact labels"};
   app.require_subcommand(1);
@@ -222,6 +241,18 @@ int Main(int argc, char** argv) {
   validate->add_option("--seed", validate_args.options.seed, "Noise seed")->capture_default_str();
   validate->add_option("-o,--output", validate_args.report_dir, "Report directory")->required();
 
+  CLI::App* noise = app.add_subcommand("noise", "Apply a Noise JSON to an image or a folder");
+  NoiseRunOptions noise_options;
+  std::uint64_t noise_seed = 0;
+  noise->add_option("input", noise_options.input, "Image file or folder")->required();
+  noise->add_option("-c,--config", noise_options.config_file, "Noise JSON (docs/noise.md)")
+      ->required();
+  noise->add_option("-o,--output", noise_options.output, "Output folder (or file for one image)")
+      ->required();
+  CLI::Option* noise_seed_option =
+      noise->add_option("--seed", noise_seed, "Run seed (default: the Noise JSON's seed, else 0)");
+  noise->add_flag("--histograms", noise_options.histograms, "Also write before/after histograms");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -238,6 +269,10 @@ int Main(int argc, char** argv) {
     if (*render) return RunRender(files, labels, render_output, resume, common);
     if (*demo) return RunDemo(demo_output, common);
     if (*validate) return RunValidate(validate_args, common);
+    if (*noise) {
+      if (*noise_seed_option) noise_options.seed = noise_seed;
+      return RunNoise(noise_options, common);
+    }
   } catch (const InputError& e) {
     spdlog::error("{}", e.what());
     return kExitBadInput;

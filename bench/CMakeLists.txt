@@ -6,3 +6,6 @@ target_link_libraries(celestim_sampling_table PRIVATE celestim::render celestim_
 
 add_executable(celestim_validation_bench validation_bench.cpp)
 target_link_libraries(celestim_validation_bench PRIVATE celestim::validation celestim::render celestim_flags)
+
+add_executable(celestim_noise_bench noise_bench.cpp)
+target_link_libraries(celestim_noise_bench PRIVATE celestim::noise benchmark::benchmark TBB::tbb celestim_flags)

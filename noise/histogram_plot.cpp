@@ -37,8 +37,8 @@ std::vector<cv::Point> StepOutline(const std::vector<double>& heights,
   std::vector<cv::Point> points;
   const int n = static_cast<int>(heights.size());
   for (int i = 0; i < n; ++i) {
-    const int y = area.y + area.height -
-                  static_cast<int>(std::lround(area.height * heights[i] / top_value));
+    const int y =
+        area.y + area.height - static_cast<int>(std::lround(area.height * heights[i] / top_value));
     const int x0 = area.x + static_cast<int>(std::lround(double(area.width) * i / n));
     const int x1 = area.x + static_cast<int>(std::lround(double(area.width) * (i + 1) / n));
     points.emplace_back(x0, y);
@@ -57,7 +57,10 @@ std::string CountText(double value, bool log_counts) {
   return text;
 }
 
-void DrawAxes(cv::Mat& plot, const cv::Rect& area, double top_value, const HistogramPlotOptions& o) {
+void DrawAxes(cv::Mat& plot,
+              const cv::Rect& area,
+              double top_value,
+              const HistogramPlotOptions& o) {
   for (int i = 0; i <= 4; ++i) {
     const int x = area.x + area.width * i / 4;
     cv::line(plot, {x, area.y}, {x, area.y + area.height}, kGrey, 1);
@@ -69,7 +72,9 @@ void DrawAxes(cv::Mat& plot, const cv::Rect& area, double top_value, const Histo
     PutText(plot, CountText(top_value * i / 4, o.log_counts), {4, y + 5}, 0.4);
   }
   cv::rectangle(plot, area, kBlack, 1);
-  PutText(plot, "intensity (fraction of full scale)", {area.x + area.width / 2 - 130, o.height_px - 12});
+  PutText(plot,
+          "intensity (fraction of full scale)",
+          {area.x + area.width / 2 - 130, o.height_px - 12});
   PutText(plot, o.log_counts ? "log10(1 + pixels)" : "pixels", {4, area.y - 12});
   PutText(plot, o.title, {area.x + area.width / 2 - 150, 24}, 0.6);
 }
@@ -95,7 +100,8 @@ std::vector<double> IntensityHistogram(const cv::Mat& image, double full_scale, 
     const double* row = values.ptr<double>(r);
     for (int c = 0; c < values.cols; ++c) {
       const double position = row[c] / full_scale * bins;
-      const int bin = std::isnan(position) ? 0 : static_cast<int>(std::clamp(position, 0.0, bins - 1.0));
+      const int bin =
+          std::isnan(position) ? 0 : static_cast<int>(std::clamp(position, 0.0, bins - 1.0));
       counts[static_cast<std::size_t>(bin)] += 1;
     }
   }
@@ -133,7 +139,8 @@ cv::Mat PlotHistograms(const cv::Mat& before,
 
 void WriteHistogramPlot(const std::string& path, const cv::Mat& plot) {
   std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", plot, bytes)) throw InputError(path + ": cannot encode the plot as PNG");
+  if (!cv::imencode(".png", plot, bytes))
+    throw InputError(path + ": cannot encode the plot as PNG");
   WriteFileAtomically(path, bytes);
 }
 

@@ -3,6 +3,7 @@
 #include "noise/noise_config.h"
 
 #include <array>
+#include <map>
 #include <tuple>
 #include <utility>
 
@@ -143,8 +144,11 @@ RadiationOptions ReadRadiation(const JsonReader& b) {
 }
 
 std::uint64_t ReadUnsigned(const JsonReader& reader) {
-  if (!reader.value().is_number_unsigned()) reader.Fail("expected a non-negative integer");
-  return reader.value().get<std::uint64_t>();
+  const Json& v = reader.value();
+  if (!v.is_number_integer() || (!v.is_number_unsigned() && v.get<std::int64_t>() < 0)) {
+    reader.Fail("expected a non-negative integer");
+  }
+  return v.get<std::uint64_t>();
 }
 
 EmvaSensorOptions ReadSensor(const JsonReader& b) {
@@ -169,6 +173,15 @@ EmvaSensorOptions ReadSensor(const JsonReader& b) {
   return o;
 }
 
+// An OptionError at its field; a field such as "length_px/1" is a JSON Pointer below the block.
+[[noreturn]] void FailAtField(const JsonReader& block, const OptionError& e) {
+  if (e.field().find('/') == std::string::npos) block.FailMember(e.field(), e.problem());
+  const JsonPointer pointer("/" + e.field());
+  const Json& value = block.value();
+  const std::string text = value.contains(pointer) ? JsonValueText(value.at(pointer)) : "";
+  throw ConfigError(block.file(), block.ChildPath(e.field()), text, e.problem());
+}
+
 // A step block: absent or "enabled": false gives nullopt. Fields of a disabled block are still
 // read and checked, so that a typo never hides behind a switch.
 template <typename Options>
@@ -183,7 +196,7 @@ std::optional<Options> ReadStep(const JsonReader& root,
   try {
     options.Check();
   } catch (const OptionError& e) {
-    block->FailMember(e.field(), e.problem());
+    FailAtField(*block, e);
   }
   if (!enabled) return std::nullopt;
   return options;
@@ -216,10 +229,12 @@ Json PointJson(const cv::Point2d& p) { return Json::array({p.x, p.y}); }
 // ---- CORTO's parameter names (corto-formats.md §7) -----------------------------------------
 
 constexpr std::array<const char*, 23> kCortoKeys = {
-    "sigma_blur", "motion_length", "motion_theta", "sensor_noise_type", "mean",     "variance",
-    "amount",     "ratio",         "bright",       "n_dead_px",         "dead_px_x", "dead_px_y",
-    "n_sat_buckets", "blooms",     "blooms_val",   "sigma_blooms",      "rad",      "n_rad_strides",
-    "L_min_s",    "L_max_s",       "I_min_s",      "I_max_s",           "rad_linewidth"};
+    "sigma_blur",    "motion_length", "motion_theta", "sensor_noise_type",
+    "mean",          "variance",      "amount",       "ratio",
+    "bright",        "n_dead_px",     "dead_px_x",    "dead_px_y",
+    "n_sat_buckets", "blooms",        "blooms_val",   "sigma_blooms",
+    "rad",           "n_rad_strides", "L_min_s",      "L_max_s",
+    "I_min_s",       "I_max_s",       "rad_linewidth"};
 
 bool IsCortoForm(const Json& json) {
   if (!json.is_object()) return false;
@@ -227,35 +242,6 @@ bool IsCortoForm(const Json& json) {
     if (json.contains(key)) return true;
   }
   return false;
-}
-
-// Applies `map` to a plain value, or to the value(s) of a fixed or choice distribution.
-template <typename Map>
-Json MapLeaf(const JsonReader& leaf, Map map) {
-  if (!IsDistributionObject(leaf.value())) return map(leaf);
-  Json mapped = leaf.value();
-  const std::string dist = leaf.String("dist");
-  if (dist == "fixed") {
-    mapped["value"] = map(leaf.Child("value"));
-  } else if (dist == "choice") {
-    const JsonReader values = leaf.Child("values");
-    for (std::size_t i = 0; i < values.ArraySize(); ++i) mapped["values"][i] = map(values.Element(i));
-  } else {
-    leaf.Fail("this parameter takes a plain value or a fixed or choice distribution");
-  }
-  return mapped;
-}
-
-// Multiplies a number, or the numeric fields of a distribution, by `factor`.
-Json ScaleLeaf(const JsonReader& leaf, double factor) {
-  const auto scale = [factor](const JsonReader& r) { return Json(r.AsFiniteNumber() * factor); };
-  if (!IsDistributionObject(leaf.value())) return scale(leaf);
-  if (leaf.value().contains("values") || leaf.value().contains("value")) return MapLeaf(leaf, scale);
-  Json scaled = leaf.value();
-  for (const char* key : {"min", "max", "mean", "std"}) {
-    if (leaf.Has(key)) scaled[key] = scale(leaf.Child(key));
-  }
-  return scaled;
 }
 
 Json FlagToBool(const JsonReader& r) {
@@ -274,9 +260,21 @@ Json CortoNoiseType(const JsonReader& r) {
   r.Fail("unknown sensor_noise_type (known: gaussian, poisson, speckle, salt_pepper)");
 }
 
+// CORTO's flat dictionary in block form, with the path each block field came from.
 struct CortoConversion {
   Json document = Json::object();
-  std::map<std::string, std::string> source_paths;
+  std::map<std::string, std::string> source_paths;  // block-form path → CORTO path
+
+  // The CORTO path of a block-form path: the longest mapped prefix ending at a component.
+  std::string SourcePath(const std::string& path) const {
+    for (std::string prefix = path; !prefix.empty();) {
+      const auto found = source_paths.find(prefix);
+      if (found != source_paths.end()) return found->second + path.substr(prefix.size());
+      const auto slash = prefix.rfind('/');
+      prefix.resize(slash == std::string::npos ? 0 : slash);
+    }
+    return path;
+  }
 
   void Put(const std::string& path, Json value, const std::string& corto_key) {
     document[JsonPointer(path)] = std::move(value);
@@ -316,11 +314,12 @@ void ConvertCortoDeadPixels(const JsonReader& corto, CortoConversion& out) {
 
 void ConvertCortoRadiation(const JsonReader& corto, CortoConversion& out) {
   if (corto.Has("rad")) {
-    out.Put("/radiation_lines/enabled", MapLeaf(corto.Child("rad"), FlagToBool), "rad");
+    out.Put("/radiation_lines/enabled", FlagToBool(corto.Child("rad")), "rad");
   }
   out.Copy(corto, "n_rad_strides", "/radiation_lines/count");
   const RadiationOptions defaults;
-  const std::array<std::array<const char*, 2>, 2> ranges = {{{"L_min_s", "L_max_s"}, {"I_min_s", "I_max_s"}}};
+  const std::array<std::array<const char*, 2>, 2> ranges = {
+      {{"L_min_s", "L_max_s"}, {"I_min_s", "I_max_s"}}};
   const std::array<const char*, 2> fields = {"length_px", "intensity"};
   const std::array<std::array<double, 2>, 2> fallback = {
       {{defaults.length_min_px, defaults.length_max_px},
@@ -331,7 +330,8 @@ void ConvertCortoRadiation(const JsonReader& corto, CortoConversion& out) {
     for (std::size_t j = 0; j < 2; ++j) {
       range.push_back(corto.Has(ranges[i][j]) ? corto.Child(ranges[i][j]).value()
                                               : Json(fallback[i][j]));
-      const std::string path = std::string("/radiation_lines/") + fields[i] + "/" + std::to_string(j);
+      const std::string path =
+          std::string("/radiation_lines/") + fields[i] + "/" + std::to_string(j);
       out.source_paths[path] = std::string("/") + ranges[i][j];
     }
     out.document["radiation_lines"][fields[i]] = std::move(range);
@@ -346,7 +346,7 @@ CortoConversion ConvertCorto(const JsonReader& corto) {
   out.Copy(corto, "motion_theta", "/motion_blur/angle_deg");
   if (corto.Has("sensor_noise_type")) {
     out.Put("/generic_noise/type",
-            MapLeaf(corto.Child("sensor_noise_type"), CortoNoiseType),
+            CortoNoiseType(corto.Child("sensor_noise_type")),
             "sensor_noise_type");
   }
   out.Copy(corto, "mean", "/generic_noise/mean");
@@ -360,11 +360,11 @@ CortoConversion ConvertCorto(const JsonReader& corto) {
     out.document["dead_buckets"]["value"] = 1.0;  // CORTO's buckets are saturated
   }
   if (corto.Has("blooms")) {
-    out.Put("/blooming/enabled", MapLeaf(corto.Child("blooms"), FlagToBool), "blooms");
+    out.Put("/blooming/enabled", FlagToBool(corto.Child("blooms")), "blooms");
   }
   if (corto.Has("blooms_val")) {
     // CORTO compares 8-bit DN with blooms_val; the threshold is an intensity.
-    out.Put("/blooming/threshold", ScaleLeaf(corto.Child("blooms_val"), 1.0 / 255), "blooms_val");
+    out.Put("/blooming/threshold", corto.Child("blooms_val").AsFiniteNumber() / 255, "blooms_val");
   }
   out.Copy(corto, "sigma_blooms", "/blooming/sigma_px");
   ConvertCortoRadiation(corto, out);
@@ -384,26 +384,36 @@ std::string ProblemOf(const ConfigError& e) {
   return text;
 }
 
-// Rethrows a ConfigError about `document` with the path as written in the source file, and
-// `context` (which values were tried) appended.
-[[noreturn]] void RethrowAtSource(const ConfigError& e,
-                                  const NoiseConfig& config,
-                                  const std::string& context) {
-  std::string problem = ProblemOf(e);
-  if (problem.starts_with("expected an integer") && !context.empty()) {
-    problem += " (add \"integer\": true to the distribution of an integer field)";
+// The options of a document without distributions, in either form. Errors name the path as
+// written (a CORTO key for the CORTO form, with the value written there).
+NoiseOptions ReadAsWritten(const Json& document, const std::string& file, bool corto_form) {
+  if (!corto_form) return ReadNoiseOptions(JsonReader(document, file));
+  const CortoConversion conversion = ConvertCorto(JsonReader(document, file));
+  try {
+    return ReadNoiseOptions(JsonReader(conversion.document, file));
+  } catch (const ConfigError& e) {
+    const std::string path = conversion.SourcePath(e.json_path());
+    if (path == e.json_path()) throw;
+    const JsonPointer pointer(path);
+    const std::string value = document.contains(pointer) ? JsonValueText(document.at(pointer)) : "";
+    // The problem is stated for the block field, whose units may differ (blooms_val is in DN).
+    throw ConfigError(file, path, value, ProblemOf(e) + " (as " + e.json_path() + ")");
   }
-  if (!context.empty()) problem += "; " + context;
-  throw ConfigError(config.source_file, config.SourcePath(e.json_path()), e.value(), problem);
 }
 
-NoiseOptions ReadOptionsAtSource(const Json& document,
-                                 const NoiseConfig& config,
-                                 const std::string& context) {
+// As ReadAsWritten, with `context` (the values drawn) appended to any error.
+NoiseOptions ReadWithContext(const Json& document,
+                             const NoiseConfig& config,
+                             const std::string& context) {
   try {
-    return ReadNoiseOptions(JsonReader(document, config.source_file));
+    return ReadAsWritten(document, config.source_file, config.corto_form);
   } catch (const ConfigError& e) {
-    RethrowAtSource(e, config, context);
+    if (context.empty()) throw;
+    std::string problem = ProblemOf(e);
+    if (problem.starts_with("expected an integer")) {
+      problem += " (add \"integer\": true to the distribution of an integer field)";
+    }
+    throw ConfigError(e.file(), e.json_path(), e.value(), problem + "; " + context);
   }
 }
 
@@ -414,32 +424,24 @@ void CheckDrawBounds(const NoiseConfig& config) {
   for (const RandomParameter& p : config.random_parameters) {
     base[JsonPointer(p.path)] = p.distribution.Extremes().front();
   }
-  ReadOptionsAtSource(base, config, config.random_parameters.empty() ? "" : "with every random parameter at its lower bound");
+  ReadWithContext(base,
+                  config,
+                  config.random_parameters.empty()
+                      ? ""
+                      : "with every random parameter at the first value its distribution can draw");
   for (const RandomParameter& p : config.random_parameters) {
     for (const Json& value : p.distribution.Extremes()) {
       Json trial = base;
       trial[JsonPointer(p.path)] = value;
-      ReadOptionsAtSource(trial,
-                          config,
-                          "when " + config.SourcePath(p.path) + " is " + value.dump() +
-                              ", a value its distribution can draw");
+      ReadWithContext(
+          trial,
+          config,
+          "when " + p.path + " is " + value.dump() + ", a value its distribution can draw");
     }
   }
 }
 
 }  // namespace
-
-std::string NoiseConfig::SourcePath(const std::string& document_path) const {
-  // The longest mapped prefix that ends at a path component.
-  for (std::string prefix = document_path; !prefix.empty();) {
-    const auto found = source_paths.find(prefix);
-    if (found != source_paths.end()) return found->second + document_path.substr(prefix.size());
-    const auto slash = prefix.rfind('/');
-    if (slash == std::string::npos) break;
-    prefix.resize(slash);
-  }
-  return document_path.empty() ? "/" : document_path;
-}
 
 NoiseOptions ReadNoiseOptions(const JsonReader& root) {
   NoiseOptions o;
@@ -462,23 +464,15 @@ NoiseOptions ReadNoiseOptions(const JsonReader& root) {
 NoiseConfig ReadNoiseConfig(const Json& json, const std::string& source_name) {
   NoiseConfig config;
   config.source_file = source_name;
+  config.document = json;
   const JsonReader root(json, source_name);
   if (!json.is_object()) root.Fail("a Noise JSON must be an object");
-  if (IsCortoForm(json)) {
-    CortoConversion conversion = ConvertCorto(root);
-    config.corto_form = true;
-    config.document = std::move(conversion.document);
-    config.source_paths = std::move(conversion.source_paths);
-  } else {
-    config.document = json;
+  config.corto_form = IsCortoForm(json);
+  if (!config.corto_form) {
     if (const auto seed = root.OptionalChild("seed")) config.seed = ReadUnsigned(*seed);
     if (root.Has("description")) root.Child("description").AsString();
   }
-  try {
-    config.random_parameters = FindRandomParameters(JsonReader(config.document, source_name));
-  } catch (const ConfigError& e) {
-    RethrowAtSource(e, config, "");
-  }
+  config.random_parameters = FindRandomParameters(root);
   CheckDrawBounds(config);
   return config;
 }
@@ -490,11 +484,9 @@ NoiseConfig LoadNoiseConfig(const std::string& path) {
 SampledNoiseOptions SampleNoiseOptions(const NoiseConfig& config, std::uint64_t image_seed) {
   SampledDocument draw = SampleParameters(config.document, config.random_parameters, image_seed);
   SampledNoiseOptions result;
-  result.options = ReadOptionsAtSource(
-      draw.document, config, "drawn for image seed " + std::to_string(image_seed));
-  for (SampledParameter& p : draw.sampled) {
-    result.sampled.push_back({config.SourcePath(p.path), std::move(p.value)});
-  }
+  result.options =
+      ReadWithContext(draw.document, config, "drawn for image seed " + std::to_string(image_seed));
+  result.sampled = std::move(draw.sampled);
   return result;
 }
 
@@ -542,7 +534,8 @@ Json NoiseOptionsToJson(const NoiseOptions& options) {
   }
   if (const auto& o = options.brightness) j["brightness"] = {{"gain", o->gain}};
   if (const auto& o = options.dead_pixels) {
-    j["dead_pixels"] = {{"count", o->count}, {"pixels", PixelsJson(o->pixels)}, {"value", o->value}};
+    j["dead_pixels"] = {
+        {"count", o->count}, {"pixels", PixelsJson(o->pixels)}, {"value", o->value}};
   }
   if (const auto& o = options.dead_buckets) {
     j["dead_buckets"] = {{"rows", o->rows},

@@ -4,13 +4,13 @@
 
 // The Noise JSON (docs/noise.md): one block per step with celestim's field names, or CORTO's flat
 // parameter dictionary (shared/reference/corto-formats.md §7: sigma_blur, motion_length, …),
-// converted to the same blocks on reading. Any value may be a distribution
-// (noise/parameter_sampling.h), drawn per image. Every key is checked, errors name the file, the
-// JSON Pointer of the field as written in that file and the value, and every distribution is
-// tried at its bounds on loading, so a bad range fails before any image is processed.
+// converted to the same blocks. Any value may be a distribution (noise/parameter_sampling.h),
+// drawn per image in the units and at the path written in the file. Every key is checked, errors
+// name the file, the JSON Pointer of the field as written in that file and the value, and every
+// distribution is tried at its bounds on loading, so a bad range fails before any image is
+// processed.
 
 #include <cstdint>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -24,14 +24,10 @@ namespace celestim {
 
 struct NoiseConfig {
   std::string source_file;
-  bool corto_form = false;  // read from CORTO's parameter names
-  nlohmann::json document;  // celestim's block form; values may be distribution objects
-  std::vector<RandomParameter> random_parameters;   // paths in `document`
-  std::map<std::string, std::string> source_paths;  // path in `document` → path in the file
-  std::optional<std::uint64_t> seed;                // "seed": run seed when none is given
-
-  // The path in the source file of a path in `document` (itself for the native form).
-  std::string SourcePath(const std::string& document_path) const;
+  bool corto_form = false;  // CORTO's parameter names, converted to blocks after each draw
+  nlohmann::json document;  // as written; values may be distribution objects
+  std::vector<RandomParameter> random_parameters;  // paths as written
+  std::optional<std::uint64_t> seed;               // "seed": run seed when none is given
 };
 
 // Reads, converts and checks a Noise JSON. Throws InputError / ConfigError.

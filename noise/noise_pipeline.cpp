@@ -23,7 +23,9 @@ void RunStep(const std::optional<Options>& options,
 }
 
 // The sensor turns the electron image into DN; later steps see 2^bits − 1 as intensity 1.
-WorkingImage RunSensor(const WorkingImage& electrons, const EmvaSensorOptions& sensor, std::uint64_t seed) {
+WorkingImage RunSensor(const WorkingImage& electrons,
+                       const EmvaSensorOptions& sensor,
+                       std::uint64_t seed) {
   const cv::Mat dn = SimulateSensorFrame(electrons.values, sensor, seed);
   WorkingImage working;
   working.type = dn.type();
@@ -58,9 +60,8 @@ NoiseOutput ApplyNoise(const cv::Mat& image, const NoiseOptions& options, std::u
   RunStep(options.gaussian_blur, "gaussian_blur", record, [&](const auto& o) {
     GaussianBlurInPlace(w, o);
   });
-  RunStep(options.motion_blur, "motion_blur", record, [&](const auto& o) {
-    MotionBlurInPlace(w, o);
-  });
+  RunStep(
+      options.motion_blur, "motion_blur", record, [&](const auto& o) { MotionBlurInPlace(w, o); });
   if (options.sensor) {
     w = RunSensor(w, *options.sensor, seed);
     record.applied.emplace_back("sensor");
@@ -69,9 +70,8 @@ NoiseOutput ApplyNoise(const cv::Mat& image, const NoiseOptions& options, std::u
     GenericNoiseInPlace(w, o, seed);
   });
   RunStep(options.gamma, "gamma", record, [&](const auto& o) { GammaInPlace(w, o); });
-  RunStep(options.brightness, "brightness", record, [&](const auto& o) {
-    BrightnessInPlace(w, o);
-  });
+  RunStep(
+      options.brightness, "brightness", record, [&](const auto& o) { BrightnessInPlace(w, o); });
   RunStep(options.dead_pixels, "dead_pixels", record, [&](const auto& o) {
     record.dead_pixels = DeadPixelsInPlace(w, o, seed);
   });

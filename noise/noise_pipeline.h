@@ -14,8 +14,8 @@
 // sensor's bit depth, and the later steps work on those DN with intensity 1 = 2^bits − 1.
 // Without one, the input is any noise image type (noise/noise_steps.h) and the output has its type.
 
-#include <opencv2/core.hpp>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>

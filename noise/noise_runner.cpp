@@ -23,7 +23,8 @@ namespace fs = std::filesystem;
 
 std::string LowerExtension(const fs::path& path) {
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(
+      ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
 
@@ -73,8 +74,9 @@ OutputPaths MakeOutputPaths(const NoiseRunOptions& options,
   if (single_input && NamesOutputFile(output)) {
     const bool is_tiff = LowerExtension(output) != ".png";
     if (is_tiff != float_result) {
-      throw InputError(output.string() + ": the result is a " +
-                       (float_result ? "float32 image (write .tiff)" : "8/16-bit image (write .png)"));
+      throw InputError(
+          output.string() + ": the result is a " +
+          (float_result ? "float32 image (write .tiff)" : "8/16-bit image (write .png)"));
     }
     paths.image = output;
   } else {
@@ -93,8 +95,9 @@ OutputPaths MakeOutputPaths(const NoiseRunOptions& options,
 double InputFullScale(const cv::Mat& image, const NoiseOptions& options) {
   if (!options.sensor) return FullScaleOfType(image.type());
   const EmvaSensorOptions& s = *options.sensor;
-  return s.input_unit == EmvaSensorOptions::InputUnit::kPhotons ? s.full_well_e / s.quantum_efficiency
-                                                                : s.full_well_e;
+  return s.input_unit == EmvaSensorOptions::InputUnit::kPhotons
+             ? s.full_well_e / s.quantum_efficiency
+             : s.full_well_e;
 }
 
 nlohmann::json LabelsJson(const NoiseRunOptions& options,
@@ -146,11 +149,10 @@ NoiseImageResult ProcessImage(const NoiseRunOptions& options,
                       LabelsJson(options, run_seed, result, sampled, noisy.record).dump(2) + "\n");
   if (options.histograms) {
     result.histogram = paths.histogram.string();
-    WriteHistogramPlot(result.histogram,
-                       PlotHistograms(image,
-                                      InputFullScale(image, sampled.options),
-                                      noisy.image,
-                                      noisy.full_scale));
+    WriteHistogramPlot(
+        result.histogram,
+        PlotHistograms(
+            image, InputFullScale(image, sampled.options), noisy.image, noisy.full_scale));
   }
   return result;
 }
@@ -159,7 +161,8 @@ void CheckDistinctStems(const std::vector<fs::path>& inputs) {
   std::set<std::string> stems;
   for (const fs::path& input : inputs) {
     if (!stems.insert(input.stem().string()).second) {
-      throw InputError(input.string() + ": another input has the same name before its extension, "
+      throw InputError(input.string() +
+                       ": another input has the same name before its extension, "
                        "so their outputs would clash");
     }
   }
@@ -182,8 +185,7 @@ NoiseRunResult RunNoiseOnPath(const NoiseRunOptions& options) {
     }
     CheckDistinctStems(inputs);
   }
-  tbb::task_arena arena(options.num_threads > 0 ? options.num_threads
-                                                : tbb::task_arena::automatic);
+  tbb::task_arena arena(options.num_threads > 0 ? options.num_threads : tbb::task_arena::automatic);
   ProgressBar progress("noise", inputs.size(), options.progress && inputs.size() > 1);
   for (const fs::path& input : inputs) {
     arena.execute([&] {

@@ -22,13 +22,13 @@
 namespace celestim {
 
 struct NoiseRunOptions {
-  std::string input;        // an image file, or a folder (its images, not recursive)
-  std::string config_file;  // Noise JSON (docs/noise.md)
-  std::string output;       // output folder, or output file for a single input
+  std::string input;                  // an image file, or a folder (its images, not recursive)
+  std::string config_file;            // Noise JSON (docs/noise.md)
+  std::string output;                 // output folder, or output file for a single input
   std::optional<std::uint64_t> seed;  // run seed; default: the Noise JSON's "seed", else 0
-  bool histograms = false;  // also write NAME.histogram.png
-  int num_threads = 0;      // 0: every core (the output does not depend on it)
-  bool progress = true;     // progress bar on standard error for several images
+  bool histograms = false;            // also write NAME.histogram.png
+  int num_threads = 0;                // 0: every core (the output does not depend on it)
+  bool progress = true;               // progress bar on standard error for several images
 };
 
 struct NoiseImageResult {

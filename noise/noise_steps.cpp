@@ -43,14 +43,16 @@ bool IsValidFilterSize(int size) { return size == 0 || (size % 2 == 1 && size <=
 
 // ---- Generic noise bodies, one per type: a row at a time, its own stream ----------------
 
-void GaussianRow(float* row, int cols, SampleStream& stream, double offset, double scale, double fs) {
+void GaussianRow(
+    float* row, int cols, SampleStream& stream, double offset, double scale, double fs) {
   for (int c = 0; c < cols; ++c) {
     const double v = row[c] + offset + scale * StandardNormal(stream);
     row[c] = static_cast<float>(std::clamp(v, 0.0, fs));
   }
 }
 
-void SaltPepperRow(float* row, int cols, SampleStream& stream, double pepper, double any, double fs) {
+void SaltPepperRow(
+    float* row, int cols, SampleStream& stream, double pepper, double any, double fs) {
   for (int c = 0; c < cols; ++c) {
     // MATLAB: u < d/2 → 0, d/2 ≤ u < d → 1, with one uniform per pixel.
     const double u = stream.Next();
@@ -187,9 +189,7 @@ OptionError::OptionError(const std::string& step,
       field_(std::move(field)),
       problem_(std::move(problem)) {}
 
-bool IsNoiseImageType(int type) {
-  return type == CV_8UC1 || type == CV_16UC1 || type == CV_32FC1;
-}
+bool IsNoiseImageType(int type) { return type == CV_8UC1 || type == CV_16UC1 || type == CV_32FC1; }
 
 void CheckNoiseImage(const cv::Mat& image, const std::string& what) {
   if (image.empty()) throw InputError(what + ": empty image");
@@ -241,8 +241,9 @@ void QuantizeInPlace(WorkingImage& image) {
 }
 
 void ParallelRows(int rows, const std::function<void(int, int)>& body) {
-  tbb::parallel_for(tbb::blocked_range<int>(0, rows, 16),
-                    [&](const tbb::blocked_range<int>& range) { body(range.begin(), range.end()); });
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, rows, 16),
+      [&](const tbb::blocked_range<int>& range) { body(range.begin(), range.end()); });
 }
 
 // ---- Options ----------------------------------------------------------------------------
@@ -257,7 +258,11 @@ int GaussianBlurOptions::Cols() const {
 
 void GaussianBlurOptions::Check() const {
   for (const double sigma : {sigma_vertical_px, sigma_horizontal_px}) {
-    Require(InClosed(sigma, 0, kMaxSigmaPx), "gaussian_blur", "sigma_px", "must be in [0, 1000]", sigma);
+    Require(InClosed(sigma, 0, kMaxSigmaPx),
+            "gaussian_blur",
+            "sigma_px",
+            "must be in [0, 1000]",
+            sigma);
   }
   for (const int size : {filter_rows, filter_cols}) {
     Require(IsValidFilterSize(size),
@@ -352,7 +357,8 @@ void DeadBucketsOptions::Check() const {
 }
 
 void BloomingOptions::Check() const {
-  Require(InClosed(sigma_px, 0, kMaxSigmaPx), "blooming", "sigma_px", "must be in [0, 1000]", sigma_px);
+  Require(
+      InClosed(sigma_px, 0, kMaxSigmaPx), "blooming", "sigma_px", "must be in [0, 1000]", sigma_px);
   Require(threshold > 0 && threshold <= 1, "blooming", "threshold", "must be in (0, 1]", threshold);
   Require(InClosed(amplitude, 0, 1), "blooming", "amplitude", "must be in [0, 1]", amplitude);
 }
@@ -360,17 +366,19 @@ void BloomingOptions::Check() const {
 void RadiationOptions::Check() const {
   const char* step = "radiation_lines";
   Require(count >= 0 && count <= 1000000, step, "count", "must be in [0, 1e6]", count);
-  Require(InClosed(length_min_px, 0, 1e5), step, "length_px", "minimum must be in [0, 1e5]", length_min_px);
+  // Range ends are named by their JSON Pointer below the field ([min, max]).
+  Require(
+      InClosed(length_min_px, 0, 1e5), step, "length_px/0", "must be in [0, 1e5]", length_min_px);
   Require(InClosed(length_max_px, length_min_px, 1e5),
           step,
-          "length_px",
-          "maximum must be in [minimum, 1e5]",
+          "length_px/1",
+          "must be in [minimum length, 1e5]",
           length_max_px);
-  Require(InClosed(intensity_min, 0, 1), step, "intensity", "minimum must be in [0, 1]", intensity_min);
+  Require(InClosed(intensity_min, 0, 1), step, "intensity/0", "must be in [0, 1]", intensity_min);
   Require(InClosed(intensity_max, intensity_min, 1),
           step,
-          "intensity",
-          "maximum must be in [minimum, 1]",
+          "intensity/1",
+          "must be in [minimum intensity, 1]",
           intensity_max);
   Require(width_px > 0 && width_px <= 1000, step, "width_px", "must be in (0, 1000]", width_px);
 }
@@ -500,7 +508,8 @@ std::vector<cv::Point> DeadPixelsInPlace(WorkingImage& image,
   }
   SampleStream stream(seed, kDeadPixelStream, 0);
   for (const std::uint64_t index : DistinctIndices(stream, options.count, total)) {
-    pixels.emplace_back(static_cast<int>(index % values.cols), static_cast<int>(index / values.cols));
+    pixels.emplace_back(static_cast<int>(index % values.cols),
+                        static_cast<int>(index / values.cols));
   }
   const float v = ValueInUnits(image, options.value);
   for (const cv::Point& p : pixels) values.at<float>(p) = v;
@@ -547,11 +556,10 @@ int BloomingInPlace(WorkingImage& image, const BloomingOptions& options) {
   const int radius_y = DefaultGaussianFilterSize(options.sigma_px) / 2;
   const int radius_x = radius_y;
   const cv::Rect box = cv::boundingRect(mask);
-  const cv::Rect region = cv::Rect(box.x - radius_x,
-                                   box.y - radius_y,
-                                   box.width + 2 * radius_x,
-                                   box.height + 2 * radius_y) &
-                          cv::Rect(0, 0, values.cols, values.rows);
+  const cv::Rect region =
+      cv::Rect(
+          box.x - radius_x, box.y - radius_y, box.width + 2 * radius_x, box.height + 2 * radius_y) &
+      cv::Rect(0, 0, values.cols, values.rows);
   cv::Mat halo;
   mask(region).convertTo(halo, CV_32F, 1.0 / 255);
   WorkingImage halo_image{halo, CV_32FC1, 1.0};

@@ -21,8 +21,8 @@
 // so their output is the same on any number of threads. Every options struct has Check(), which
 // throws OptionError naming the field as the Noise JSON spells it (docs/noise.md).
 
-#include <opencv2/core.hpp>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -165,9 +165,9 @@ DeadBucketsOutput ApplyDeadBuckets(const cv::Mat& image,
 // M = [I ≥ threshold]; B = imgaussfilt(M, σ) rescaled so that max B = 1;
 // I' = min(1, I + amplitude · B) (CORTO's rule, on this step's input).
 struct BloomingOptions {
-  double sigma_px = 10;   // halo spread; 0: skipped
-  double threshold = 1;   // intensity at and above which a pixel blooms, in (0, 1]
-  double amplitude = 1;   // halo peak, intensity; 0: skipped
+  double sigma_px = 10;  // halo spread; 0: skipped
+  double threshold = 1;  // intensity at and above which a pixel blooms, in (0, 1]
+  double amplitude = 1;  // halo peak, intensity; 0: skipped
   bool IsIdentity() const { return sigma_px == 0 || amplitude == 0; }
   void Check() const;
 };
@@ -179,12 +179,12 @@ BloomingOutput ApplyBlooming(const cv::Mat& image, const BloomingOptions& option
 
 // ---- (8) Radiation lines: random straight tracks set to a high value ------------------------
 struct RadiationOptions {
-  int count = 1;                // lines per image; 0: skipped
-  double length_min_px = 2;     // length uniform in [min, max]
+  int count = 1;             // lines per image; 0: skipped
+  double length_min_px = 2;  // length uniform in [min, max]
   double length_max_px = 20;
-  double intensity_min = 1;     // value uniform in [min, max]; 1 saturates
+  double intensity_min = 1;  // value uniform in [min, max]; 1 saturates
   double intensity_max = 1;
-  double width_px = 1;          // pixels whose centre is within width/2 of the segment are set
+  double width_px = 1;  // pixels whose centre is within width/2 of the segment are set
   bool IsIdentity() const { return count == 0; }
   void Check() const;
 };

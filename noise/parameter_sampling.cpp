@@ -166,11 +166,13 @@ std::vector<RandomParameter> FindRandomParameters(const JsonReader& root) {
     found.push_back({root.path(), ReadDistribution(root)});
   } else if (value.is_object()) {
     for (const auto& [key, unused] : value.items()) {
-      for (RandomParameter& p : FindRandomParameters(root.Child(key))) found.push_back(std::move(p));
+      for (RandomParameter& p : FindRandomParameters(root.Child(key)))
+        found.push_back(std::move(p));
     }
   } else if (value.is_array()) {
     for (std::size_t i = 0; i < value.size(); ++i) {
-      for (RandomParameter& p : FindRandomParameters(root.Element(i))) found.push_back(std::move(p));
+      for (RandomParameter& p : FindRandomParameters(root.Element(i)))
+        found.push_back(std::move(p));
     }
   }
   return found;

@@ -27,11 +27,11 @@ struct ParameterDistribution {
   enum class Kind { kFixed, kUniform, kNormal, kLogUniform, kChoice };
   Kind kind = Kind::kFixed;
   bool integer = false;
-  double min = 0;  // uniform, log_uniform; normal: truncation (−∞ when not given)
-  double max = 0;  // uniform, log_uniform; normal: truncation (+∞ when not given)
+  double min = 0;   // uniform, log_uniform; normal: truncation (−∞ when not given)
+  double max = 0;   // uniform, log_uniform; normal: truncation (+∞ when not given)
   double mean = 0;  // normal
   double std = 0;   // normal
-  std::vector<nlohmann::json> values;   // choice; fixed: the one value
+  std::vector<nlohmann::json> values;      // choice; fixed: the one value
   std::vector<double> cumulative_weights;  // choice, normalised, last = 1
 
   nlohmann::json Sample(SampleStream& stream) const;

@@ -47,8 +47,8 @@ cv::Mat NormalPattern(cv::Size size, std::uint64_t seed, std::uint64_t tag, doub
 void CheckInput(const cv::Mat& input, const SensorFixedPatterns& patterns) {
   if (input.empty() || input.type() != CV_32FC1) {
     throw InputError("sensor: the input must be a float32 image of electrons or photons (got " +
-                     std::string(input.empty() ? "an empty image" : "OpenCV type " +
-                                                                          std::to_string(input.type())) +
+                     std::string(input.empty() ? "an empty image"
+                                               : "OpenCV type " + std::to_string(input.type())) +
                      ")");
   }
   if (!cv::checkRange(input)) throw InputError("sensor: the input image has non-finite values");
@@ -90,7 +90,8 @@ SensorFixedPatterns MakeSensorFixedPatterns(cv::Size size, const EmvaSensorOptio
   options.Check();
   SensorFixedPatterns patterns;
   if (options.prnu_percent > 0) {
-    patterns.gain = NormalPattern(size, options.camera_seed, kPrnuStream, options.prnu_percent / 100);
+    patterns.gain =
+        NormalPattern(size, options.camera_seed, kPrnuStream, options.prnu_percent / 100);
     patterns.gain += 1.0;
     cv::max(patterns.gain, 0.0, patterns.gain);
   }
@@ -104,7 +105,8 @@ cv::Mat SimulateSensorFrame(const cv::Mat& input,
                             const EmvaSensorOptions& options,
                             std::uint64_t frame_seed) {
   options.Check();
-  return SimulateSensorFrame(input, options, MakeSensorFixedPatterns(input.size(), options), frame_seed);
+  return SimulateSensorFrame(
+      input, options, MakeSensorFixedPatterns(input.size(), options), frame_seed);
 }
 
 cv::Mat SimulateSensorFrame(const cv::Mat& input,
@@ -113,8 +115,9 @@ cv::Mat SimulateSensorFrame(const cv::Mat& input,
                             std::uint64_t frame_seed) {
   options.Check();
   CheckInput(input, patterns);
-  const double to_electrons =
-      options.input_unit == EmvaSensorOptions::InputUnit::kPhotons ? options.quantum_efficiency : 1.0;
+  const double to_electrons = options.input_unit == EmvaSensorOptions::InputUnit::kPhotons
+                                  ? options.quantum_efficiency
+                                  : 1.0;
   const double dark_e = options.dark_current_e_per_s * options.exposure_s;
   const double max_dn = options.MaxDn();
   cv::Mat dn(input.size(), CV_32FC1);
@@ -131,7 +134,8 @@ cv::Mat SimulateSensorFrame(const cv::Mat& input,
         const double charge_e = std::min(Poisson(stream, mean_e + dark_e), options.full_well_e);
         double signal_e = charge_e + options.dark_noise_e * StandardNormal(stream);
         if (offset) signal_e += offset[c];
-        out[c] = RoundAndSaturate(options.dark_offset_dn + options.gain_dn_per_e * signal_e, max_dn);
+        out[c] =
+            RoundAndSaturate(options.dark_offset_dn + options.gain_dn_per_e * signal_e, max_dn);
       }
     }
   });

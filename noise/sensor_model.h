@@ -16,8 +16,8 @@
 // and pixel (c, r) has the same pattern values whatever the sensor size. The temporal noise is
 // keyed by (frame seed, row), so frames are identical on any number of threads.
 
-#include <opencv2/core.hpp>
 #include <cstdint>
+#include <opencv2/core.hpp>
 
 namespace celestim {
 
@@ -27,17 +27,17 @@ struct EmvaSensorOptions {
     kPhotons,    // mean photons per pixel, turned into electrons by quantum_efficiency
   };
   InputUnit input_unit = InputUnit::kElectrons;
-  double quantum_efficiency = 1.0;   // η in (0, 1]; used for photon input only
-  double gain_dn_per_e = 0.1;        // K, overall system gain, DN/e⁻
-  double dark_noise_e = 5.0;         // σ_d, temporal dark (read) noise at zero exposure, e⁻ rms
-  double dark_offset_dn = 0.0;       // μ_y,0, dark signal (black level) at zero exposure, DN
-  double dark_current_e_per_s = 0;   // μ_I, mean dark current, e⁻/s (with its shot noise)
-  double exposure_s = 0.01;          // t_exp, exposure time for the dark current, s
-  double full_well_e = 20000;        // saturation capacity μ_e,sat, e⁻
-  int bit_depth = 12;                // ADC bits, 1 … 16: CV_8UC1 up to 8 bits, else CV_16UC1
-  double prnu_percent = 0;           // PRNU1288: spatial std of the pixel gain, % of the signal
-  double dsnu_e = 0;                 // DSNU1288: spatial std of the dark signal, e⁻
-  std::uint64_t camera_seed = 0;     // fixes the PRNU and DSNU patterns (never the frame seed)
+  double quantum_efficiency = 1.0;  // η in (0, 1]; used for photon input only
+  double gain_dn_per_e = 0.1;       // K, overall system gain, DN/e⁻
+  double dark_noise_e = 5.0;        // σ_d, temporal dark (read) noise at zero exposure, e⁻ rms
+  double dark_offset_dn = 0.0;      // μ_y,0, dark signal (black level) at zero exposure, DN
+  double dark_current_e_per_s = 0;  // μ_I, mean dark current, e⁻/s (with its shot noise)
+  double exposure_s = 0.01;         // t_exp, exposure time for the dark current, s
+  double full_well_e = 20000;       // saturation capacity μ_e,sat, e⁻
+  int bit_depth = 12;               // ADC bits, 1 … 16: CV_8UC1 up to 8 bits, else CV_16UC1
+  double prnu_percent = 0;          // PRNU1288: spatial std of the pixel gain, % of the signal
+  double dsnu_e = 0;                // DSNU1288: spatial std of the dark signal, e⁻
+  std::uint64_t camera_seed = 0;    // fixes the PRNU and DSNU patterns (never the frame seed)
 
   int MaxDn() const { return (1 << bit_depth) - 1; }
   int OutputType() const { return bit_depth <= 8 ? CV_8UC1 : CV_16UC1; }

@@ -5,9 +5,9 @@
 // Internal to noise/: the float working copy that the steps of noise/noise_steps.h operate on,
 // so that a chain of steps converts the image once, and the step bodies the pipeline calls.
 
-#include <opencv2/core.hpp>
 #include <cstdint>
 #include <functional>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "noise/noise_steps.h"

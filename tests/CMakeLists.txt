@@ -24,6 +24,19 @@ celestim_add_test(
   LINK_LIBS celestim::render opencv_imgproc opencv_imgcodecs)
 
 celestim_add_test(
+  MODULE noise
+  SRCS noise/histogram_plot_test.cpp
+       noise/kernels_test.cpp
+       noise/noise_config_test.cpp
+       noise/noise_pipeline_test.cpp
+       noise/noise_runner_test.cpp
+       noise/noise_steps_test.cpp
+       noise/parameter_sampling_test.cpp
+       noise/random_variates_test.cpp
+       noise/sensor_model_test.cpp
+  LINK_LIBS celestim::noise opencv_imgproc opencv_imgcodecs TBB::tbb)
+
+celestim_add_test(
   MODULE validation
   SRCS validation/metrics_test.cpp
        validation/pipeline_test.cpp

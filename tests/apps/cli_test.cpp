@@ -126,6 +126,33 @@ TEST_F(CelestimCli, ValidateRanksTemplatesFromAFolder) {
             2);
 }
 
+TEST_F(CelestimCli, NoiseAppliesAConfigToRenderedImages) {
+  Write("scene.json", kScene);
+  Write("geometry.json", kGeometry);
+  Write("body.json", kBody);
+  Write("mesh.obj", kTetrahedron);
+  ASSERT_EQ(Run("render --scene " + Path("scene.json") + " --geometry " + Path("geometry.json") +
+                " --body " + Path("body.json") + " -o " + Path("out"))
+                .exit_code,
+            0);
+  Write("noise.json", R"({"gaussian_blur": {"sigma_px": 1.0},
+                          "generic_noise": {"type": "gaussian", "mean": 0.01, "variance": 1e-4}})");
+  const RunResult run = Run("noise " + Path("out/img") + " -c " + Path("noise.json") + " -o " +
+                            Path("noisy") + " --seed 3");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const cv::Mat clean = cv::imread(Path("out/img/000000.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat noisy = cv::imread(Path("noisy/000000.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(noisy.empty());
+  EXPECT_EQ(noisy.type(), clean.type());
+  EXPECT_GT(cv::norm(clean, noisy, cv::NORM_INF), 0.0);
+  EXPECT_TRUE(fs::exists(Path("noisy/000000.noise.json")));
+  Write("bad.json", R"({"gaussian_blur": {"sigma": 1.0}})");
+  const RunResult bad =
+      Run("noise " + Path("out/img") + " -c " + Path("bad.json") + " -o " + Path("n2"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("/gaussian_blur/sigma"), std::string::npos) << bad.output;
+}
+
 TEST_F(CelestimCli, RendersEverySampleAndResumes) {
   Write("scene.json", kScene);
   Write("geometry.json", kGeometry);

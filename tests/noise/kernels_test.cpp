@@ -21,7 +21,8 @@ cv::Mat DefinitionGaussian(double sigma_v, double sigma_h, int rows, int cols) {
     for (int c = 0; c < cols; ++c) {
       const double y = r - (rows - 1) / 2.0;
       const double x = c - (cols - 1) / 2.0;
-      k.at<double>(r, c) = std::exp(-(x * x) / (2 * sigma_h * sigma_h) - (y * y) / (2 * sigma_v * sigma_v));
+      k.at<double>(r, c) =
+          std::exp(-(x * x) / (2 * sigma_h * sigma_h) - (y * y) / (2 * sigma_v * sigma_v));
       sum += k.at<double>(r, c);
     }
   }
@@ -205,7 +206,8 @@ TEST(MotionKernel, SumsToOneAndIsPointSymmetric) {
 
 TEST(MotionKernel, MatchesMatlabTransliteration) {
   for (const double len : {2.0, 3.0, 7.0, 9.0, 10.0, 15.0, 4.5}) {
-    for (const double theta : {10.0, 30.0, 45.0, 60.0, 89.0, 90.0, 100.0, 120.0, 135.0, 170.0, 215.0}) {
+    for (const double theta :
+         {10.0, 30.0, 45.0, 60.0, 89.0, 90.0, 100.0, 120.0, 135.0, 170.0, 215.0}) {
       const cv::Mat ours = MotionKernel(len, theta);
       const cv::Mat matlab = MatlabMotionKernel(len, theta);
       ASSERT_EQ(ours.size(), matlab.size()) << len << " " << theta;

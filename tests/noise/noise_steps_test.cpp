@@ -13,7 +13,7 @@
 namespace celestim {
 namespace {
 
-constexpr int kSide = 1024;  // the acceptance criteria's 1024² images
+constexpr int kSide = 1024;  // 1024² images: 1 % tolerances are ≥ 5 standard errors
 constexpr double kPixels = double(kSide) * kSide;
 
 cv::Mat Constant(int type, double intensity, int side = kSide) {
@@ -29,9 +29,7 @@ std::pair<double, double> Stats(const cv::Mat& image) {
   return {mean[0], stddev[0] * stddev[0]};
 }
 
-double CountEqual(const cv::Mat& image, double value) {
-  return cv::countNonZero(image == value);
-}
+double CountEqual(const cv::Mat& image, double value) { return cv::countNonZero(image == value); }
 
 // MATLAB's round: half away from zero.
 double MatlabRound(double v) { return std::round(v); }
@@ -53,9 +51,8 @@ TEST(GenericNoise, GaussianMeanAndVarianceOnConstantImage) {
     EXPECT_NEAR(variance, options.variance + quantisation, 0.01 * options.variance) << type;
     // The statistical tolerance (5 standard errors) is tighter still.
     EXPECT_NEAR(mean, level + options.mean, 5 * std::sqrt(options.variance / kPixels)) << type;
-    EXPECT_NEAR(variance,
-                options.variance + quantisation,
-                5 * std::sqrt(2 / kPixels) * options.variance)
+    EXPECT_NEAR(
+        variance, options.variance + quantisation, 5 * std::sqrt(2 / kPixels) * options.variance)
         << type;
   }
 }
@@ -123,7 +120,8 @@ TEST(GenericNoise, PoissonUsesCountsAsMatlabDoes) {
   options.type = GenericNoiseType::kPoisson;
   // Integer images: the DN are the means.
   for (const auto& [type, dn] : {std::pair{CV_8UC1, 100.0}, std::pair{CV_16UC1, 1000.0}}) {
-    const cv::Mat noisy = ApplyGenericNoise(Constant(type, dn / FullScaleOfType(type), 512), options, 6);
+    const cv::Mat noisy =
+        ApplyGenericNoise(Constant(type, dn / FullScaleOfType(type), 512), options, 6);
     cv::Mat values;
     noisy.convertTo(values, CV_64F);
     cv::Scalar mean, stddev;
@@ -220,12 +218,12 @@ TEST(DeadPixels, RandomAndListedPixels) {
   EXPECT_EQ(zeros, static_cast<double>(distinct.size()));
   for (const cv::Point& p : out.pixels) EXPECT_EQ(out.image.at<uint8_t>(p), 0);
   // The 50 random pixels are distinct among themselves.
-  std::set<std::pair<int, int>> random(
-      [&] {
-        std::set<std::pair<int, int>> s;
-        for (std::size_t i = 2; i < out.pixels.size(); ++i) s.insert({out.pixels[i].x, out.pixels[i].y});
-        return s;
-      }());
+  std::set<std::pair<int, int>> random([&] {
+    std::set<std::pair<int, int>> s;
+    for (std::size_t i = 2; i < out.pixels.size(); ++i)
+      s.insert({out.pixels[i].x, out.pixels[i].y});
+    return s;
+  }());
   EXPECT_EQ(random.size(), 50u);
 
   options.value = 1;  // hot pixels, as CORTO sets them
@@ -288,8 +286,9 @@ TEST(Blooming, HaloFromSaturatedPixels) {
     for (int c = 0; c < 101; ++c) {
       for (int i = 0; i < 13; ++i) {
         for (int j = 0; j < 13; ++j) {
-          halo.at<double>(r, c) += kernel.at<double>(i, j) *
-                                   mask.at<double>(std::clamp(r + i - 6, 0, 100), std::clamp(c + j - 6, 0, 100));
+          halo.at<double>(r, c) +=
+              kernel.at<double>(i, j) *
+              mask.at<double>(std::clamp(r + i - 6, 0, 100), std::clamp(c + j - 6, 0, 100));
         }
       }
     }
@@ -299,7 +298,8 @@ TEST(Blooming, HaloFromSaturatedPixels) {
   int mismatches = 0;
   for (int r = 0; r < 101; ++r) {
     for (int c = 0; c < 101; ++c) {
-      const double expected = std::min(255.0, MatlabRound(image.at<uint8_t>(r, c) + 255 * halo.at<double>(r, c) / peak));
+      const double expected = std::min(
+          255.0, MatlabRound(image.at<uint8_t>(r, c) + 255 * halo.at<double>(r, c) / peak));
       mismatches += std::abs(out.image.at<uint8_t>(r, c) - expected) > 0;
       ASSERT_LE(std::abs(out.image.at<uint8_t>(r, c) - expected), 1) << r << " " << c;
     }
@@ -342,7 +342,8 @@ TEST(RadiationLines, SaturateOnlyAlongTheirSegments) {
       for (int c = 0; c < image.cols; ++c) {
         const cv::Point2d centre(c + 0.5, r + 0.5);
         double nearest = 1e9;
-        for (const RadiationLine& line : out.lines) nearest = std::min(nearest, DistanceToSegment(centre, line));
+        for (const RadiationLine& line : out.lines)
+          nearest = std::min(nearest, DistanceToSegment(centre, line));
         const int value = out.image.at<uint8_t>(r, c);
         ASSERT_TRUE(value == 0 || value == 255);
         if (value == 255) {
@@ -355,7 +356,8 @@ TEST(RadiationLines, SaturateOnlyAlongTheirSegments) {
     }
     EXPECT_GT(set, 0);
     for (const RadiationLine& line : out.lines) {
-      const double length = std::hypot(line.end_px.x - line.start_px.x, line.end_px.y - line.start_px.y);
+      const double length =
+          std::hypot(line.end_px.x - line.start_px.x, line.end_px.y - line.start_px.y);
       EXPECT_GE(length, 5 - 1e-9);
       EXPECT_LE(length, 60 + 1e-9);
       EXPECT_GE(line.start_px.x, 0);
@@ -413,7 +415,7 @@ TEST(NoiseSteps, ChecksNameTheField) {
     radiation.Check();
     FAIL() << "no error";
   } catch (const OptionError& e) {
-    EXPECT_EQ(e.field(), "length_px");
+    EXPECT_EQ(e.field(), "length_px/1");
   }
   GammaOptions gamma;
   gamma.gamma = 0;

@@ -65,7 +65,8 @@ TEST(StandardNormal, MomentsAndTails) {
   // Tails, including beyond the ziggurat's base r = 3.44.
   for (const double z : {1.0, 2.0, 3.0, 3.442619855899, 4.0}) {
     const double p = NormalTail(z);
-    const double count = static_cast<double>(std::count_if(x.begin(), x.end(), [z](double v) { return std::abs(v) > z; }));
+    const double count = static_cast<double>(
+        std::count_if(x.begin(), x.end(), [z](double v) { return std::abs(v) > z; }));
     EXPECT_NEAR(count / n, p, 5 * std::sqrt(p * (1 - p) / n) + 1.0 / n) << z;
   }
 }
@@ -136,7 +137,8 @@ TEST(Poisson, ZeroAndNegativeMeans) {
 
 TEST(LogFactorial, MatchesLgamma) {
   for (int k = 0; k < 2000; ++k) {
-    EXPECT_NEAR(LogFactorial(k), std::lgamma(k + 1.0), 1e-12 * std::max(1.0, std::lgamma(k + 1.0))) << k;
+    EXPECT_NEAR(LogFactorial(k), std::lgamma(k + 1.0), 1e-12 * std::max(1.0, std::lgamma(k + 1.0)))
+        << k;
   }
   for (const double k : {1e5, 1e8, 1e12}) {
     EXPECT_NEAR(LogFactorial(k), std::lgamma(k + 1.0), 1e-13 * std::lgamma(k + 1.0)) << k;

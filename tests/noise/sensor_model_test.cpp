@@ -24,7 +24,7 @@ EmvaSensorOptions DatasheetCamera() {
   o.dark_current_e_per_s = 200;
   o.exposure_s = 0.05;  // 10 e⁻ of dark charge
   o.full_well_e = 20000;
-  o.bit_depth = 14;     // 64 + 0.25 · 20000 = 5064 DN < 16383: the full well saturates first
+  o.bit_depth = 14;  // 64 + 0.25 · 20000 = 5064 DN < 16383: the full well saturates first
   o.prnu_percent = 1;
   o.dsnu_e = 3;
   o.camera_seed = 1288;
