@@ -30,6 +30,7 @@ find_package(tinyobjloader REQUIRED)
 add_subdirectory(core)
 add_subdirectory(render)
 add_subdirectory(noise)
+add_subdirectory(postproc)
 add_subdirectory(validation)
 add_subdirectory(apps)
 

@@ -19,6 +19,7 @@
 #include "core/image_io.h"
 #include "core/render_job.h"
 #include "noise/noise_runner.h"
+#include "postproc/runner.h"
 #include "render/job_runner.h"
 #include "validation/pipeline.h"
 #include "validation/template_sources.h"
@@ -187,6 +188,24 @@ int RunNoise(NoiseRunOptions options, const CommonOptions& common) {
   return kExitOk;
 }
 
+int RunPostprocCommand(PostprocOptions options, int size_px, const CommonOptions& common) {
+  options.pipeline.output_width_px = options.pipeline.output_height_px = size_px;
+  options.progress = !common.no_progress && !common.quiet;
+  const PostprocRunResult result = RunPostproc(options);
+  if (!common.quiet) {
+    std::printf("celestim: %zu samples from %zu inputs into %s (%zu skipped) in %.2f s\n",
+                result.samples.size(),
+                result.inputs,
+                options.output_dir.c_str(),
+                result.skipped.size(),
+                result.seconds);
+    for (const SkippedInput& skipped : result.skipped) {
+      std::printf("  skipped %s: %s\n", skipped.image.c_str(), skipped.reason.c_str());
+    }
+  }
+  return kExitOk;
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{"celestim: synthetic images of celestial bodies with exact labels"};
   app.require_subcommand(1);
@@ -253,6 +272,25 @@ int Main(int argc, char** argv) {
       noise->add_option("--seed", noise_seed, "Run seed (default: the Noise JSON's seed, else 0)");
   noise->add_flag("--histograms", noise_options.histograms, "Also write before/after histograms");
 
+  CLI::App* postproc = app.add_subcommand(
+      "postproc", "Turn a rendered dataset into M×M samples with exactly transformed labels");
+  PostprocOptions postproc_options;
+  int postproc_size = 128;
+  postproc->add_option("dataset", postproc_options.input_dir, "A `celestim render` output folder")
+      ->required();
+  postproc->add_option("-o,--output", postproc_options.output_dir, "Output dataset folder")
+      ->required();
+  postproc->add_option("--size", postproc_size, "Output side M in pixels")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  postproc->add_option("--repeat", postproc_options.repeat, "Random paddings per input image")
+      ->capture_default_str();
+  postproc->add_option("--seed", postproc_options.seed, "Padding seed")->capture_default_str();
+  postproc->add_option("--images",
+                       postproc_options.image_dir,
+                       "Take the S0 images from this folder (e.g. `celestim noise` output)");
+  postproc->add_flag("--resume", postproc_options.resume, "Keep samples already written");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -269,6 +307,7 @@ int Main(int argc, char** argv) {
     if (*render) return RunRender(files, labels, render_output, resume, common);
     if (*demo) return RunDemo(demo_output, common);
     if (*validate) return RunValidate(validate_args, common);
+    if (*postproc) return RunPostprocCommand(postproc_options, postproc_size, common);
     if (*noise) {
       if (*noise_seed_option) noise_options.seed = noise_seed;
       return RunNoise(noise_options, common);

@@ -9,3 +9,6 @@ target_link_libraries(celestim_validation_bench PRIVATE celestim::validation cel
 
 add_executable(celestim_noise_bench noise_bench.cpp)
 target_link_libraries(celestim_noise_bench PRIVATE celestim::noise benchmark::benchmark TBB::tbb celestim_flags)
+
+add_executable(celestim_postproc_bench postproc_bench.cpp)
+target_link_libraries(celestim_postproc_bench PRIVATE celestim::postproc celestim::render benchmark::benchmark celestim_flags)

@@ -6,6 +6,9 @@
 // fixed threshold, label connected components, and group the N largest into one bounding box Γ.
 // The centre of brightness (CoB) stored in the Transform is measured here, over the grouped blobs.
 //
+// Components are found on runs of foreground pixels (one run per row for a compact body) joined
+// by union-find, so no label image is written: a 2048² image costs one pass over its pixels.
+//
 // Images are single-channel CV_8U, CV_16U or CV_32F; values are used in the image's own units
 // (digital numbers, or the float values). Foreground is value > threshold.
 
@@ -49,35 +52,52 @@ class IntensityHistogram {
   double MedianAtOrBelow(double threshold, double fallback) const;
 
  private:
-  double ValueOfBin(std::size_t bin) const { return lower_ + bin_width_ * static_cast<double>(bin); }
+  double ValueOfBin(std::size_t bin) const {
+    return lower_ + bin_width_ * static_cast<double>(bin);
+  }
   double lower_ = 0, bin_width_ = 1;
   bool integer_ = true;
   std::vector<std::uint64_t> counts_;
 };
 
 struct Blob {
-  int label = 0;  // connected-component label
+  int id = 0;  // index of the component's first run in raster order
   PixelBox box;
-  int area_px = 0;
+  std::int64_t area_px = 0;
 };
 
 struct BlobGroup {
   double threshold = 0;
-  double background_value = 0;   // subtracted from the CoB weights
-  int num_components = 0;        // foreground components of at least min_blob_area_px
-  std::vector<Blob> blobs;       // the grouped ones, largest first (ties: raster order)
-  PixelBox box;                  // Γ, the union of their boxes; zero when empty
-  std::int64_t area_px = 0;      // pixels of the grouped blobs
+  double background_value = 0;  // subtracted from the CoB weights
+  int num_components = 0;       // foreground components of at least min_blob_area_px
+  std::vector<Blob> blobs;      // the grouped ones, largest first (ties: raster order)
+  PixelBox box;                 // Γ, the union of their boxes; zero when empty
+  std::int64_t area_px = 0;     // pixels of the grouped blobs
   // Centroid of the grouped blobs' pixels weighted by (value − background_value)⁺, pixel centres
   // at +0.5; the plain centroid of those pixels when every weight is zero.
   Eigen::Vector2d cob_px = Eigen::Vector2d::Zero();
   bool Empty() const { return blobs.empty(); }
 };
 
+// A horizontal run of foreground pixels, columns [begin, end) of one row.
+struct ForegroundRun {
+  int row = 0;
+  int begin = 0;
+  int end = 0;
+};
+
+// Per-component sums, indexed by the component's first run.
+struct ComponentStats {
+  std::int64_t area_px = 0;
+  int u0 = 0, v0 = 0, u1 = 0, v1 = 0;  // inclusive pixel bounds
+};
+
 // Reusable buffers, so that processing a stream of same-size images allocates nothing.
 struct BlobWorkspace {
   IntensityHistogram histogram;
-  cv::Mat binary, labels, stats, centroids;
+  std::vector<ForegroundRun> runs;
+  std::vector<int> parent;  // union-find over runs; the root is the smallest run index
+  std::vector<ComponentStats> stats;
   std::vector<int> order;
   std::vector<unsigned char> grouped;
 };

@@ -15,8 +15,8 @@ SphericalPosition CartesianToSpherical(const Eigen::Vector3d& xyz) {
 // Ω of A16.
 Eigen::Vector3d SphericalToCartesian(double phi1_rad, double phi2_rad, double radius) {
   const double c2 = std::cos(phi2_rad);
-  return radius * Eigen::Vector3d(c2 * std::cos(phi1_rad), c2 * std::sin(phi1_rad),
-                                  std::sin(phi2_rad));
+  return radius *
+         Eigen::Vector3d(c2 * std::cos(phi1_rad), c2 * std::sin(phi1_rad), std::sin(phi2_rad));
 }
 
 Eigen::Vector3d RecoverCartesianS0(const PostprocTransform& transform,
@@ -41,9 +41,8 @@ OpticalObservation RecoverObservation(const PostprocTransform& transform,
 
 Eigen::Vector3d LineOfSightPinhole(const CameraModel& camera, const Eigen::Vector2d& pixel) {
   // K⁻¹ [u, v, 1]ᵀ written out: K is upper triangular with no skew.
-  const Eigen::Vector3d o_imp((pixel.x() - camera.cx()) / camera.fx(),
-                              (pixel.y() - camera.cy()) / camera.fy(),
-                              1.0);
+  const Eigen::Vector3d o_imp(
+      (pixel.x() - camera.cx()) / camera.fx(), (pixel.y() - camera.cy()) / camera.fy(), 1.0);
   return o_imp.normalized();
 }
 
@@ -70,6 +69,17 @@ CameraModel CameraInS2(const CameraModel& camera_s0, const PostprocTransform& tr
                      camera_s0.distortion());
 }
 
+CameraModel CameraInS0(const CameraModel& camera_s2, const PostprocTransform& transform) {
+  const Eigen::Vector2d principal_s0 = transform.S2ToS0({camera_s2.cx(), camera_s2.cy()});
+  return CameraModel(transform.source_width_px,
+                     transform.source_height_px,
+                     transform.LengthS2ToS0(camera_s2.fx()),
+                     transform.LengthS2ToS0(camera_s2.fy()),
+                     principal_s0.x(),
+                     principal_s0.y(),
+                     camera_s2.distortion());
+}
+
 CameraModel CameraFromL1(const nlohmann::json& l1, const std::string& file) {
   const JsonReader intrinsics = JsonReader(l1, file).Child("camera").Child("intrinsics");
   BrownConrady d;
@@ -94,15 +104,16 @@ CameraModel CameraFromL1(const nlohmann::json& l1, const std::string& file) {
 
 nlohmann::json CameraIntrinsicsJson(const CameraModel& c) {
   const BrownConrady& d = c.distortion();
-  return {{"width_px", c.width()},
-          {"height_px", c.height()},
-          {"fx_px", c.fx()},
-          {"fy_px", c.fy()},
-          {"cx_px", c.cx()},
-          {"cy_px", c.cy()},
-          {"distortion", {{"k1", d.k1}, {"k2", d.k2}, {"k3", d.k3}, {"p1", d.p1}, {"p2", d.p2}}},
-          {"pixel_centre", "pixel (col, row) is centred at (col + 0.5, row + 0.5)"},
-          {"K_opencv", {{c.fx(), 0.0, c.cx() - 0.5}, {0.0, c.fy(), c.cy() - 0.5}, {0.0, 0.0, 1.0}}}};
+  return {
+      {"width_px", c.width()},
+      {"height_px", c.height()},
+      {"fx_px", c.fx()},
+      {"fy_px", c.fy()},
+      {"cx_px", c.cx()},
+      {"cy_px", c.cy()},
+      {"distortion", {{"k1", d.k1}, {"k2", d.k2}, {"k3", d.k3}, {"p1", d.p1}, {"p2", d.p2}}},
+      {"pixel_centre", "pixel (col, row) is centred at (col + 0.5, row + 0.5)"},
+      {"K_opencv", {{c.fx(), 0.0, c.cx() - 0.5}, {0.0, c.fy(), c.cy() - 0.5}, {0.0, 0.0, 1.0}}}};
 }
 
 }  // namespace celestim

@@ -70,6 +70,8 @@ Eigen::Vector3d RecoverPositionInCamera(const PostprocTransform& transform,
 // moved; distortion (in normalised coordinates) is unchanged. Projecting with it gives the S2
 // labels exactly.
 CameraModel CameraInS2(const CameraModel& camera_s0, const PostprocTransform& transform);
+// The inverse: the S0 camera from the S2 one.
+CameraModel CameraInS0(const CameraModel& camera_s2, const PostprocTransform& transform);
 
 // The camera of an L1 record's "camera.intrinsics" (celestim convention). Throws ConfigError
 // naming `file` and the field.

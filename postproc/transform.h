@@ -65,7 +65,7 @@ struct PostprocTransform {
   double background_value = 0;  // value of the image pixels of S1 that lie outside S0
   bool padded = false;          // the S1 window leaves S0 (some pixels are background_value)
   Interpolation interpolation = Interpolation::kArea;  // of the image
-  double threshold = 0;         // binarisation threshold used to find Γ, image units
+  double threshold = 0;  // binarisation threshold used to find Γ, image units
   // Counter-based random stream (core/random.h) that drew α: (seed, sample, repeat).
   std::uint64_t seed = 0;
   std::uint64_t sample = 0;

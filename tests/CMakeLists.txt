@@ -37,6 +37,16 @@ celestim_add_test(
   LINK_LIBS celestim::noise opencv_imgproc opencv_imgcodecs TBB::tbb)
 
 celestim_add_test(
+  MODULE postproc
+  SRCS postproc/blobs_test.cpp
+       postproc/labels_test.cpp
+       postproc/pipeline_test.cpp
+       postproc/rendered_sphere_test.cpp
+       postproc/runner_test.cpp
+       postproc/transform_test.cpp
+  LINK_LIBS celestim::postproc celestim::render opencv_imgproc opencv_imgcodecs)
+
+celestim_add_test(
   MODULE validation
   SRCS validation/metrics_test.cpp
        validation/pipeline_test.cpp

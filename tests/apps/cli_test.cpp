@@ -153,6 +153,27 @@ TEST_F(CelestimCli, NoiseAppliesAConfigToRenderedImages) {
   EXPECT_NE(bad.output.find("/gaussian_blur/sigma"), std::string::npos) << bad.output;
 }
 
+TEST_F(CelestimCli, PostprocMakesSquareSamplesWithTransforms) {
+  Write("scene.json", kScene);
+  Write("geometry.json", kGeometry);
+  Write("body.json", kBody);
+  Write("mesh.obj", kTetrahedron);
+  ASSERT_EQ(Run("render --scene " + Path("scene.json") + " --geometry " + Path("geometry.json") +
+                " --body " + Path("body.json") + " -o " + Path("out") + " --labels l1,mask_lit")
+                .exit_code,
+            0);
+  const RunResult run =
+      Run("postproc " + Path("out") + " -o " + Path("pp") + " --size 32 --repeat 2 --seed 4");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("4 samples from 2 inputs"), std::string::npos) << run.output;
+  const cv::Mat sample = cv::imread(Path("pp/img/000003.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(sample.empty());
+  EXPECT_EQ(sample.cols, 32);
+  EXPECT_EQ(sample.rows, 32);
+  EXPECT_TRUE(fs::exists(Path("pp/manifest.jsonl")));
+  EXPECT_EQ(Run("postproc " + Path("missing") + " -o " + Path("pp2")).exit_code, 2);
+}
+
 TEST_F(CelestimCli, RendersEverySampleAndResumes) {
   Write("scene.json", kScene);
   Write("geometry.json", kGeometry);
