@@ -18,6 +18,7 @@
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/render_job.h"
+#include "display/display_show.h"
 #include "noise/noise_runner.h"
 #include "postproc/runner.h"
 #include "render/job_runner.h"
@@ -291,6 +292,28 @@ int Main(int argc, char** argv) {
                        "Take the S0 images from this folder (e.g. `celestim noise` output)");
   postproc->add_flag("--resume", postproc_options.resume, "Keep samples already written");
 
+  CLI::App* display_cmd =
+      app.add_subcommand("display", "Bench monitor: full-screen, pixel-exact images");
+  display_cmd->require_subcommand(1);
+  CLI::App* display_show =
+      display_cmd->add_subcommand("show", "Show 8/16-bit grey images full screen");
+  DisplayShowOptions show_options;
+  display_show->add_option("images", show_options.images, "Image files, shown in order")
+      ->required();
+  display_show->add_option(
+      "--monitor", show_options.monitor, "Monitor index or name (see `display list`)");
+  display_show->add_option("--fps", show_options.fps, "Images per second")->capture_default_str();
+  display_show->add_flag(
+      "--loop", show_options.loop, "Repeat until Escape, window close or Ctrl-C");
+  display_show->add_option(
+      "--config", show_options.config_path, "Display config JSON (docs/display.md)");
+  display_show->add_flag("--windowed", show_options.windowed, "A window instead of full screen");
+  display_show->add_option("--bits", show_options.bits, "Bits per channel: 8 or 10");
+  display_show->add_flag("--markers", show_options.markers, "Draw frame markers");
+  display_show->add_option(
+      "--duration", show_options.max_duration_s, "Stop after this many seconds");
+  CLI::App* display_list = display_cmd->add_subcommand("list", "Monitors and their video modes");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -308,6 +331,8 @@ int Main(int argc, char** argv) {
     if (*demo) return RunDemo(demo_output, common);
     if (*validate) return RunValidate(validate_args, common);
     if (*postproc) return RunPostprocCommand(postproc_options, postproc_size, common);
+    if (*display_show) return RunDisplayShow(show_options);
+    if (*display_list) return RunDisplayList();
     if (*noise) {
       if (*noise_seed_option) noise_options.seed = noise_seed;
       return RunNoise(noise_options, common);

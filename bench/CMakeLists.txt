@@ -12,3 +12,6 @@ target_link_libraries(celestim_noise_bench PRIVATE celestim::noise benchmark::be
 
 add_executable(celestim_postproc_bench postproc_bench.cpp)
 target_link_libraries(celestim_postproc_bench PRIVATE celestim::postproc celestim::render benchmark::benchmark celestim_flags)
+
+add_executable(celestim_display_bench display_bench.cpp)
+target_link_libraries(celestim_display_bench PRIVATE celestim::display celestim_flags)

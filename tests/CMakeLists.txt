@@ -54,6 +54,19 @@ celestim_add_test(
   LINK_LIBS celestim::validation celestim::render opencv_imgproc)
 
 celestim_add_test(
+  MODULE display
+  SRCS display/display_config_test.cpp
+       display/frame_marker_test.cpp
+       display/glfw_display_test.cpp
+       display/presentation_test.cpp
+  LINK_LIBS celestim::display celestim::mocks opencv_imgproc opencv_imgcodecs)
+
+celestim_add_test(
+  MODULE mocks
+  SRCS mocks/mock_display_test.cpp
+  LINK_LIBS celestim::mocks opencv_imgproc)
+
+celestim_add_test(
   MODULE apps
   SRCS apps/cli_test.cpp
   LINK_LIBS opencv_imgcodecs opencv_imgproc)

@@ -25,9 +25,12 @@ struct RunResult {
   std::string output;  // standard output and standard error
 };
 
-RunResult RunCelestim(const std::string& arguments, const fs::path& log) {
-  const std::string command =
-      std::string(CELESTIM_BINARY) + " --no-progress " + arguments + " >" + log.string() + " 2>&1";
+// `prefix` goes before the command (e.g. "env -u DISPLAY ").
+RunResult RunCelestim(const std::string& arguments,
+                      const fs::path& log,
+                      const std::string& prefix = "") {
+  const std::string command = prefix + std::string(CELESTIM_BINARY) + " --no-progress " +
+                              arguments + " >" + log.string() + " 2>&1";
   const int status = std::system(command.c_str());
   RunResult result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -82,6 +85,14 @@ TEST_F(CelestimCli, DemoWritesALitBody) {
   const cv::Mat image2 = cv::imread(Path("again/img/000000.png"), cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(image2.empty());
   EXPECT_LE(cv::norm(image, image2, cv::NORM_INF), 1.0);
+}
+
+TEST_F(CelestimCli, DisplayWithoutADisplayExitsWithCode2) {
+  cv::imwrite(Path("image.png"), cv::Mat(8, 8, CV_8UC1, cv::Scalar(128)));
+  const RunResult run =
+      RunCelestim("display show " + Path("image.png"), dir_ / "log.txt", "env -u DISPLAY ");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("no display"), std::string::npos) << run.output;
 }
 
 TEST_F(CelestimCli, HelpAndUsage) {

@@ -1,0 +1,38 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Internal to display/: the X11 and GLX pieces the GLFW display uses, behind plain types so that
+// Xlib's macros (None, Status, Bool, …) stay inside x11_support.cpp.
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+
+struct GLFWwindow;
+
+namespace celestim::display_internal {
+
+// GLX_OML_sync_control counters of a window: when each buffer swap completed, in vertical
+// blanks and unadjusted system time, so that "presented" is the vblank that showed the frame and
+// not merely the return of a call.
+class SwapCounters {
+ public:
+  explicit SwapCounters(GLFWwindow* window);
+
+  bool available() const { return get_sync_values_ != nullptr; }
+  // ust_us: microseconds of CLOCK_MONOTONIC (Mesa, NVIDIA) of the last vblank; msc: vblank
+  // count; sbc: number of completed swaps. False when unavailable or the call failed.
+  bool Query(std::int64_t* ust_us, std::int64_t* msc, std::int64_t* sbc) const;
+
+ private:
+  void* display_ = nullptr;
+  unsigned long drawable_ = 0;
+  void* get_sync_values_ = nullptr;
+};
+
+// The X screen under `region` (client-area pixels of `window`) as CV_16UC3 (R, G, B), each
+// channel scaled to `bits` per channel (exact when the visual has that many bits). Throws
+// std::runtime_error when XGetImage fails.
+cv::Mat CaptureXScreen(GLFWwindow* window, const cv::Rect& region, int bits);
+
+}  // namespace celestim::display_internal
