@@ -86,6 +86,20 @@ void WriteFloatTiff(const std::string& path, const cv::Mat& image) {
   EncodeAndWrite(path, ".tiff", image, {});
 }
 
+std::optional<double> UnitScaleOfDepth(int depth) {
+  switch (depth) {
+    case CV_8U:
+      return 1.0 / 255.0;
+    case CV_16U:
+      return 1.0 / 65535.0;
+    case CV_32F:
+    case CV_64F:
+      return 1.0;
+    default:
+      return std::nullopt;
+  }
+}
+
 cv::Mat ReadImage(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": image file not found");
   cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);

@@ -7,6 +7,7 @@
 // so a crash or an error never leaves a half-written file under the final name.
 
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,10 @@ cv::Mat QuantizeRadiance(const cv::Mat& radiance, double radiance_full_scale, in
 // trip through ReadImage; channel 0 of a 3-channel map reads back as channel 0).
 void WritePng(const std::string& path, const cv::Mat& image);
 void WriteFloatTiff(const std::string& path, const cv::Mat& image);
+
+// The factor that maps an image depth to [0, 1]: 1/255 for CV_8U, 1/65535 for CV_16U, 1 for
+// float; nullopt for other depths.
+std::optional<double> UnitScaleOfDepth(int depth);
 
 // Reads any image OpenCV can decode, unchanged in depth and channels. Throws InputError.
 cv::Mat ReadImage(const std::string& path);

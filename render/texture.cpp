@@ -35,22 +35,10 @@ Texture Texture::Load(const std::string& path) {
     throw InputError(path + ": texture must have 1, 3 or 4 channels, not " +
                      std::to_string(image.channels()));
   }
-  double scale = 1.0;
-  switch (image.depth()) {
-    case CV_8U:
-      scale = 1.0 / 255.0;
-      break;
-    case CV_16U:
-      scale = 1.0 / 65535.0;
-      break;
-    case CV_32F:
-    case CV_64F:
-      break;
-    default:
-      throw InputError(path + ": unsupported texture pixel type");
-  }
+  const std::optional<double> scale = UnitScaleOfDepth(image.depth());
+  if (!scale) throw InputError(path + ": unsupported texture pixel type");
   cv::Mat values;
-  image.convertTo(values, CV_32F, scale);
+  image.convertTo(values, CV_32F, *scale);
   if (!cv::checkRange(values, /*quiet=*/true, nullptr, 0.0, 1e30)) {
     throw InputError(path + ": texture has negative or non-finite values");
   }

@@ -6,27 +6,16 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/errors.h"
+#include "core/image_io.h"
 
 namespace celestim {
 
 cv::Mat ToUnitRange(const cv::Mat& image) {
   if (image.channels() != 1) throw InputError("validation works on single-channel images");
-  double scale = 1.0;
-  switch (image.depth()) {
-    case CV_8U:
-      scale = 1.0 / 255.0;
-      break;
-    case CV_16U:
-      scale = 1.0 / 65535.0;
-      break;
-    case CV_32F:
-    case CV_64F:
-      break;
-    default:
-      throw InputError("validation: unsupported image depth");
-  }
+  const std::optional<double> scale = UnitScaleOfDepth(image.depth());
+  if (!scale) throw InputError("validation: unsupported image depth");
   cv::Mat unit;
-  image.convertTo(unit, CV_64F, scale);
+  image.convertTo(unit, CV_64F, *scale);
   return unit;
 }
 
