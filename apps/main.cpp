@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <string>
 
+#include "apps/command_registry.h"
 #include "core/config_io.h"
 #include "core/default_scene.h"
 #include "core/errors.h"
@@ -28,16 +29,6 @@
 namespace celestim {
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitInternalError = 1;
-constexpr int kExitBadInput = 2;
-
-struct CommonOptions {
-  bool verbose = false;
-  bool quiet = false;
-  int threads = 0;
-  bool no_progress = false;
-};
 
 void PrintSummary(const RenderJob& job, const JobRunResult& result, const std::string& output_dir) {
   std::size_t rendered = 0;
@@ -314,6 +305,10 @@ int Main(int argc, char** argv) {
       "--duration", show_options.max_duration_s, "Stop after this many seconds");
   CLI::App* display_list = display_cmd->add_subcommand("list", "Monitors and their video modes");
 
+  // Groups in their own files (apps/*_commands.cpp).
+  CommandTable table;
+  for (CommandGroup group : CommandGroups()) group(app, common, table);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -333,6 +328,7 @@ int Main(int argc, char** argv) {
     if (*postproc) return RunPostprocCommand(postproc_options, postproc_size, common);
     if (*display_show) return RunDisplayShow(show_options);
     if (*display_list) return RunDisplayList();
+    if (const auto run = table.Selected()) return run();
     if (*noise) {
       if (*noise_seed_option) noise_options.seed = noise_seed;
       return RunNoise(noise_options, common);

@@ -1,4 +1,9 @@
+# Mock display, mock camera, synthetic optics of the bench, fake devices (GigE Vision camera,
+# V4L2 device): every *.cpp of this folder. Tools built on them live in mocks/tools/.
+file(GLOB mocks_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 celestim_add_library(
   NAME mocks
-  SRCS mock_display.cpp
-  PUBLIC_LINK_LIBS celestim::display celestim::core opencv_core)
+  SRCS ${mocks_sources}
+  PUBLIC_LINK_LIBS celestim::display celestim::camera_drivers celestim::noise celestim::core
+                   opencv_core opencv_imgproc
+  PRIVATE_LINK_LIBS PkgConfig::ARAVIS)

@@ -1,0 +1,70 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#pragma once
+// Subcommand groups of the `celestim` command register themselves here, one file each
+// (apps/<group>_commands.cpp), so that main.cpp stays a table and groups do not touch each other.
+//
+//   namespace {
+//   void AddCameraCommands(CLI::App& app, const CommonOptions& common, CommandTable& table) {
+//     auto args = std::make_shared<GrabArgs>();           // must outlive parsing
+//     CLI::App* grab = app.add_subcommand("camera", ...)->add_subcommand("grab", ...);
+//     grab->add_option("--id", args->id, ...);
+//     table.Add(grab, [args, &common] { return RunGrab(*args, common); });
+//   }
+//   CELESTIM_REGISTER_COMMANDS(AddCameraCommands);
+//   }  // namespace
+//
+// The run function returns the exit code (kExitOk); InputError thrown from it becomes exit code
+// 2 with its message, any other exception exit code 1.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <utility>
+#include <vector>
+
+namespace celestim {
+
+constexpr int kExitOk = 0;
+constexpr int kExitInternalError = 1;
+constexpr int kExitBadInput = 2;
+
+struct CommonOptions {
+  bool verbose = false;
+  bool quiet = false;
+  int threads = 0;  // 0: every core
+  bool no_progress = false;
+};
+
+class CommandTable {
+ public:
+  // `run` is called when `subcommand` (a leaf) was given on the command line.
+  void Add(CLI::App* subcommand, std::function<int()> run) {
+    entries_.emplace_back(subcommand, std::move(run));
+  }
+  // The run function of the subcommand that was parsed, or an empty function.
+  std::function<int()> Selected() const {
+    for (const auto& [subcommand, run] : entries_) {
+      if (subcommand->parsed()) return run;
+    }
+    return {};
+  }
+
+ private:
+  std::vector<std::pair<CLI::App*, std::function<int()>>> entries_;
+};
+
+using CommandGroup = void (*)(CLI::App& app, const CommonOptions& common, CommandTable& table);
+
+// Groups in registration order (static initialisation of the apps/ objects).
+inline std::vector<CommandGroup>& CommandGroups() {
+  static std::vector<CommandGroup> groups;
+  return groups;
+}
+
+struct CommandGroupRegistrar {
+  explicit CommandGroupRegistrar(CommandGroup group) { CommandGroups().push_back(group); }
+};
+
+#define CELESTIM_REGISTER_COMMANDS(function) \
+  const ::celestim::CommandGroupRegistrar celestim_command_registrar_##function { function }
+
+}  // namespace celestim

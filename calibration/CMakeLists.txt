@@ -1,0 +1,1 @@
+# celestim_calibration: see docs/architecture.md

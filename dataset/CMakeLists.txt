@@ -1,0 +1,1 @@
+# celestim_dataset: see docs/architecture.md

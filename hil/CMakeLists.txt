@@ -1,0 +1,1 @@
+# celestim_hil: see docs/architecture.md

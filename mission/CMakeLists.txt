@@ -1,0 +1,1 @@
+# celestim_mission: see docs/architecture.md
