@@ -29,7 +29,6 @@
 namespace celestim {
 namespace {
 
-
 void PrintSummary(const RenderJob& job, const JobRunResult& result, const std::string& output_dir) {
   std::size_t rendered = 0;
   double render_s = 0;
@@ -250,6 +249,11 @@ int Main(int argc, char** argv) {
   validate->add_option("--top-l", validate_args.options.top_l, "Candidates kept after SSIM")
       ->capture_default_str();
   validate->add_option("--seed", validate_args.options.seed, "Noise seed")->capture_default_str();
+  validate->add_flag(
+      "!--ssim-only",
+      validate_args.options.match_noise_level,
+      "Rank by SSIM alone, as the paper (default: the Gaussian variance is chosen by "
+      "the noise level, which SSIM cannot tell)");
   validate->add_option("-o,--output", validate_args.report_dir, "Report directory")->required();
 
   CLI::App* noise = app.add_subcommand("noise", "Apply a Noise JSON to an image or a folder");

@@ -2,8 +2,11 @@
 // SPDX-License-Identifier: MIT
 #include "validation/metrics.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "core/errors.h"
 #include "core/image_io.h"
@@ -41,6 +44,31 @@ cv::Mat WindowMean(const cv::Mat& x, const cv::Mat& kernel_1d) {
 }
 
 }  // namespace
+
+double EstimateNoiseSigma(const cv::Mat& image) {
+  if (image.rows < 3 || image.cols < 3) return 0;
+  const cv::Mat unit = ToUnitRange(image);
+  const cv::Mat kernel = (cv::Mat_<double>(3, 3) << 1, -2, 1, -2, 4, -2, 1, -2, 1);
+  cv::Mat response;
+  cv::filter2D(unit, response, CV_64F, kernel);
+  cv::Mat unclipped = (unit > 0.0) & (unit < 1.0);
+  // A response is usable when its whole 3×3 neighbourhood is unclipped and inside the image.
+  cv::erode(unclipped, unclipped, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, 0);
+  std::vector<double> magnitudes;
+  magnitudes.reserve(unit.total());
+  for (int y = 1; y + 1 < unit.rows; ++y) {
+    const double* r = response.ptr<double>(y);
+    const std::uint8_t* ok = unclipped.ptr<std::uint8_t>(y);
+    for (int x = 1; x + 1 < unit.cols; ++x) {
+      if (ok[x]) magnitudes.push_back(std::abs(r[x]));
+    }
+  }
+  if (magnitudes.empty()) return 0;
+  const auto middle = magnitudes.begin() + static_cast<std::ptrdiff_t>(magnitudes.size() / 2);
+  std::nth_element(magnitudes.begin(), middle, magnitudes.end());
+  // 1.4826 · median |x| is σ for a Gaussian; the kernel's squared weights sum to 36.
+  return 1.4826 * *middle / 6.0;
+}
 
 double Ssim(const cv::Mat& a, const cv::Mat& b, const SsimOptions& options) {
   if (a.size() != b.size()) throw InputError("SSIM needs images of the same size");

@@ -29,6 +29,14 @@ struct SsimOptions {
 // entirely inside the image. SSIM(x, x) is exactly 1 and SSIM(x, y) = SSIM(y, x) bit for bit.
 double Ssim(const cv::Mat& a, const cv::Mat& b, const SsimOptions& options = {});
 
+// Standard deviation of additive white noise in an image (its own units), robust to structure:
+// the image is filtered with Immerkær's kernel [1 −2 1; −2 4 −2; 1 −2 1] (second differences,
+// blind to constants and linear ramps; white noise of σ comes out with σ·6) and σ is the median
+// absolute response, 1.4826 · median / 6, so that edges and craters (few pixels) do not count.
+// Neighbourhoods touching a pixel at 0 or at full scale are left out (clipped noise is not
+// Gaussian). Returns 0 for images smaller than 3×3 or without an unclipped neighbourhood.
+double EstimateNoiseSigma(const cv::Mat& image);
+
 // Best match of a template in an image by normalised cross-correlation (eq. 1).
 struct NccMatch {
   double peak = 0;   // γ at the best offset, in [−1, 1]

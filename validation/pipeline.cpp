@@ -136,6 +136,31 @@ cv::Mat NoisyCrop(const cv::Mat& template_crop_unit,
   return image;
 }
 
+namespace {
+
+// Of the candidates of one template that differ only in Gaussian variance, keeps the one whose
+// noise σ is closest in ratio to the real crop's (ties: the first in grid order).
+void MarkNoiseLevelMatches(double real_sigma, CandidateScore* candidates, std::size_t count) {
+  constexpr double kFloor = 1e-12;  // σ of a noise-free image
+  const auto mismatch = [&](const CandidateScore& c) {
+    return std::abs(std::log((c.noise_sigma + kFloor) / (real_sigma + kFloor)));
+  };
+  for (std::size_t a = 0; a < count; ++a) {
+    CandidateScore& candidate = candidates[a];
+    for (std::size_t b = 0; b < count && candidate.noise_level_match; ++b) {
+      const CandidateScore& other = candidates[b];
+      const bool same_group = other.noise.gaussian_mean == candidate.noise.gaussian_mean &&
+                              other.noise.blur_sigma_px == candidate.noise.blur_sigma_px &&
+                              other.noise.brightness_gain == candidate.noise.brightness_gain;
+      if (b == a || !same_group) continue;
+      const double d_other = mismatch(other), d_self = mismatch(candidate);
+      if (d_other < d_self || (d_other == d_self && b < a)) candidate.noise_level_match = false;
+    }
+  }
+}
+
+}  // namespace
+
 ValidationReport RunValidation(const cv::Mat& real,
                                const std::vector<TemplateSource>& templates,
                                const ValidationOptions& options) {
@@ -159,10 +184,12 @@ ValidationReport RunValidation(const cv::Mat& real,
   order.resize(std::min(order.size(), static_cast<std::size_t>(options.top_m)));
   const std::vector<NoiseCombination> grid = NoiseGrid(options);
   report.candidates.resize(order.size() * grid.size());
+  report.real_noise_sigma.resize(order.size());
   tbb::parallel_for(std::size_t{0}, order.size(), [&](std::size_t k) {
     const TemplateScore& score = report.templates[order[k]];
     const cv::Mat crop = ToUnitRange(templates[order[k]].load())(score.template_crop).clone();
     const cv::Mat real_crop = real_unit(score.real_crop);
+    report.real_noise_sigma[k] = EstimateNoiseSigma(real_crop);
     tbb::parallel_for(std::size_t{0}, grid.size(), [&](std::size_t j) {
       const cv::Mat noisy = NoisyCrop(crop, grid[j], options.seed, score.id);
       CandidateScore& candidate = report.candidates[k * grid.size() + j];
@@ -170,9 +197,16 @@ ValidationReport RunValidation(const cv::Mat& real,
       candidate.noise = grid[j];
       candidate.ssim = Ssim(noisy, real_crop);
       candidate.nrmse = Nrmse(noisy, real_crop);
+      if (options.match_noise_level) candidate.noise_sigma = EstimateNoiseSigma(noisy);
     });
+    if (options.match_noise_level) {
+      MarkNoiseLevelMatches(
+          report.real_noise_sigma[k], &report.candidates[k * grid.size()], grid.size());
+    }
   });
-  report.best = report.candidates;
+  for (const CandidateScore& candidate : report.candidates) {
+    if (candidate.noise_level_match) report.best.push_back(candidate);
+  }
   std::stable_sort(
       report.best.begin(), report.best.end(), [](const CandidateScore& a, const CandidateScore& b) {
         return a.ssim > b.ssim;
@@ -206,11 +240,11 @@ std::string Csv(const ValidationReport& report, bool templates) {
   } else {
     text =
         "template,combination,gaussian_mean,gaussian_variance,blur_sigma_px,brightness,ssim,"
-        "nrmse\n";
+        "nrmse,noise_sigma,noise_level_match\n";
     for (const CandidateScore& c : report.candidates) {
       std::snprintf(line,
                     sizeof(line),
-                    "%s,%d,%g,%g,%g,%g,%.6f,%.9g\n",
+                    "%s,%d,%g,%g,%g,%g,%.6f,%.9g,%.6g,%d\n",
                     c.id.c_str(),
                     c.noise.index,
                     c.noise.gaussian_mean,
@@ -218,7 +252,9 @@ std::string Csv(const ValidationReport& report, bool templates) {
                     c.noise.blur_sigma_px,
                     c.noise.brightness_gain,
                     c.ssim,
-                    c.nrmse);
+                    c.nrmse,
+                    c.noise_sigma,
+                    c.noise_level_match);
       text += line;
     }
   }
@@ -311,8 +347,11 @@ void WriteValidationReport(const ValidationReport& report,
                             {"blur_sigma_px", c.noise.blur_sigma_px},
                             {"brightness", c.noise.brightness_gain},
                             {"ssim", c.ssim},
-                            {"nrmse", c.nrmse}});
+                            {"nrmse", c.nrmse},
+                            {"noise_sigma", c.noise_sigma}});
   }
+  json["match_noise_level"] = options.match_noise_level;
+  json["real_noise_sigma"] = report.real_noise_sigma;
   json["templates"] = report.templates.size();
   json["candidates"] = report.candidates.size();
   WriteTextAtomically((dir / "report.json").string(), json.dump(2) + "\n");

@@ -32,6 +32,13 @@ struct ValidationOptions {
   std::vector<double> blur_sigmas_px = {0.6, 0.8, 1.0, 1.2};
   std::vector<double> brightness_gains = {1.00, 1.17, 1.33, 1.50};
   std::uint64_t seed = 0;  // noise seed
+  // SSIM cannot tell the Gaussian variance: a template's noise is independent of the real
+  // image's, so any added noise only lowers SSIM and the smallest variance always wins. With
+  // this on (the default), the variance is chosen by the noise level instead: of the
+  // combinations that differ only in variance, the one whose noise σ (EstimateNoiseSigma) is
+  // closest to the real crop's — in ratio — is kept, and SSIM ranks the rest. Off: the paper's
+  // SSIM-only ranking.
+  bool match_noise_level = true;
   // Throws InputError naming the field.
   void Check() const;
 };
@@ -65,13 +72,20 @@ struct CandidateScore {
   std::string id;
   NoiseCombination noise;
   double ssim = 0;
-  double nrmse = 0;  // of the noisy crop
+  double nrmse = 0;        // of the noisy crop
+  double noise_sigma = 0;  // EstimateNoiseSigma of the noisy crop, [0, 1] units
+  // The variance of its (mean, blur, brightness) group whose noise σ is closest to the real
+  // crop's (always true when ValidationOptions::match_noise_level is off).
+  bool noise_level_match = true;
 };
 
 struct ValidationReport {
   std::vector<TemplateScore> templates;    // every template, in input order
   std::vector<CandidateScore> candidates;  // M × J, in evaluation order
   std::vector<CandidateScore> best;        // the L best, highest SSIM first
+  // EstimateNoiseSigma of the real crop of each of the M templates (same order as the first
+  // candidates of each block of J).
+  std::vector<double> real_noise_sigma;
 };
 
 // Runs both stages. Throws InputError for bad options or an unusable real image.

@@ -115,3 +115,35 @@ TEST(Ncc, FindsAPlantedTemplateAtIntegerAndSubpixelOffsets) {
 
 }  // namespace
 }  // namespace celestim
+
+namespace celestim {
+namespace {
+
+// Known white Gaussian noise on a flat field, a linear ramp and a smooth textured image, clear of
+// clipping: the estimate is within 3 % of σ. A few sharp edges (1 % of the pixels) do not move it.
+TEST(NoiseSigma, RecoversKnownGaussianNoiseAcrossScenes) {
+  const int size = 256;
+  cv::Mat flat(size, size, CV_64F, cv::Scalar(0.5));
+  cv::Mat ramp(size, size, CV_64F);
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size; ++x) ramp.at<double>(y, x) = 0.2 + 0.5 * (x + y) / (2.0 * size);
+  }
+  cv::Mat edges = flat.clone();
+  for (int y = 0; y < size; y += 100) edges.row(y).setTo(0.9);
+  const cv::Mat smooth = Smooth(size, size, 5);
+  for (double sigma : {0.002, 0.01, 0.03}) {
+    for (const cv::Mat* base :
+         std::initializer_list<const cv::Mat*>{&flat, &ramp, &edges, &smooth}) {
+      cv::Mat noise(size, size, CV_64F);
+      cv::RNG rng(17);
+      rng.fill(noise, cv::RNG::NORMAL, 0.0, sigma);
+      const double estimate = EstimateNoiseSigma(*base + noise);
+      EXPECT_NEAR(estimate / sigma, 1.0, 0.03) << "σ " << sigma;
+    }
+  }
+  EXPECT_LT(EstimateNoiseSigma(flat), 1e-12);
+  EXPECT_EQ(EstimateNoiseSigma(cv::Mat(2, 2, CV_64F, cv::Scalar(0.5))), 0.0);
+}
+
+}  // namespace
+}  // namespace celestim

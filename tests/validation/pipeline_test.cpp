@@ -83,13 +83,26 @@ TEST(Validation, RanksTheTrueTemplateAndNoiseFirst) {
               truth.Id().c_str(),
               true_noise.index);
   EXPECT_EQ(report.best[0].id, truth.Id());
-  // Mean, blur and brightness are recovered. The Gaussian variance is not, and cannot be by
-  // SSIM: the template's noise is independent of the real image's, so it only lowers the
-  // covariance term, and the smallest variance of the grid always scores best.
+  // Mean, blur and brightness by SSIM, the Gaussian variance by the noise level.
+  EXPECT_EQ(report.best[0].noise.index, true_noise.index);
   EXPECT_EQ(report.best[0].noise.gaussian_mean, true_noise.gaussian_mean);
+  EXPECT_EQ(report.best[0].noise.gaussian_variance, true_noise.gaussian_variance);
   EXPECT_EQ(report.best[0].noise.blur_sigma_px, true_noise.blur_sigma_px);
   EXPECT_EQ(report.best[0].noise.brightness_gain, true_noise.brightness_gain);
-  EXPECT_EQ(report.best[0].noise.gaussian_variance, options.gaussian_variances.front());
+  // One candidate per (template, mean, blur, brightness) survives the noise-level match.
+  std::size_t matched = 0;
+  for (const CandidateScore& c : report.candidates) matched += c.noise_level_match;
+  EXPECT_EQ(matched, report.candidates.size() / options.gaussian_variances.size());
+
+  // The paper's SSIM-only ranking cannot tell the variance: the template's noise is independent
+  // of the real image's and only lowers SSIM's covariance term, so the smallest variance wins.
+  ValidationOptions ssim_only = options;
+  ssim_only.match_noise_level = false;
+  const ValidationReport paper = RunValidation(real, templates, ssim_only);
+  ASSERT_FALSE(paper.best.empty());
+  EXPECT_EQ(paper.best[0].id, truth.Id());
+  EXPECT_EQ(paper.best[0].noise.gaussian_variance, options.gaussian_variances.front());
+  EXPECT_EQ(paper.best[0].noise.blur_sigma_px, true_noise.blur_sigma_px);
   // NCC absorbed the pose error: the match is offset from the template's crop position.
   for (const TemplateScore& t : report.templates)
     EXPECT_TRUE(t.usable) << t.id << ": " << t.problem;
@@ -106,6 +119,41 @@ TEST(Validation, RanksTheTrueTemplateAndNoiseFirst) {
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   }
   std::filesystem::remove_all(dir);
+}
+
+// Each variance of the grid is recovered when it is the real image's (the others held fixed).
+TEST(Validation, NoiseLevelRecoversEveryVarianceOfTheGrid) {
+  const Sweep truth{"lambert", 0.15, 1000.0};
+  const Sweep other{"lambert", 0.45, 1000.0};
+  ValidationOptions options;
+  options.top_m = 2;
+  options.top_l = 1;
+  const std::vector<NoiseCombination> grid = NoiseGrid(options);
+  const cv::Mat clean_real = RenderTemplate(truth, Eigen::Vector3d(0.05, 0, 0.03));
+  const std::vector<TemplateSource> templates = {
+      {truth.Id(), [truth] { return RenderTemplate(truth, Eigen::Vector3d::Zero()); }},
+      {other.Id(), [other] { return RenderTemplate(other, Eigen::Vector3d::Zero()); }}};
+  for (int variance = 0; variance < 3; ++variance) {
+    const NoiseCombination true_noise = grid[2 * 48 + variance * 16 + 2 * 4 + 0];
+    const cv::Mat real = NoisyCrop(clean_real, true_noise, /*seed=*/7 + variance, "real");
+    const ValidationReport report = RunValidation(real, templates, options);
+    ASSERT_EQ(report.best.size(), 1u);
+    EXPECT_EQ(report.best[0].id, truth.Id());
+    // At the grid's largest variance (σ ≈ 0.03) the noise hides the difference between blur
+    // 0.8 and 1.0 px, so blur is only asserted below it.
+    const NoiseCombination& found = report.best[0].noise;
+    EXPECT_EQ(found.gaussian_variance, true_noise.gaussian_variance);
+    EXPECT_EQ(found.gaussian_mean, true_noise.gaussian_mean);
+    EXPECT_EQ(found.brightness_gain, true_noise.brightness_gain);
+    if (variance < 2) {
+      EXPECT_EQ(found.blur_sigma_px, true_noise.blur_sigma_px);
+    }
+    EXPECT_TRUE(variance == 2 || found.index == true_noise.index)
+        << "variance " << true_noise.gaussian_variance << " found mean "
+        << report.best[0].noise.gaussian_mean << " variance "
+        << report.best[0].noise.gaussian_variance << " blur " << report.best[0].noise.blur_sigma_px
+        << " gain " << report.best[0].noise.brightness_gain;
+  }
 }
 
 TEST(Validation, BlankTemplatesAreReportedNotFatal) {
