@@ -44,8 +44,7 @@ PixelFormat ParsePixelFormat(std::string_view name) {
     if (entry.name == name) return entry.format;
     accepted += (accepted.empty() ? "" : ", ") + std::string(entry.name);
   }
-  throw InputError("unknown pixel format '" + std::string(name) + "' (accepted: " + accepted +
-                   ")");
+  throw InputError("unknown pixel format '" + std::string(name) + "' (accepted: " + accepted + ")");
 }
 
 std::string_view GrabStatusName(GrabStatus status) {

@@ -19,11 +19,19 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace celestim {
+
+// A camera that failed in a way that is not the caller's fault (a register write not
+// acknowledged, a stream that cannot be created). Bad requested values are InputError instead.
+class CameraError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 enum class PixelFormat {
   kMono8,
@@ -114,10 +122,10 @@ std::string_view GrabStatusName(GrabStatus status);
 struct Frame {
   cv::Mat image;  // CV_8UC1 or CV_16UC1 of roi size; empty on kTimeout / kDisconnected
   GrabStatus status = GrabStatus::kTimeout;
-  std::uint64_t frame_id = 0;      // the camera's block / sequence id
-  double device_timestamp_s = 0;   // camera clock (NaN when the camera has none)
-  double host_timestamp_s = 0;     // steady_clock when the driver received the frame
-  std::string detail;              // why a frame is incomplete or missing
+  std::uint64_t frame_id = 0;     // the camera's block / sequence id
+  double device_timestamp_s = 0;  // camera clock (NaN when the camera has none)
+  double host_timestamp_s = 0;    // steady_clock when the driver received the frame
+  std::string detail;             // why a frame is incomplete or missing
 };
 
 struct StreamStatistics {
@@ -148,6 +156,14 @@ class Camera {
   // statuses (kTimeout, kIncomplete, kDisconnected).
   virtual Frame Grab(double timeout_s) = 0;
   virtual StreamStatistics statistics() const = 0;
+  // After Grab returned kDisconnected: waits up to `timeout_s` for the camera to answer again,
+  // reopens it, applies the settings that were applied before and restarts acquisition if it
+  // was streaming. Returns false when the camera did not come back in time (or, as here by
+  // default, when the camera cannot reconnect at all).
+  virtual bool Reconnect(double timeout_s) {
+    static_cast<void>(timeout_s);
+    return false;
+  }
 };
 
 }  // namespace celestim

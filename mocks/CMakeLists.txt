@@ -7,3 +7,7 @@ celestim_add_library(
   PUBLIC_LINK_LIBS celestim::display celestim::camera_drivers celestim::noise celestim::core
                    opencv_core opencv_imgproc
   PRIVATE_LINK_LIBS PkgConfig::ARAVIS)
+
+# celestim-fake-gige: the fake GigE Vision camera as a process of its own (fault tests kill it).
+add_executable(celestim-fake-gige tools/fake_gige_main.cpp)
+target_link_libraries(celestim-fake-gige PRIVATE celestim::mocks CLI11::CLI11 celestim_flags)
