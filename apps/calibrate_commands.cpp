@@ -1,0 +1,322 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+//
+// `celestim calibrate geometric|photometric|check` (docs/calibration.md). Units at this edge:
+// the stage angle in degrees (--view-angle-deg), the collimator focal length in mm, the screen
+// pitch in µm, periods in screen pixels.
+//
+// Devices: `--display mock --camera mock --optics bench.json` runs on the mock bench (the mock
+// display seen through the synthetic optics; the views turn the mock's stage); otherwise
+// --display is a monitor index or name (GLFW, full screen) and --camera a camera id
+// (camera_drivers/camera_factory.h), and the operator turns the camera between views.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <numbers>
+#include <string>
+
+#include "apps/command_registry.h"
+#include "calibration/calibration_file.h"
+#include "calibration/geometric.h"
+#include "calibration/photometric.h"
+#include "camera_drivers/camera_factory.h"
+#include "core/errors.h"
+#include "core/image_io.h"
+#include "display/display.h"
+#include "mocks/mock_camera.h"
+#include "mocks/mock_display.h"
+#include "mocks/synthetic_optics.h"
+
+namespace celestim {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kExitOutOfTolerance = 3;
+
+struct DeviceArgs {
+  std::string display = "mock";
+  std::string camera = "mock";
+  std::string optics;                     // bench JSON of the mock bench
+  double collimator_focal_length_mm = 0;  // 0: the optics JSON's, else 180
+  double screen_pitch_um = 0;             // 0: the optics JSON's, else 44.1
+  int settle_frames = -1;                 // -1: 0 on mocks, 2 on real devices
+};
+
+struct CalibrateArgs {
+  DeviceArgs devices;
+  std::string output_dir;
+  int views = 5;
+  double view_angle_deg = 4.0;
+  int phase_steps = 8;
+  double fine_period_px = 16;
+  int frames = 1;
+  int levels = 17;
+  double max_rms_px = 0.1;
+};
+
+// The bench: mock (display and camera through the synthetic optics) or real devices.
+struct Bench {
+  std::unique_ptr<MockDisplay> mock_display;
+  std::unique_ptr<MockCamera> mock_camera;
+  std::unique_ptr<Display> real_display;
+  std::unique_ptr<Camera> real_camera;
+  std::optional<SyntheticOpticsOptions> optics;
+
+  Display& display() { return mock_display ? *mock_display : *real_display; }
+  Camera& camera() { return mock_camera ? static_cast<Camera&>(*mock_camera) : *real_camera; }
+  bool mock() const { return mock_camera != nullptr; }
+  BenchDevices Devices() {
+    return {display().Describe(),
+            display().size(),
+            display().bit_depth(),
+            camera().info().id,
+            camera().applied().roi.size()};
+  }
+};
+
+Bench OpenBench(const DeviceArgs& args) {
+  Bench bench;
+  const bool mock_display = args.display == "mock", mock_camera = args.camera == "mock";
+  if (mock_display != mock_camera) {
+    throw InputError(
+        "--display mock and --camera mock go together (the mock camera looks at the "
+        "mock display through the synthetic optics)");
+  }
+  if (mock_display) {
+    if (args.optics.empty()) throw InputError("the mock bench needs --optics bench.json");
+    bench.optics = LoadSyntheticOptics(args.optics);
+    bench.mock_display = std::make_unique<MockDisplay>(bench.optics->screen);
+    bench.mock_camera = std::make_unique<MockCamera>(*bench.mock_display, *bench.optics);
+  } else {
+    DisplayOptions d;
+    d.monitor = args.display;
+    bench.real_display = OpenGlfwDisplay(d);
+    bench.real_camera = OpenCamera(args.camera);
+  }
+  bench.camera().Start();
+  return bench;
+}
+
+GeometricOptions MakeGeometricOptions(const CalibrateArgs& args,
+                                      const Bench& bench,
+                                      const CommonOptions& common) {
+  GeometricOptions g;
+  g.views = args.views;
+  g.view_angle_rad = args.view_angle_deg * std::numbers::pi / 180;
+  g.phase.steps = args.phase_steps;
+  g.phase.fine_period_px = args.fine_period_px;
+  g.frames_per_pattern = args.frames;
+  g.settle_frames =
+      args.devices.settle_frames >= 0 ? args.devices.settle_frames : (bench.mock() ? 0 : 2);
+  g.collimator_focal_length_mm = args.devices.collimator_focal_length_mm > 0
+                                     ? args.devices.collimator_focal_length_mm
+                                 : bench.optics ? bench.optics->collimator.focal_length_mm
+                                                : 180.0;
+  g.screen_pitch_um = args.devices.screen_pitch_um > 0 ? args.devices.screen_pitch_um
+                      : bench.optics                   ? bench.optics->screen.pixel_pitch_um
+                                                       : 44.1;
+  g.progress = !common.no_progress && !common.quiet;
+  return g;
+}
+
+// Keeps the other part of an existing calibration made for the same devices.
+Calibration ExistingFor(const std::string& dir, const BenchDevices& devices) {
+  Calibration c;
+  c.devices = devices;
+  if (!fs::exists(fs::path(dir) / "calibration.json")) return c;
+  try {
+    Calibration old = LoadCalibration(dir);
+    CheckCalibrationDevices(old, devices);
+    return old;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "replacing the calibration in %s: %s\n", dir.c_str(), e.what());
+    return c;
+  }
+}
+
+void WriteFlatPng(const std::string& path, const cv::Mat& flat) {
+  cv::Mat png;
+  flat.convertTo(png, CV_8U, 255.0);
+  WritePng(path, png);
+}
+
+int RunGeometric(const CalibrateArgs& args, const CommonOptions& common) {
+  Bench bench = OpenBench(args.devices);
+  const GeometricOptions options = MakeGeometricOptions(args, bench, common);
+  SetViewFunction set_view = [&](int view, const ViewAttitude& a) {
+    if (bench.mock()) {
+      bench.mock_camera->SetMount({a.pitch_rad, a.yaw_rad, 0});
+      return;
+    }
+    std::fprintf(stderr,
+                 "view %d: turn the camera to pitch %.2f°, yaw %.2f° and press Enter\n",
+                 view,
+                 a.pitch_rad * 180 / std::numbers::pi,
+                 a.yaw_rad * 180 / std::numbers::pi);
+    std::string line;
+    std::getline(std::cin, line);
+  };
+  GeometricCalibration g = CalibrateGeometry(bench.display(), bench.camera(), options, set_view);
+  Calibration c = ExistingFor(args.output_dir, bench.Devices());
+  c.devices = bench.Devices();
+  c.geometric = g;
+  c.geometric_date_utc = UtcNow();
+  SaveCalibration(args.output_dir, c);
+  // Residual plot of the parametric model at the phase-shift samples of the home view.
+  const ViewCorners samples = SampleCorrespondences(
+      g.camera_to_screen_x, g.camera_to_screen_y, std::max(8, g.camera.width() / 32), 2);
+  const double magnification = std::max(10.0, 20.0 / std::max(1e-3, g.parametric_residuals.max_px));
+  WriteResidualPlot((fs::path(args.output_dir) / "geometric_residuals.png").string(),
+                    {g.camera.width(), g.camera.height()},
+                    samples,
+                    [&](Eigen::Vector2d s) { return g.parametric.ScreenToCamera(s); },
+                    magnification);
+  std::printf(
+      "camera: fx %.3f fy %.3f cx %.3f cy %.3f px, k1 %.5f k2 %.5f p1 %.2e p2 %.2e "
+      "(%d views, rms %.4f px)\n",
+      g.camera.fx(),
+      g.camera.fy(),
+      g.camera.cx(),
+      g.camera.cy(),
+      g.camera.distortion().k1,
+      g.camera.distortion().k2,
+      g.camera.distortion().p1,
+      g.camera.distortion().p2,
+      g.views,
+      g.intrinsics_rms_px);
+  std::printf("parametric screen->camera: rms %.4f px, max %.4f px (%d samples)\n",
+              g.parametric_residuals.rms_px,
+              g.parametric_residuals.max_px,
+              g.parametric_residuals.count);
+  std::printf("dense map vs ChArUco corners: rms %.4f px, max %.4f px (%d corners)\n",
+              g.dense_residuals.rms_px,
+              g.dense_residuals.max_px,
+              g.dense_residuals.count);
+  std::printf(
+      "%d pattern frames; calibration written to %s\n", g.pattern_frames, args.output_dir.c_str());
+  return kExitOk;
+}
+
+int RunPhotometric(const CalibrateArgs& args, const CommonOptions& common) {
+  Bench bench = OpenBench(args.devices);
+  PhotometricOptions options;
+  options.levels = args.levels;
+  options.frames_per_level = args.frames;
+  options.settle_frames =
+      args.devices.settle_frames >= 0 ? args.devices.settle_frames : (bench.mock() ? 0 : 2);
+  options.progress = !common.no_progress && !common.quiet;
+  PhotometricCalibration p = CalibratePhotometry(bench.display(), bench.camera(), options);
+  Calibration c = ExistingFor(args.output_dir, bench.Devices());
+  c.devices = bench.Devices();
+  c.photometric = p;
+  c.photometric_date_utc = UtcNow();
+  SaveCalibration(args.output_dir, c);
+  WriteResponsePlot((fs::path(args.output_dir) / "photometric_response.png").string(), p);
+  WriteFlatPng((fs::path(args.output_dir) / "flat_field.png").string(), p.flat);
+  std::printf(
+      "black %.1f DN, white - black %.1f DN (centre), flat floor %.4f, %.2f DN per "
+      "rendered level; %d levels\n",
+      cv::mean(p.black_dn)[0],
+      p.white_minus_black_dn,
+      p.flat_floor,
+      p.dn_per_level,
+      static_cast<int>(p.drive_levels.size()));
+  std::printf("calibration written to %s\n", args.output_dir.c_str());
+  return kExitOk;
+}
+
+int RunCheck(const CalibrateArgs& args, const CommonOptions& common) {
+  Bench bench = OpenBench(args.devices);
+  const Calibration c = LoadCalibrationFor(args.output_dir, bench.Devices(), false);
+  const GeometricOptions options = MakeGeometricOptions(args, bench, common);
+  const Residuals r = RecheckGeometry(bench.display(), bench.camera(), *c.geometric, options);
+  std::printf(
+      "calibration of %s (%s): camera -> screen map now vs then: rms %.4f px, max %.4f "
+      "px over %d pixels (tolerance rms %.4f px)\n",
+      args.output_dir.c_str(),
+      c.geometric_date_utc.c_str(),
+      r.rms_px,
+      r.max_px,
+      r.count,
+      args.max_rms_px);
+  if (r.count == 0 || r.rms_px > args.max_rms_px) {
+    std::printf("the bench moved: recalibrate (celestim calibrate geometric)\n");
+    return kExitOutOfTolerance;
+  }
+  return kExitOk;
+}
+
+void AddDeviceOptions(CLI::App* command, DeviceArgs& d) {
+  command->add_option("--display", d.display, "\"mock\" or a monitor index/name")
+      ->capture_default_str();
+  command->add_option("--camera", d.camera, "\"mock\" or a camera id (celestim camera list)")
+      ->capture_default_str();
+  command->add_option("--optics", d.optics, "bench JSON of the mock bench (synthetic optics)");
+  command->add_option("--collimator-focal-mm",
+                      d.collimator_focal_length_mm,
+                      "nominal collimator focal length, mm (default: the optics JSON's, or 180)");
+  command->add_option("--screen-pitch-um",
+                      d.screen_pitch_um,
+                      "screen pixel pitch, µm (default: the optics JSON's, or 44.1)");
+  command->add_option("--settle",
+                      d.settle_frames,
+                      "frames discarded after each pattern (default 0 on mocks, 2 otherwise)");
+}
+
+void AddGeometricOptions(CLI::App* command, CalibrateArgs& a) {
+  command->add_option("--phase-steps", a.phase_steps, "phase shifts per period")
+      ->capture_default_str();
+  command->add_option("--fine-period-px", a.fine_period_px, "finest fringe period, screen px")
+      ->capture_default_str();
+  command->add_option("--frames", a.frames, "grabs averaged per pattern")->capture_default_str();
+}
+
+void AddCalibrateCommands(CLI::App& app, const CommonOptions& common, CommandTable& table) {
+  CLI::App* calibrate =
+      app.add_subcommand("calibrate", "Calibrate the bench: geometry, photometry, re-check");
+  calibrate->require_subcommand(1);
+
+  auto geo = std::make_shared<CalibrateArgs>();
+  CLI::App* geometric = calibrate->add_subcommand(
+      "geometric", "Camera intrinsics through the collimator and the screen -> camera mapping");
+  AddDeviceOptions(geometric, geo->devices);
+  AddGeometricOptions(geometric, *geo);
+  geometric->add_option("-o,--output", geo->output_dir, "calibration folder")->required();
+  geometric->add_option("--views", geo->views, "camera attitudes (>= 3; view 0 is home)")
+      ->capture_default_str();
+  geometric->add_option("--view-angle-deg", geo->view_angle_deg, "stage rotation of the views, °")
+      ->capture_default_str();
+  table.Add(geometric, [geo, &common] { return RunGeometric(*geo, common); });
+
+  auto photo = std::make_shared<CalibrateArgs>();
+  photo->frames = 4;
+  CLI::App* photometric = calibrate->add_subcommand(
+      "photometric", "Screen transfer curve, black level, flat field: display LUT and gain");
+  AddDeviceOptions(photometric, photo->devices);
+  photometric->add_option("-o,--output", photo->output_dir, "calibration folder")->required();
+  photometric->add_option("--levels", photo->levels, "gray levels shown")->capture_default_str();
+  photometric->add_option("--frames", photo->frames, "grabs averaged per level")
+      ->capture_default_str();
+  table.Add(photometric, [photo, &common] { return RunPhotometric(*photo, common); });
+
+  auto chk = std::make_shared<CalibrateArgs>();
+  CLI::App* check = calibrate->add_subcommand(
+      "check",
+      "Re-measure the screen -> camera mapping now against a calibration (exit 3 if "
+      "it moved)");
+  check->add_option("calibration", chk->output_dir, "calibration folder")->required();
+  AddDeviceOptions(check, chk->devices);
+  AddGeometricOptions(check, *chk);
+  check->add_option("--max-rms-px", chk->max_rms_px, "tolerance on the RMS change, camera px")
+      ->capture_default_str();
+  table.Add(check, [chk, &common] { return RunCheck(*chk, common); });
+}
+
+CELESTIM_REGISTER_COMMANDS(AddCalibrateCommands);
+
+}  // namespace
+}  // namespace celestim

@@ -1,0 +1,124 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+//
+// `celestim calibrate geometric|photometric|check` end to end on a small mock bench.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int exit_code = -1;
+  std::string output;
+};
+
+RunResult RunCelestim(const std::string& arguments, const fs::path& log) {
+  const std::string command =
+      std::string(CELESTIM_BINARY) + " --no-progress " + arguments + " >" + log.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  RunResult result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  result.output = text.str();
+  return result;
+}
+
+// TinyV3RSE's geometry at a third of its resolution.
+std::string BenchJson(double tilt_x_deg, int camera_px) {
+  return R"({
+  "screen": {"width_px": 480, "height_px": 480, "pixel_pitch_um": 132.3},
+  "collimator": {"focal_length_mm": 180, "k1": 0.005, "defocus_sigma_px": 0.4},
+  "misalignment": {"tilt_x_deg": )" +
+         std::to_string(tilt_x_deg) + R"(, "roll_deg": 0.5, "decentre_x_mm": 0.2},
+  "camera": {"width_px": )" +
+         std::to_string(camera_px) + R"(, "height_px": )" + std::to_string(camera_px) +
+         R"(, "focal_length_mm": 50.7, "pixel_size_um": )" +
+         std::to_string(54.0 * 341 / camera_px) +
+         R"(, "distortion": {"k1": -0.08, "k2": 0.02}},
+  "sensor": {"exposure_s": 0.0002, "quantum_efficiency": 0.6, "gain_dn_per_e": 0.25,
+             "bit_depth": 12, "dark_offset_dn": 40, "dark_noise_e": 5}
+})";
+}
+
+class CalibrateCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // One folder per test: ctest runs the tests of this suite in parallel processes.
+    dir_ = fs::temp_directory_path() /
+           ("celestim_calibrate_cli_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    Write("bench.json", BenchJson(0.3, 341));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  void Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  RunResult Run(const std::string& arguments) { return RunCelestim(arguments, dir_ / "log.txt"); }
+  std::string Mock(const std::string& bench = "bench.json") const {
+    return " --display mock --camera mock --optics " + Path(bench);
+  }
+  fs::path dir_;
+};
+
+TEST_F(CalibrateCli, CalibratesChecksAndRefuses) {
+  RunResult run = Run("calibrate geometric" + Mock() + " --views 3 -o " + Path("calib"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("parametric screen->camera: rms"), std::string::npos) << run.output;
+  for (const char* name : {"calibration.json",
+                           "screen_to_camera_x.tiff",
+                           "camera_to_screen_y.tiff",
+                           "geometric_residuals.png"}) {
+    EXPECT_TRUE(fs::exists(dir_ / "calib" / name)) << name;
+  }
+  run = Run("calibrate photometric" + Mock() + " --levels 9 --frames 1 -o " + Path("calib"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(fs::exists(dir_ / "calib" / "black_dn.tiff"));
+  EXPECT_TRUE(fs::exists(dir_ / "calib" / "photometric_response.png"));
+  std::ifstream json(dir_ / "calib" / "calibration.json");
+  const std::string text((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"geometric\""), std::string::npos);  // kept by the photometric run
+  EXPECT_NE(text.find("\"photometric\""), std::string::npos);
+
+  // The bench as it was: the mapping is the same.
+  run = Run("calibrate check " + Path("calib") + Mock());
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  // The screen tilted by 0.05°: about 1.2 camera pixels.
+  Write("moved.json", BenchJson(0.35, 341));
+  run = Run("calibrate check " + Path("calib") + Mock("moved.json"));
+  EXPECT_EQ(run.exit_code, 3) << run.output;
+  EXPECT_NE(run.output.find("recalibrate"), std::string::npos) << run.output;
+  // Another camera resolution: refused before anything is shown.
+  Write("other.json", BenchJson(0.3, 170));
+  run = Run("calibrate check " + Path("calib") + Mock("other.json"));
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("camera resolution 341x341"), std::string::npos) << run.output;
+}
+
+TEST_F(CalibrateCli, BadInputIsExitCodeTwo) {
+  RunResult run = Run("calibrate geometric --display mock --camera mock -o " + Path("c"));
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("--optics"), std::string::npos) << run.output;
+  run = Run("calibrate geometric" + Mock() + " --views 2 -o " + Path("c"));
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  Write("typo.json", R"({"collimator": {"focal_lenght_mm": 180}})");
+  run = Run("calibrate photometric" + Mock("typo.json") + " -o " + Path("c"));
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("/collimator/focal_lenght_mm"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(dir_ / "c" / "calibration.json"));
+}
+
+}  // namespace
