@@ -9,6 +9,9 @@ celestim_add_library(
        json_reader.cpp
        mesh.cpp
        mesh_io.cpp
+       model_config.cpp
+       model_generator.cpp
+       model_io.cpp
        procedural_body.cpp
        progress.cpp
        reflectance_catalog.cpp

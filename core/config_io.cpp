@@ -10,6 +10,7 @@
 
 #include "core/errors.h"
 #include "core/json_reader.h"
+#include "core/model_config.h"
 #include "core/reflectance_catalog.h"
 
 namespace celestim {
@@ -203,10 +204,23 @@ std::string ResolveExistingFile(const JsonReader& field,
 }
 
 ShapeDesc ReadShape(const JsonReader& shape, const std::string& body_file) {
-  const int given = shape.Has("file") + shape.Has("procedural") + shape.Has("sphere");
-  if (given != 1) shape.Fail("give exactly one of file, procedural or sphere");
+  const int given =
+      shape.Has("file") + shape.Has("procedural") + shape.Has("sphere") + shape.Has("model");
+  if (given != 1) shape.Fail("give exactly one of file, procedural, sphere or model");
   ShapeDesc result;
-  if (shape.Has("file")) {
+  if (shape.Has("model")) {
+    // A generated body: a Model JSON file (relative to the Body JSON) or the model inline.
+    result.kind = ShapeDesc::Kind::kGenerated;
+    const JsonReader model = shape.Child("model");
+    if (model.value().is_string()) {
+      result.model = std::make_shared<const ModelConfig>(
+          ReadModelConfigFile(ResolveExistingFile(model, body_file, "model file")));
+    } else {
+      // Relative paths: against the Body JSON.
+      result.model = std::make_shared<const ModelConfig>(ReadModelConfig(model));
+    }
+    result.smooth_normals = shape.BoolOr("smooth_normals", false);
+  } else if (shape.Has("file")) {
     result.kind = ShapeDesc::Kind::kFile;
     result.file = ResolveExistingFile(shape.Child("file"), body_file, "mesh file");
     result.scale_to_m = PositiveMember(shape, "scale_to_m", 1.0);
@@ -303,23 +317,11 @@ std::set<std::string> ReadLabelNames(const JsonReader& labels) {
 }  // namespace
 
 const std::vector<std::string>& KnownLabels() {
-  static const std::vector<std::string> labels = {"mask_lit",
-                                                  "mask_silhouette",
-                                                  "instance",
-                                                  "depth_range",
-                                                  "depth_z",
-                                                  "normal_camera",
-                                                  "normal_body",
-                                                  "slope",
-                                                  "incidence",
-                                                  "emission",
-                                                  "phase",
-                                                  "longitude_latitude",
-                                                  "body_xyz",
-                                                  "class_texture",
-                                                  "class_group",
-                                                  "terminator",
-                                                  "l1"};
+  static const std::vector<std::string> labels = {
+      "mask_lit",      "mask_silhouette",    "instance",   "depth_range",     "depth_z",
+      "normal_camera", "normal_body",        "slope",      "incidence",       "emission",
+      "phase",         "longitude_latitude", "body_xyz",   "class_texture",   "class_group",
+      "terminator",    "boulder_instance",   "crater_rim", "class_hierarchy", "l1"};
   return labels;
 }
 
@@ -509,6 +511,11 @@ nlohmann::json BodyToJson(const BodyDesc& body) {
       shape = {
           {"sphere",
            {{"radius_m", body.shape.sphere_radius_m}, {"frequency", body.shape.sphere_frequency}}}};
+      break;
+    case ShapeDesc::Kind::kGenerated:
+      if (!body.shape.model)
+        throw InputError("body '" + body.name + "': generated shape without a model");
+      shape = {{"model", ModelConfigToJson(*body.shape.model)}};
       break;
     case ShapeDesc::Kind::kProcedural: {
       const auto& p = body.shape.procedural;

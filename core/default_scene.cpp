@@ -2,9 +2,36 @@
 // SPDX-License-Identifier: MIT
 #include "core/default_scene.h"
 
+#include <memory>
 #include <numbers>
 
+#include "core/model_config.h"
+
 namespace celestim {
+namespace {
+
+// A 1 km asteroid (semi-axes 500 × 425 × 350 m, 200 000 faces, seed 42): fractal roughness,
+// 300 craters and 1500 boulders of 6–40 m, i.e. boulders of 4–27 pixels in the demo image.
+ModelConfig DemoModel() {
+  ModelConfig model;
+  model.seed = 42;
+  model.base.semi_axes_m = {500.0, 425.0, 350.0};
+  model.target_faces = 200000;
+  model.roughness = FractalOctaves(/*largest_wavelength_m=*/400.0,
+                                   /*amplitude_m=*/18.0,
+                                   /*octaves=*/6,
+                                   /*hurst=*/0.9);
+  CraterModel craters;
+  craters.sfd = {300, 15.0, 250.0, 2.0};
+  model.craters = craters;
+  BoulderModel boulders;
+  boulders.sfd = {1500, 6.0, 40.0, 3.0};
+  boulders.prominent_diameter_m = 15.0;
+  model.boulders = boulders;
+  return model;
+}
+
+}  // namespace
 
 RenderJob MakeDemoJob() {
   RenderJob job;
@@ -18,9 +45,8 @@ RenderJob MakeDemoJob() {
 
   BodyDesc body;
   body.name = "demo-asteroid";
-  body.shape.kind = ShapeDesc::Kind::kProcedural;
-  body.shape.procedural.seed = 42;
-  body.shape.procedural.mean_radius_m = 500.0;
+  body.shape.kind = ShapeDesc::Kind::kGenerated;
+  body.shape.model = std::make_shared<const ModelConfig>(DemoModel());
   body.material.model = "lambert";
   body.material.parameters = {{"albedo", 0.15}};
   body.pass_index = 1;

@@ -7,6 +7,7 @@
 #include "core/errors.h"
 #include "core/json_reader.h"
 #include "core/mesh_io.h"
+#include "core/model_generator.h"
 #include "core/procedural_body.h"
 
 namespace celestim {
@@ -68,6 +69,10 @@ std::shared_ptr<const TriangleMesh> BuildBodyMesh(const BodyDesc& body, MeshClea
       break;
     case ShapeDesc::Kind::kSphere:
       *mesh = MakeGeodesicSphere(body.shape.sphere_frequency, body.shape.sphere_radius_m);
+      break;
+    case ShapeDesc::Kind::kGenerated:  // the surface only; RunRenderJob adds the boulders
+      if (!body.shape.model) throw InputError("body '" + body.name + "': no model");
+      *mesh = GenerateBody(*body.shape.model).surface;
       break;
   }
   if (report) *report = clean;

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -16,6 +17,7 @@
 
 #include "core/camera_model.h"
 #include "core/frames.h"
+#include "core/model_config.h"
 #include "core/procedural_body.h"
 
 namespace celestim {
@@ -23,13 +25,16 @@ namespace celestim {
 // ---- Body -----------------------------------------------------------------------------------
 
 struct ShapeDesc {
-  enum class Kind { kFile, kProcedural, kSphere };
+  enum class Kind { kFile, kProcedural, kSphere, kGenerated };
   Kind kind = Kind::kProcedural;
   std::string file;                      // kFile: resolved path of an OBJ or PLY file
   double scale_to_m = 1.0;               // kFile: metres per mesh unit (1000 for a mesh in km)
   ProceduralAsteroidOptions procedural;  // kProcedural
   double sphere_radius_m = 1.0;          // kSphere: geodesic sphere, vertices on the sphere
   int sphere_frequency = 100;            // kSphere: 20·frequency² faces
+  // kGenerated: the Model JSON of the surface, craters and boulders (docs/model.md); shared and
+  // immutable, so that copies of a body description stay cheap.
+  std::shared_ptr<const ModelConfig> model;
   // Shade with vertex normals interpolated across faces (area-weighted face normals at each
   // vertex) instead of flat facet normals; cast shadows still follow the facets.
   bool smooth_normals = false;

@@ -13,6 +13,7 @@
 #include "core/config_io.h"
 #include "core/errors.h"
 #include "core/image_io.h"
+#include "core/model_generator.h"
 #include "core/progress.h"
 #include "render/radiometry.h"
 
@@ -36,7 +37,8 @@ std::string PathSafe(const std::string& name) {
 
 bool IsIntegerLabel(const std::string& key) {
   return key.starts_with("mask_") || key == "instance" || key == "class_texture" ||
-         key == "class_group" || key == "terminator";
+         key == "class_group" || key == "terminator" || key == "boulder_instance" ||
+         key == "crater_rim" || key == "class_hierarchy";
 }
 
 }  // namespace
@@ -148,9 +150,29 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
   Renderer renderer(options.num_threads);
   // Bodies with the same shape share one mesh and so one BVH (e.g. a swarm of boulders).
   std::map<std::string, std::shared_ptr<const TriangleMesh>> meshes_by_shape;
+  std::map<std::string, std::shared_ptr<const GeneratedBody>> generated_by_shape;
   for (const BodyDesc& body : job.bodies) {
     const std::string shape_key = BodyToJson(body)["shape"].dump();
     auto& mesh = meshes_by_shape[shape_key];
+    if (body.shape.kind == ShapeDesc::Kind::kGenerated && body.shape.model) {
+      // A generated body brings its boulders and craters (core/model_generator.h).
+      auto& generated = generated_by_shape[shape_key];
+      if (!generated) {
+        generated = std::make_shared<const GeneratedBody>(GenerateBody(*body.shape.model));
+        mesh = std::shared_ptr<const TriangleMesh>(generated, &generated->surface);
+        result.total_faces += mesh->NumFaces();
+        const ModelReport& r = generated->report;
+        spdlog::info("body '{}': generated, {} craters, {} boulders, volume change {:.3g} %{}",
+                     body.name,
+                     r.craters_placed,
+                     r.boulders_placed,
+                     100.0 * r.volume_change,
+                     r.volume_restored ? " (restored)" : "");
+      }
+      const int id = renderer.AddBody(mesh, body);
+      renderer.AddSurfaceFeatures(id, generated->boulders, generated->craters);
+      continue;
+    }
     if (!mesh) {
       MeshCleanReport report;
       mesh = BuildBodyMesh(body, &report);

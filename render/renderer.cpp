@@ -22,6 +22,7 @@
 #include "core/errors.h"
 #include "core/frames.h"
 #include "core/image_io.h"
+#include "core/model_spatial.h"
 #include "render/photometry.h"
 #include "render/radiometry.h"
 #include "render/sampling.h"
@@ -88,7 +89,23 @@ struct BodyEntry {
   std::vector<int> group_classes;  // class value per mesh group, for the class_group label
   TextureDesc texture_desc;
   double mean_texture_factor = 1.0;  // what a point source uses in place of the map
+  // Generated bodies: boulders (one Embree instance each, of a shared rock mesh) and craters.
+  std::vector<Boulder> boulders;
+  std::vector<RTCGeometry> boulder_instances;
+  std::vector<Crater> craters;
+  SphereIndex crater_index;  // craters by rim radius, for the crater_rim label
 };
+
+// What an instance of the top-level scene is: a body's surface (boulder −1) or one boulder.
+// Instance ids of the top scene index this table.
+struct InstanceRef {
+  int body = 0;
+  int boulder = -1;
+  std::size_t mesh_index = 0;
+};
+
+// Rim pixels: within this fraction of the rim radius of the rim crest.
+constexpr double kRimHalfWidth = 0.1;
 
 // Per-frame, per-body quantities in the camera frame.
 struct BodyInCamera {
@@ -102,6 +119,7 @@ struct BodyInCamera {
 
 struct SurfaceHit {
   unsigned body = 0;
+  unsigned instance = 0;  // top-scene instance id (InstanceRef)
   unsigned face = 0;
   double bu = 0, bv = 0;   // barycentric coordinates of the hit in the face (Embree's u, v)
   double t = 0;            // distance along the (unit) ray, metres
@@ -113,6 +131,7 @@ struct SurfaceHit {
 // What the centre ray of a pixel met.
 struct PixelRecord {
   int body = -1;  // −1: background
+  unsigned instance = 0;
   unsigned face = 0;
   float bu = 0, bv = 0, t = 0;
   bool lit = false;  // the point sees the Sun's centre (μ₀ > 0 and no shadow)
@@ -178,6 +197,7 @@ struct Renderer::Impl {
   RTCScene top = nullptr;
   std::vector<MeshEntry> meshes;
   std::vector<BodyEntry> bodies;
+  std::vector<InstanceRef> instances;
   tbb::task_arena arena;
 
   // Frame state, valid during one Render() call.
@@ -194,7 +214,10 @@ struct Renderer::Impl {
   }
 
   ~Impl() {
-    for (BodyEntry& body : bodies) rtcReleaseGeometry(body.instance);
+    for (BodyEntry& body : bodies) {
+      rtcReleaseGeometry(body.instance);
+      for (RTCGeometry boulder : body.boulder_instances) rtcReleaseGeometry(boulder);
+    }
     if (top) rtcReleaseScene(top);
     for (MeshEntry& mesh : meshes) rtcReleaseScene(mesh.scene);
     if (device) rtcReleaseDevice(device);
@@ -277,6 +300,7 @@ struct Renderer::Impl {
                    frame_scene.render.min_resolved_diameter_px;
       if (p.resolved && range_m <= mesh.bounding_radius_m) CheckCameraOutside(b);
       SetInstance(b, p);
+      SetBoulderInstances(b, p);
     }
     arena.execute([&] { rtcCommitScene(top); });
     Check("rtcCommitScene (instances)");
@@ -295,17 +319,58 @@ struct Renderer::Impl {
       return;
     }
     rtcEnableGeometry(instance);
+    SetTransform(instance, p.camera_from_body.rotation, p.camera_from_body.translation);
+  }
+
+  static void SetTransform(RTCGeometry instance,
+                           const Eigen::Matrix3d& rotation,
+                           const Eigen::Vector3d& translation) {
     float xfm[12];  // column-major 3×4: three rotation columns, then the translation
     for (int col = 0; col < 3; ++col) {
-      for (int row = 0; row < 3; ++row) {
-        xfm[3 * col + row] = static_cast<float>(p.camera_from_body.rotation(row, col));
-      }
+      for (int row = 0; row < 3; ++row) xfm[3 * col + row] = static_cast<float>(rotation(row, col));
     }
-    for (int row = 0; row < 3; ++row) {
-      xfm[9 + row] = static_cast<float>(p.camera_from_body.translation[row]);
-    }
+    for (int row = 0; row < 3; ++row) xfm[9 + row] = static_cast<float>(translation[row]);
     rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
     rtcCommitGeometry(instance);
+  }
+
+  // Each boulder: camera_from_body ∘ (position, diameter · orientation), formed in double.
+  void SetBoulderInstances(std::size_t b, const BodyInCamera& p) {
+    const BodyEntry& body = bodies[b];
+    for (std::size_t k = 0; k < body.boulders.size(); ++k) {
+      RTCGeometry instance = body.boulder_instances[k];
+      if (!p.resolved) {
+        rtcDisableGeometry(instance);
+        continue;
+      }
+      rtcEnableGeometry(instance);
+      const Boulder& boulder = body.boulders[k];
+      SetTransform(instance,
+                   p.camera_from_body.rotation *
+                       (boulder.diameter_m * boulder.orientation.toRotationMatrix()),
+                   p.camera_from_body * boulder.position_m);
+    }
+  }
+
+  // Rotation from an instance's mesh frame to the body frame (identity for a surface).
+  Eigen::Matrix3d BodyFromMeshRotation(const SurfaceHit& hit) const {
+    const InstanceRef& ref = instances[hit.instance];
+    if (ref.boulder < 0) return Eigen::Matrix3d::Identity();
+    return bodies[hit.body]
+        .boulders[static_cast<std::size_t>(ref.boulder)]
+        .orientation.toRotationMatrix();
+  }
+  const TriangleMesh& HitMesh(const SurfaceHit& hit) const {
+    return *meshes[instances[hit.instance].mesh_index].mesh;
+  }
+  // Geometric and shading normals of a hit in the camera frame.
+  void SetHitNormals(SurfaceHit& hit) const {
+    const Eigen::Matrix3d camera_from_mesh =
+        placed[hit.body].camera_from_body.rotation * BodyFromMeshRotation(hit);
+    hit.geometric_normal = camera_from_mesh * FaceNormalInBody(HitMesh(hit), hit.face);
+    hit.normal = bodies[hit.body].smooth_normals
+                     ? Eigen::Vector3d((camera_from_mesh * ShadingNormalInMesh(hit)).normalized())
+                     : hit.geometric_normal;
   }
 
   // The camera is inside a closed body when rays from it leave through the inside of the
@@ -349,17 +414,13 @@ struct Renderer::Impl {
     RTCRayHit ray_hit = MakeRayHit(origin, dir);
     rtcIntersect1(top, &context, &ray_hit);
     if (ray_hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-    hit.body = ray_hit.hit.instID[0];
+    hit.instance = ray_hit.hit.instID[0];
+    hit.body = static_cast<unsigned>(instances[hit.instance].body);
     hit.face = ray_hit.hit.primID;
     hit.bu = ray_hit.hit.u;
     hit.bv = ray_hit.hit.v;
-    const BodyInCamera& p = placed[hit.body];
-    // Normals from the body-frame mesh, in double, rotated to the camera frame.
-    hit.geometric_normal = p.camera_from_body.RotateDirection(
-        FaceNormalInBody(*meshes[bodies[hit.body].mesh_index].mesh, hit.face));
-    hit.normal = bodies[hit.body].smooth_normals
-                     ? p.camera_from_body.RotateDirection(ShadingNormalInBody(hit))
-                     : hit.geometric_normal;
+    // Normals from the mesh, in double, rotated to the camera frame.
+    SetHitNormals(hit);
     hit.t = static_cast<double>(ray_hit.ray.tfar);
     hit.point = origin + hit.t * dir;
     return true;
@@ -377,20 +438,19 @@ struct Renderer::Impl {
   double TextureFactor(const SurfaceHit& hit) const {
     const BodyEntry& body = bodies[hit.body];
     if (!body.texture) return 1.0;
-    const TriangleMesh& mesh = *meshes[body.mesh_index].mesh;
+    const TriangleMesh& mesh = HitMesh(hit);
     const double w0 = 1.0 - hit.bu - hit.bv;
     double texel = 0;
     if (body.texture_desc.mapping == TextureDesc::Mapping::kUv) {
+      // Boulders have no texture coordinates: they take the map's mean.
+      if (instances[hit.instance].boulder >= 0) return body.mean_texture_factor;
       const Eigen::Vector3i& c = mesh.face_texcoords[hit.face];
       const Eigen::Vector2d uv = w0 * mesh.texcoords[c[0]].cast<double>() +
                                  hit.bu * mesh.texcoords[c[1]].cast<double>() +
                                  hit.bv * mesh.texcoords[c[2]].cast<double>();
       texel = body.texture->SampleUv(uv.x(), uv.y());
     } else {
-      const Eigen::Vector3i& f = mesh.faces[hit.face];
-      const Eigen::Vector3d point_in_body = w0 * mesh.vertices_m[f[0]].cast<double>() +
-                                            hit.bu * mesh.vertices_m[f[1]].cast<double>() +
-                                            hit.bv * mesh.vertices_m[f[2]].cast<double>();
+      const Eigen::Vector3d point_in_body = PointInBody(hit);
       texel =
           body.texture->SampleEquirectangular(point_in_body, body.texture_desc.longitude_from_zero);
     }
@@ -404,9 +464,9 @@ struct Renderer::Impl {
     return hit.point + offset_m * hit.geometric_normal;
   }
 
-  // Vertex normals interpolated at the hit (bodies with smooth_normals).
-  Eigen::Vector3d ShadingNormalInBody(const SurfaceHit& hit) const {
-    const MeshEntry& mesh = meshes[bodies[hit.body].mesh_index];
+  // Vertex normals interpolated at the hit (bodies with smooth_normals), in the mesh's frame.
+  Eigen::Vector3d ShadingNormalInMesh(const SurfaceHit& hit) const {
+    const MeshEntry& mesh = meshes[instances[hit.instance].mesh_index];
     const Eigen::Vector3i& f = mesh.mesh->faces[hit.face];
     const double w0 = 1.0 - hit.bu - hit.bv;
     return (w0 * mesh.vertex_normals[f[0]].cast<double>() +
@@ -417,12 +477,16 @@ struct Renderer::Impl {
 
   // The hit point in the body frame, from the barycentric coordinates (exact, double).
   Eigen::Vector3d PointInBody(const SurfaceHit& hit) const {
-    const TriangleMesh& mesh = *meshes[bodies[hit.body].mesh_index].mesh;
+    const TriangleMesh& mesh = HitMesh(hit);
     const Eigen::Vector3i& f = mesh.faces[hit.face];
     const double w0 = 1.0 - hit.bu - hit.bv;
-    return w0 * mesh.vertices_m[f[0]].cast<double>() +
-           hit.bu * mesh.vertices_m[f[1]].cast<double>() +
-           hit.bv * mesh.vertices_m[f[2]].cast<double>();
+    const Eigen::Vector3d point = w0 * mesh.vertices_m[f[0]].cast<double>() +
+                                  hit.bu * mesh.vertices_m[f[1]].cast<double>() +
+                                  hit.bv * mesh.vertices_m[f[2]].cast<double>();
+    const InstanceRef& ref = instances[hit.instance];
+    if (ref.boulder < 0) return point;
+    const Boulder& boulder = bodies[hit.body].boulders[static_cast<std::size_t>(ref.boulder)];
+    return boulder.position_m + boulder.diameter_m * (boulder.orientation * point);
   }
 
   // Radiance scattered by `hit` towards unit `to_viewer` under direct sunlight.
@@ -471,6 +535,7 @@ struct Renderer::Impl {
     bool* sun_visible = nullptr;
     if (record) {  // the labels reuse this ray (one centre sample, point Sun, shadows on)
       record->body = static_cast<int>(hit.body);
+      record->instance = hit.instance;
       record->face = hit.face;
       record->bu = static_cast<float>(hit.bu);
       record->bv = static_cast<float>(hit.bv);
@@ -509,17 +574,13 @@ struct Renderer::Impl {
   SurfaceHit HitFromRecord(const PixelRecord& r, const Eigen::Vector3d& dir) const {
     SurfaceHit hit;
     hit.body = static_cast<unsigned>(r.body);
+    hit.instance = r.instance;
     hit.face = r.face;
     hit.bu = r.bu;
     hit.bv = r.bv;
     hit.t = r.t;
     hit.point = hit.t * dir;
-    const BodyInCamera& p = placed[hit.body];
-    hit.geometric_normal = p.camera_from_body.RotateDirection(
-        FaceNormalInBody(*meshes[bodies[hit.body].mesh_index].mesh, hit.face));
-    hit.normal = bodies[hit.body].smooth_normals
-                     ? p.camera_from_body.RotateDirection(ShadingNormalInBody(hit))
-                     : hit.geometric_normal;
+    SetHitNormals(hit);
     return hit;
   }
 
@@ -542,6 +603,7 @@ struct Renderer::Impl {
                 if (!Intersect(Eigen::Vector3d::Zero(), dir, context, hit)) continue;
                 PixelRecord& r = records[static_cast<std::size_t>(row) * camera.width() + col];
                 r.body = static_cast<int>(hit.body);
+                r.instance = hit.instance;
                 r.face = hit.face;
                 r.bu = static_cast<float>(hit.bu);
                 r.bv = static_cast<float>(hit.bv);
@@ -594,6 +656,11 @@ struct Renderer::Impl {
     cv::Mat* xyz = want("body_xyz") ? &make("body_xyz", CV_32FC3) : nullptr;
     cv::Mat* class_texture = want("class_texture") ? &make("class_texture", CV_16UC1) : nullptr;
     cv::Mat* class_group = want("class_group") ? &make("class_group", CV_16UC1) : nullptr;
+    cv::Mat* boulder_instance =
+        want("boulder_instance") ? &make("boulder_instance", CV_16UC1) : nullptr;
+    cv::Mat* crater_rim = want("crater_rim") ? &make("crater_rim", CV_16UC1) : nullptr;
+    cv::Mat* class_hierarchy =
+        want("class_hierarchy") ? &make("class_hierarchy", CV_8UC1) : nullptr;
     cv::Mat cos_incidence;  // for the terminator
     if (want("terminator")) cos_incidence = cv::Mat::zeros(h, w, CV_32FC1);
     std::vector<cv::Mat*> lit_masks, silhouette_masks;
@@ -604,7 +671,7 @@ struct Renderer::Impl {
     }
     const bool need_geometry = range || depth_z || normal_camera || normal_body || slope ||
                                incidence || emission || phase || longitude || xyz ||
-                               class_texture || !cos_incidence.empty();
+                               class_texture || crater_rim || !cos_incidence.empty();
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
         for (int row = rows.begin(); row < rows.end(); ++row) {
@@ -615,7 +682,18 @@ struct Renderer::Impl {
             if (silhouette_masks[r.body]) silhouette_masks[r.body]->at<uint8_t>(row, col) = 255;
             if (lit_masks[r.body] && r.lit) lit_masks[r.body]->at<uint8_t>(row, col) = 255;
             if (instance) instance->at<uint16_t>(row, col) = static_cast<uint16_t>(body.pass_index);
-            if (class_group && !body.group_classes.empty()) {
+            const int boulder = instances[r.instance].boulder;
+            if (boulder_instance && boulder >= 0) {
+              boulder_instance->at<uint16_t>(row, col) =
+                  static_cast<uint16_t>(body.boulders[static_cast<std::size_t>(boulder)].id);
+            }
+            if (class_hierarchy) {
+              class_hierarchy->at<uint8_t>(row, col) =
+                  boulder < 0 ? 1
+                              : static_cast<uint8_t>(
+                                    body.boulders[static_cast<std::size_t>(boulder)].boulder_class);
+            }
+            if (class_group && !body.group_classes.empty() && boulder < 0) {
               const TriangleMesh& mesh = *meshes[body.mesh_index].mesh;
               class_group->at<uint16_t>(row, col) =
                   static_cast<uint16_t>(body.group_classes[mesh.face_groups[r.face]]);
@@ -661,6 +739,10 @@ struct Renderer::Impl {
               class_texture->at<uint16_t>(row, col) = static_cast<uint16_t>(
                   NearestLabel(body.label_map, point_in_body, body.label_map_longitude_from_zero));
             }
+            if (crater_rim && boulder < 0 && !body.craters.empty()) {
+              crater_rim->at<uint16_t>(row, col) =
+                  static_cast<uint16_t>(RimCrater(body, point_in_body));
+            }
             if (!cos_incidence.empty()) cos_incidence.at<float>(row, col) = static_cast<float>(mu0);
           }
         }
@@ -668,6 +750,26 @@ struct Renderer::Impl {
     });
     if (!cos_incidence.empty())
       ComputeTerminator(records, cos_incidence, make("terminator", CV_8UC1));
+  }
+
+  // The smallest crater whose rim band holds `p` (tangential distance from the centre within
+  // kRimHalfWidth of the rim radius), 0 for none.
+  static int RimCrater(const BodyEntry& body, const Eigen::Vector3d& p) {
+    int id = 0;
+    double smallest = std::numeric_limits<double>::infinity();
+    body.crater_index.ForEachNear(p, 0.0, [&](int c, const Eigen::Vector3d&, double) {
+      const Crater& crater = body.craters[static_cast<std::size_t>(c)];
+      const Eigen::Vector3d q = p - crater.centre_m;
+      const double along = q.dot(crater.normal);
+      const double radius = 0.5 * crater.diameter_m;
+      if (std::abs(along) > radius) return;
+      const double x = std::sqrt(std::max(0.0, q.squaredNorm() - along * along)) / radius;
+      if (std::abs(x - 1.0) <= kRimHalfWidth && crater.diameter_m < smallest) {
+        smallest = crater.diameter_m;
+        id = crater.id;
+      }
+    });
+    return id;
   }
 
   // Nearest texel of an equirectangular class map.
@@ -910,8 +1012,9 @@ int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh,
   impl_->Check("rtcNewGeometry (instance)");
   rtcSetGeometryInstancedScene(body.instance, impl_->meshes[body.mesh_index].scene);
   const unsigned id = static_cast<unsigned>(impl_->bodies.size());
-  rtcAttachGeometryByID(impl_->top, body.instance, id);
+  rtcAttachGeometryByID(impl_->top, body.instance, static_cast<unsigned>(impl_->instances.size()));
   impl_->Check("rtcAttachGeometryByID");
+  impl_->instances.push_back(InstanceRef{static_cast<int>(id), -1, body.mesh_index});
   impl_->bodies.push_back(std::move(body));
   return static_cast<int>(id);
 }
@@ -964,6 +1067,51 @@ int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh, const BodyDesc& 
                                                                      : static_cast<int>(g) + 1);
   }
   return id;
+}
+
+void Renderer::AddSurfaceFeatures(int body_index,
+                                  const BoulderField& boulders,
+                                  const std::vector<Crater>& craters) {
+  if (body_index < 0 || body_index >= NumBodies()) {
+    throw InputError("AddSurfaceFeatures: no body " + std::to_string(body_index));
+  }
+  Impl& impl = *impl_;
+  BodyEntry& body = impl.bodies[static_cast<std::size_t>(body_index)];
+  std::vector<std::size_t> rock_meshes;
+  for (const auto& rock : boulders.rocks) {
+    if (!rock || rock->NumFaces() == 0) throw InputError("body '" + body.name + "': empty rock");
+    rock_meshes.push_back(impl.MeshIndex(rock));
+    MeshEntry& entry = impl.meshes[rock_meshes.back()];
+    if (body.smooth_normals && entry.vertex_normals.empty())
+      entry.vertex_normals = VertexNormals(*entry.mesh);
+  }
+  for (const Boulder& boulder : boulders.boulders) {
+    if (boulder.mesh < 0 || static_cast<std::size_t>(boulder.mesh) >= rock_meshes.size()) {
+      throw InputError("body '" + body.name + "': boulder " + std::to_string(boulder.id) +
+                       " names rock mesh " + std::to_string(boulder.mesh) + " of " +
+                       std::to_string(rock_meshes.size()));
+    }
+    const std::size_t mesh_index = rock_meshes[static_cast<std::size_t>(boulder.mesh)];
+    RTCGeometry instance = rtcNewGeometry(impl.device, RTC_GEOMETRY_TYPE_INSTANCE);
+    impl.Check("rtcNewGeometry (boulder)");
+    rtcSetGeometryInstancedScene(instance, impl.meshes[mesh_index].scene);
+    rtcAttachGeometryByID(impl.top, instance, static_cast<unsigned>(impl.instances.size()));
+    impl.Check("rtcAttachGeometryByID (boulder)");
+    impl.instances.push_back(
+        InstanceRef{body_index, static_cast<int>(body.boulders.size()), mesh_index});
+    body.boulders.push_back(boulder);
+    body.boulder_instances.push_back(instance);
+  }
+  for (const Crater& crater : craters) {
+    body.crater_index.Insert(static_cast<int>(body.craters.size()),
+                             crater.centre_m,
+                             0.5 * crater.diameter_m * (1.0 + kRimHalfWidth));
+    body.craters.push_back(crater);
+  }
+}
+
+int Renderer::NumBoulders(int body) const {
+  return static_cast<int>(impl_->bodies.at(static_cast<std::size_t>(body)).boulders.size());
 }
 
 RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sample) {

@@ -5,9 +5,11 @@
 // Embree 3 ray tracer for scenes of rigid bodies lit by the Sun.
 //
 // Phases (as Embree's build → commit → query): AddBody() builds one BVH per mesh in the body
-// frame (bodies sharing a mesh share its BVH: instancing); Render() places every body as an
-// instance in the CAMERA frame — camera at the origin, camera_from_body formed in double from
-// the inertial poses (core/frames.h) — so precision depends only on camera-relative distances.
+// frame (bodies sharing a mesh share its BVH: instancing; a generated body's boulders are
+// instances of a few rock meshes, AddSurfaceFeatures()); Render() places every body (and
+// boulder) as an instance in the CAMERA frame — camera at the origin, camera_from_body formed in
+// double from the inertial poses (core/frames.h) — so precision depends only on camera-relative
+// distances.
 //
 // Per pixel: k² stratified samples (RenderSettings), each a primary ray through the camera model,
 // direct sunlight (a point Sun or samples over the solar disk) with a shadow ray, and optionally
@@ -27,6 +29,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/model_features.h"
 #include "core/scene_description.h"
 
 namespace celestim {
@@ -70,6 +73,16 @@ class Renderer {
   // Adds a body with its material, pass index, name and albedo map (loaded here). Throws
   // InputError for an unreadable map or a UV map on a mesh without texture coordinates.
   int AddBody(std::shared_ptr<const TriangleMesh> mesh, const BodyDesc& body);
+  // Adds a generated body's features to body `body` (an index from AddBody): each boulder
+  // becomes an Embree instance of its shared rock mesh (one BVH per rock mesh, none per
+  // boulder), placed with the body; craters feed the crater_rim label. Boulder pixels count as
+  // the body in every per-body label (instance gives the body's pass index); the
+  // boulder_instance label gives Boulder::id and class_hierarchy the boulder's class. Throws
+  // InputError for an unknown body or a boulder naming a missing rock mesh.
+  void AddSurfaceFeatures(int body,
+                          const BoulderField& boulders,
+                          const std::vector<Crater>& craters);
+  int NumBoulders(int body) const;
   int NumBodies() const;
   // Number of distinct BVHs (meshes shared by several bodies count once).
   int NumMeshes() const;
