@@ -4,7 +4,10 @@
 
 #include <tiny_obj_loader.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cctype>
 #include <charconv>
@@ -686,14 +689,265 @@ void AppendLittleEndian(std::string* out, std::uint32_t value) {
   for (int shift = 0; shift < 32; shift += 8) out->push_back(static_cast<char>(value >> shift));
 }
 
+// ---------------------------------------------------------------------------------------------
+// ICQ (Gaskell implicitly connected quadrilateral) and vertex/facet tables
+
+// The numbers of one line, split on spaces, tabs, commas and semicolons; empty fields (",,")
+// are dropped. nullopt when a field is not a number.
+std::optional<std::vector<double>> LineNumbers(std::string_view line) {
+  std::vector<double> numbers;
+  std::size_t i = 0;
+  auto is_separator = [](char c) { return IsSpace(c) || c == ',' || c == ';'; };
+  while (i < line.size()) {
+    while (i < line.size() && is_separator(line[i])) ++i;
+    const std::size_t start = i;
+    while (i < line.size() && !is_separator(line[i])) ++i;
+    if (i == start) continue;
+    const std::optional<double> value = ParseDouble(line.substr(start, i - start));
+    if (!value) return std::nullopt;
+    numbers.push_back(*value);
+  }
+  return numbers;
+}
+
+// Non-empty lines of a text file with their 1-based line numbers.
+std::vector<std::pair<std::size_t, std::string_view>> NonEmptyLines(std::string_view text) {
+  std::vector<std::pair<std::size_t, std::string_view>> lines;
+  std::size_t start = 0, number = 1;
+  while (start <= text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(start, end - start);
+    if (!SplitWords(line).empty()) lines.emplace_back(number, line);
+    if (end == text.size()) break;
+    start = end + 1;
+    ++number;
+  }
+  return lines;
+}
+
+Eigen::Vector3f FiniteVertex(const std::vector<double>& xyz,
+                             std::size_t line_number,
+                             const std::string& path) {
+  for (double c : xyz) {
+    if (!std::isfinite(c) || std::abs(c) > std::numeric_limits<float>::max())
+      Fail(path, "line " + std::to_string(line_number) + ": vertex coordinate is not finite");
+  }
+  return {static_cast<float>(xyz[0]), static_cast<float>(xyz[1]), static_cast<float>(xyz[2])};
+}
+
+// Twice the signed volume that `faces` [begin, end) enclose with the origin.
+double SignedVolumeOfFaces(const TriangleMesh& mesh, std::size_t begin, std::size_t end) {
+  double sum = 0;
+  for (std::size_t f = begin; f < end; ++f) {
+    const Eigen::Vector3d a = mesh.vertices_m[mesh.faces[f][0]].cast<double>();
+    const Eigen::Vector3d b = mesh.vertices_m[mesh.faces[f][1]].cast<double>();
+    const Eigen::Vector3d c = mesh.vertices_m[mesh.faces[f][2]].cast<double>();
+    sum += a.dot(b.cross(c));
+  }
+  return sum;
+}
+
+// Index base of a facet table: 1-based when no index is 0 (the usual Fortran/PDS convention).
+int FacetIndexBase(const std::vector<std::array<std::int64_t, 3>>& facets) {
+  for (const auto& f : facets) {
+    if (f[0] == 0 || f[1] == 0 || f[2] == 0) return 0;
+  }
+  return 1;
+}
+
+// The facet file of a vertex table: the file name with "vert..." (up to the extension)
+// replaced by "facet" or "facets", e.g. Didymos_A_vert_met.csv -> Didymos_A_facet.csv.
+std::optional<std::string> PartnerFacetFile(const std::string& vertex_path) {
+  const std::filesystem::path path(vertex_path);
+  const std::string stem = path.stem().string();
+  const std::size_t at = Lowercase(stem).rfind("vert");
+  if (at == std::string::npos) return std::nullopt;
+  for (const char* facet : {"facet", "facets", "Facet", "Facets", "FACET", "FACETS"}) {
+    const std::filesystem::path candidate =
+        path.parent_path() / (stem.substr(0, at) + facet + path.extension().string());
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(candidate, ec)) return candidate.string();
+  }
+  return std::nullopt;
+}
+
+bool LooksLikeIcq(const std::string& text) {
+  const auto lines = NonEmptyLines(std::string_view(text).substr(0, 256));
+  if (lines.empty()) return false;
+  const auto words = SplitWords(lines[0].second);
+  return words.size() == 1 && ParseInteger(words[0]).has_value();
+}
+
 }  // namespace
 
 LoadedMesh LoadMesh(const std::string& path) {
   const std::string extension = Lowercase(std::filesystem::path(path).extension().string());
   if (extension == ".obj") return LoadObj(path);
   if (extension == ".ply") return LoadPly(path);
+  if (extension == ".icq") return LoadIcq(path);
+  if (extension == ".csv" || extension == ".tab" || extension == ".txt" || extension == ".dat") {
+    if (extension != ".csv" && LooksLikeIcq(ReadWholeFile(path))) return LoadIcq(path);
+    const std::optional<std::string> facets = PartnerFacetFile(path);
+    if (!facets) {
+      Fail(path,
+           "a vertex table needs its facet table beside it (a file named like this one with "
+           "\"vert...\" replaced by \"facet\"); none found");
+    }
+    return LoadVertexFacetTables(path, *facets);
+  }
   const std::string what = extension.empty() ? "no extension" : "'" + extension + "'";
-  Fail(path, "unknown mesh format (" + what + "; expected .obj or .ply)");
+  Fail(path,
+       "unknown mesh format (" + what +
+           "; expected .obj, .ply, .icq, or a vertex table .csv/.tab/.txt/.dat with its facet "
+           "table)");
+}
+
+LoadedMesh LoadIcq(const std::string& path) {
+  const std::string text = ReadWholeFile(path);
+  const auto lines = NonEmptyLines(text);
+  if (lines.empty()) Fail(path, "empty ICQ file (expected the grid size q on the first line)");
+  const auto first = SplitWords(lines[0].second);
+  const std::optional<std::int64_t> q =
+      first.size() == 1 ? ParseInteger(first[0]) : std::optional<std::int64_t>();
+  if (!q || *q < 1 || *q > 4096)
+    Fail(path, "line 1: expected the ICQ grid size q (an integer in [1, 4096])");
+  const std::size_t side = static_cast<std::size_t>(*q) + 1;
+  const std::size_t expected = 6 * side * side;
+  if (lines.size() - 1 != expected) {
+    Fail(path,
+         "ICQ q = " + std::to_string(*q) + " needs 6 x (q+1)^2 = " + std::to_string(expected) +
+             " vertex lines, found " + std::to_string(lines.size() - 1) +
+             (lines.size() - 1 < expected ? " (truncated file?)" : ""));
+  }
+  // Grid point (i, j) of cube face f, in file order (i fastest).
+  std::vector<Eigen::Vector3f> points(expected);
+  for (std::size_t n = 0; n < expected; ++n) {
+    const auto& [line_number, line] = lines[n + 1];
+    const std::optional<std::vector<double>> xyz = LineNumbers(line);
+    if (!xyz || xyz->size() != 3)
+      Fail(path, "line " + std::to_string(line_number) + ": expected 3 numbers x y z");
+    points[n] = FiniteVertex(*xyz, line_number, path);
+  }
+  // The cube-edge points are stored once per face holding them. The copies are not always
+  // identical (Eros' 64q model has copies 3 m apart on a 170 m grid), so copies are found by
+  // distance: within 5 % of the grid spacing (body size / q), far below the spacing itself.
+  std::vector<int> representative(expected);
+  for (std::size_t n = 0; n < expected; ++n) representative[n] = static_cast<int>(n);
+  std::vector<std::size_t> boundary;
+  float size = 0;
+  for (std::size_t n = 0; n < expected; ++n) {
+    const std::size_t i = n % side, j = (n / side) % side;
+    size = std::max(size, points[n].norm());
+    if (i == 0 || j == 0 || i == side - 1 || j == side - 1) boundary.push_back(n);
+  }
+  const float tolerance = 0.05f * size / static_cast<float>(*q);
+  // Union–find: a cube corner is on three faces, and its copies are merged whichever pair is
+  // met first.
+  auto root = [&](std::size_t n) {
+    while (representative[n] != static_cast<int>(n))
+      n = static_cast<std::size_t>(representative[n]);
+    return n;
+  };
+  for (std::size_t a = 0; a < boundary.size(); ++a) {
+    const std::size_t n = boundary[a];
+    for (std::size_t b = a + 1; b < boundary.size(); ++b) {
+      const std::size_t m = boundary[b];
+      if (m / (side * side) == n / (side * side)) continue;  // same cube face
+      if ((points[m] - points[n]).norm() > tolerance) continue;
+      const std::size_t rn = root(n), rm = root(m);
+      if (rn != rm) representative[std::max(rn, rm)] = static_cast<int>(std::min(rn, rm));
+    }
+  }
+  for (std::size_t n = 0; n < expected; ++n) representative[n] = static_cast<int>(root(n));
+  LoadedMesh loaded;
+  TriangleMesh& mesh = loaded.mesh;
+  std::vector<int> grid(expected, -1);
+  for (std::size_t n = 0; n < expected; ++n) {
+    const std::size_t r = static_cast<std::size_t>(representative[n]);
+    if (grid[r] < 0) {
+      grid[r] = static_cast<int>(mesh.vertices_m.size());
+      mesh.vertices_m.push_back(points[r]);
+    }
+    grid[n] = grid[r];
+  }
+  const int qi = static_cast<int>(*q);
+  for (int f = 0; f < 6; ++f) {
+    const std::size_t face_begin = mesh.faces.size();
+    auto at = [&](int i, int j) { return grid[(f * side + j) * side + i]; };
+    for (int j = 0; j < qi; ++j) {
+      for (int i = 0; i < qi; ++i) {
+        mesh.faces.emplace_back(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+        mesh.faces.emplace_back(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+      }
+    }
+    // The six cube faces are not all laid out with the same handedness; each is turned to
+    // face outwards on its own (an ICQ body is star-shaped around its origin by construction).
+    if (SignedVolumeOfFaces(mesh, face_begin, mesh.faces.size()) < 0) {
+      for (std::size_t k = face_begin; k < mesh.faces.size(); ++k)
+        std::swap(mesh.faces[k][1], mesh.faces[k][2]);
+    }
+  }
+  loaded.report = CheckAndCleanMesh(mesh, path);
+  return loaded;
+}
+
+LoadedMesh LoadVertexFacetTables(const std::string& vertex_path, const std::string& facet_path) {
+  LoadedMesh loaded;
+  TriangleMesh& mesh = loaded.mesh;
+  const std::string vertex_text = ReadWholeFile(vertex_path);
+  for (const auto& [line_number, line] : NonEmptyLines(vertex_text)) {
+    const std::optional<std::vector<double>> numbers = LineNumbers(line);
+    if (!numbers || (numbers->size() != 3 && numbers->size() != 4)) {
+      Fail(vertex_path,
+           "line " + std::to_string(line_number) +
+               ": expected a vertex as x,y,z or id,x,y,z (3 or 4 numbers)");
+    }
+    const std::vector<double> xyz(numbers->end() - 3, numbers->end());
+    mesh.vertices_m.push_back(FiniteVertex(xyz, line_number, vertex_path));
+  }
+  if (mesh.vertices_m.empty()) Fail(vertex_path, "no vertices");
+  const std::string facet_text = ReadWholeFile(facet_path);
+  std::vector<std::array<std::int64_t, 3>> facets;
+  std::vector<std::size_t> facet_lines;
+  for (const auto& [line_number, line] : NonEmptyLines(facet_text)) {
+    const std::optional<std::vector<double>> numbers = LineNumbers(line);
+    if (!numbers || (numbers->size() != 3 && numbers->size() != 4)) {
+      Fail(facet_path,
+           "line " + std::to_string(line_number) +
+               ": expected a facet as i,j,k or id,i,j,k (3 or 4 integers)");
+    }
+    std::array<std::int64_t, 3> facet{};
+    for (int k = 0; k < 3; ++k) {
+      const double value = (*numbers)[numbers->size() - 3 + k];
+      if (value != std::floor(value) || std::abs(value) > 2e9)
+        Fail(facet_path,
+             "line " + std::to_string(line_number) + ": vertex index is not an integer");
+      facet[k] = static_cast<std::int64_t>(value);
+    }
+    facets.push_back(facet);
+    facet_lines.push_back(line_number);
+  }
+  if (facets.empty()) Fail(facet_path, "no facets");
+  const int base = FacetIndexBase(facets);
+  const auto num_vertices = static_cast<std::int64_t>(mesh.vertices_m.size());
+  for (std::size_t f = 0; f < facets.size(); ++f) {
+    Eigen::Vector3i face;
+    for (int k = 0; k < 3; ++k) {
+      const std::int64_t index = facets[f][k] - base;
+      if (index < 0 || index >= num_vertices) {
+        Fail(facet_path,
+             "line " + std::to_string(facet_lines[f]) + ": vertex index " +
+                 std::to_string(facets[f][k]) + " outside [" + std::to_string(base) + ", " +
+                 std::to_string(num_vertices - 1 + base) + "] (" + vertex_path + " has " +
+                 std::to_string(num_vertices) + " vertices)");
+      }
+      face[k] = static_cast<int>(index);
+    }
+    mesh.faces.push_back(face);
+  }
+  loaded.report = CheckAndCleanMesh(mesh, facet_path);
+  return loaded;
 }
 
 LoadedMesh LoadObj(const std::string& path) {

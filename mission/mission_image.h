@@ -1,0 +1,105 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Images as missions publish them, read into one record: the pixels in the physical unit the
+// file states (DN, I/F, radiance) and the metadata as typed fields.
+//
+// Formats (picked by extension, then by content):
+//   .cub                 ISIS3 cube: label (PVL), band 1 through GDAL's ISIS3 driver, and the
+//                        tables spiceinit attaches (mission/isis_cube.h), read by celestim
+//   .fits .fit .fts      FITS through cfitsio (BSCALE/BZERO applied, header keywords)
+//   .img .lbl            PDS3 through GDAL's PDS driver, attached or detached label (PVL)
+//   .xml                 PDS4 through GDAL's PDS4 driver
+//   .tif .tiff .png      processed frames (8/16-bit DN or float), through OpenCV
+// Geometry (ObservationGeometry) is filled only when the file carries all of it (an ISIS cube
+// after spiceinit); MissingGeometry() names what is absent.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <map>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/camera_model.h"
+
+namespace celestim {
+
+enum class PixelUnit { kDn, kIOverF, kRadiance, kUnknown };
+const char* PixelUnitName(PixelUnit unit);
+
+// The detector as the label describes it, for the image as stored (after any reduction).
+struct CameraIntrinsics {
+  int width_px = 0, height_px = 0;  // the stored image
+  double fx_px = 0, fy_px = 0;      // focal length in stored pixels
+  double cx_px = 0, cy_px = 0;      // principal point, celestim convention (pixel centres +0.5)
+  BrownConrady distortion;
+  double focal_length_mm = 0, pixel_pitch_mm = 0;  // of the full-resolution detector
+  double reduction_x = 1, reduction_y = 1;         // full-resolution pixels per stored pixel
+  std::string source;                              // where the values came from
+  // The stored frame is the mirror image of the camera's view (ISIS TRANSX/TRANSY < 0: samples
+  // or lines run against the instrument's +X/+Y). cx/cy/distortion above are for the view, the
+  // stored frame flipped back (CameraViewImage).
+  bool columns_reversed = false, rows_reversed = false;
+  CameraModel Model() const;
+};
+
+// Everything in J2000 (EME2000), km, at the image epoch, as a spiceinit'ed cube stores it.
+struct ObservationGeometry {
+  double ephemeris_time_s = 0;              // TDB seconds past J2000
+  Eigen::Vector3d spacecraft_from_body_km;  // target centre → spacecraft
+  Eigen::Vector3d sun_from_body_km;         // target centre → Sun
+  Eigen::Matrix3d camera_from_j2000;        // instrument frame (+Z boresight, +X samples, +Y lines)
+  Eigen::Matrix3d body_from_j2000;          // target body-fixed frame
+};
+
+struct MissionMetadata {
+  std::string format;  // "ISIS3", "FITS", "PDS3", "PDS4", "TIFF", "PNG"
+  std::string mission, spacecraft, instrument, target;
+  std::optional<std::string> utc;  // start of exposure, ISO 8601
+  std::string utc_source;          // "label" or "file name"
+  std::optional<double> ephemeris_time_s;
+  std::optional<double> exposure_s;
+  std::optional<CameraIntrinsics> camera;
+  std::optional<ObservationGeometry> geometry;
+  std::optional<Eigen::Vector3d> body_radii_km;  // triaxial radii the label gives
+  // Right ascension / declination the label states for its reference pixel (degrees, J2000;
+  // for TAGCAMS it is the boresight).
+  std::optional<double> reference_ra_deg, reference_dec_deg;
+  std::map<std::string, std::string> keywords;  // every label keyword, "Group/Name" → text
+};
+
+struct MissionImage {
+  std::string path;
+  cv::Mat pixels;  // CV_32FC1 in `unit`; NaN where the file marks a pixel as special/missing
+  PixelUnit unit = PixelUnit::kUnknown;
+  // The largest value the detector/format can hold in `unit` (4095 for 12-bit DN, 255 for an
+  // 8-bit frame); nullopt when unknown (physical units). Used to map the image to [0, 1].
+  std::optional<double> full_scale;
+  MissionMetadata metadata;
+};
+
+// Reads any supported file. Throws InputError naming the file and, for a missing or bad label
+// entry, the keyword.
+MissionImage ReadMissionImage(const std::string& path);
+
+MissionImage ReadIsisImage(const std::string& path);
+MissionImage ReadFitsImage(const std::string& path);
+MissionImage ReadPds3Image(const std::string& path);
+MissionImage ReadPds4Image(const std::string& path);
+MissionImage ReadRasterImage(const std::string& path);
+
+// What is missing to reproduce the image: one line per absent item, naming what would supply
+// it. Empty when the geometry and camera are complete.
+std::vector<std::string> MissingGeometry(const MissionImage& image);
+
+// The image on [0, 1] for validation: pixels / full_scale (or / max when unknown), special
+// pixels set to 0.
+cv::Mat UnitImage(const MissionImage& image);
+// `stored` (an image of the stored frame's size) flipped as the camera model asks, so that it
+// is what celestim's camera (+X right, +Y down) sees; unchanged without a camera or a mirror.
+cv::Mat CameraViewImage(const MissionImage& image, const cv::Mat& stored);
+
+}  // namespace celestim

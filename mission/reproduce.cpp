@@ -1,0 +1,330 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#include "mission/reproduce.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <opencv2/imgproc.hpp>
+
+#include "core/errors.h"
+#include "core/image_io.h"
+#include "core/progress.h"
+#include "render/renderer.h"
+
+namespace celestim {
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Radiance scales linearly with this parameter (no inter-reflections): the template of any
+// albedo is the albedo-1 render scaled.
+bool IsLinearInAlbedo(const ReflectanceDesc& model) {
+  return model.model != "hapke" && model.model != "rolo" && model.parameters.count("albedo");
+}
+
+ReflectanceDesc WithAlbedo(ReflectanceDesc model, double albedo) {
+  if (model.model == "hapke") {
+    model.parameters["w"] = albedo;
+  } else if (model.model != "rolo") {
+    model.parameters["albedo"] = albedo;
+  }
+  return model;
+}
+
+cv::Mat Render(Renderer& renderer, const RenderJob& job, double irradiance) {
+  SceneDesc scene = job.scene;
+  scene.sun.irradiance_W_m2 = irradiance;
+  scene.outputs.labels.clear();
+  return renderer.Render(scene, job.geometry.samples[0]).radiance;
+}
+
+cv::Mat Clip01(const cv::Mat& image) { return cv::min(cv::max(image, 0.0), 1.0); }
+
+// The irradiance that makes `radiance_unit` (rendered at `irradiance`) match the real frame's
+// mean over the pixels the render lights.
+double MatchingIrradiance(const cv::Mat& radiance_unit,
+                          const cv::Mat& real_unit,
+                          double irradiance) {
+  const cv::Mat lit = radiance_unit > 1e-6;
+  const double rendered = cv::mean(radiance_unit, lit)[0];
+  const double real = cv::mean(real_unit, lit)[0];
+  if (rendered <= 0 || real <= 0)
+    throw InputError(
+        "reproduce: the rendered target does not overlap the lit part of the real "
+        "frame (wrong geometry or shape?)");
+  return irradiance * real / rendered;
+}
+
+std::string TemplateId(const std::string& model, double albedo, double intensity) {
+  char id[160];
+  std::snprintf(id, sizeof id, "%s_albedo%g_E%.4g", model.c_str(), albedo, intensity);
+  return id;
+}
+
+cv::Mat CentralWindow(const cv::Mat& image, double margin_fraction) {
+  const int mx = static_cast<int>(std::round(image.cols * margin_fraction));
+  const int my = static_cast<int>(std::round(image.rows * margin_fraction));
+  return image(cv::Rect(mx, my, image.cols - 2 * mx, image.rows - 2 * my)).clone();
+}
+
+cv::Mat Binned(const cv::Mat& image, int factor) {
+  if (factor <= 1) return image;
+  cv::Mat binned;
+  cv::resize(
+      image, binned, cv::Size(image.cols / factor, image.rows / factor), 0, 0, cv::INTER_AREA);
+  return binned;
+}
+
+cv::Mat ToSixteenBit(const cv::Mat& unit) {
+  cv::Mat out;
+  Clip01(unit).convertTo(out, CV_16U, 65535.0);
+  return out;
+}
+
+// real | synthetic shifted onto the real frame | |difference|, 8-bit, with 4-px separators.
+cv::Mat FullFrameMosaic(const cv::Mat& real_unit,
+                        const cv::Mat& synthetic_unit,
+                        double dx,
+                        double dy) {
+  cv::Mat shifted;
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, dx, 0, 1, dy);
+  cv::warpAffine(synthetic_unit,
+                 shifted,
+                 shift,
+                 synthetic_unit.size(),
+                 cv::INTER_LINEAR,
+                 cv::BORDER_CONSTANT,
+                 0);
+  cv::Mat real_f, diff;
+  real_unit.convertTo(real_f, CV_32F);
+  shifted.convertTo(shifted, CV_32F);
+  cv::absdiff(real_f, shifted, diff);
+  const int gap = 4;
+  cv::Mat mosaic(real_f.rows, real_f.cols * 3 + 2 * gap, CV_32F, cv::Scalar(1.0));
+  real_f.copyTo(mosaic(cv::Rect(0, 0, real_f.cols, real_f.rows)));
+  shifted.copyTo(mosaic(cv::Rect(real_f.cols + gap, 0, real_f.cols, real_f.rows)));
+  diff.copyTo(mosaic(cv::Rect(2 * (real_f.cols + gap), 0, real_f.cols, real_f.rows)));
+  cv::Mat eight;
+  Clip01(mosaic).convertTo(eight, CV_8U, 255.0);
+  return eight;
+}
+
+}  // namespace
+
+std::vector<ReflectanceDesc> ReproduceOptions::DefaultSweepModels() {
+  return {{"lambert", {{"albedo", 0.05}}},
+          {"lommel_seeliger", {{"albedo", 0.05}}},
+          {"akimov", {{"albedo", 0.05}}},
+          {"lunar_lambert", {{"albedo", 0.05}}},
+          {"minnaert", {{"albedo", 0.05}}}};
+}
+
+std::string PaperRow::MarkdownHeader() {
+  return "| body | image | model | albedo | Sun intensity (W/m²) | noise: mean, variance, blur σ "
+         "(px), gain | SSIM | NRMSE | NCC peak | NCC offset (px) | bin |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|\n";
+}
+
+std::string PaperRow::Markdown() const {
+  char text[512];
+  std::snprintf(text,
+                sizeof text,
+                "| %s | %s | %s | %.3g | %.4g | %.2f, %.0e, %.1f, %.2f | %.3f | %.3g | %.3f | "
+                "(%+.2f, %+.2f) | %d |\n",
+                body.c_str(),
+                image.c_str(),
+                model.c_str(),
+                albedo,
+                sun_intensity_W_m2,
+                noise.gaussian_mean,
+                noise.gaussian_variance,
+                noise.blur_sigma_px,
+                noise.brightness_gain,
+                ssim,
+                nrmse,
+                ncc_peak,
+                offset_x_px,
+                offset_y_px,
+                bin_factor);
+  return text;
+}
+
+SweepTemplates RenderSweep(const RenderJob& job,
+                           const cv::Mat& reference_unit,
+                           const ReproduceOptions& options) {
+  if (job.bodies.size() != 1)
+    throw InputError("reproduce: the scene needs exactly one body (--shape)");
+  if (options.models.empty() || options.albedos.empty() || options.num_intensities < 1)
+    throw InputError("reproduce: the sweep needs at least one model, albedo and intensity");
+  CheckRenderJob(job);
+  const std::shared_ptr<const TriangleMesh> mesh = BuildBodyMesh(job.bodies[0]);
+  const double full_scale = job.scene.RadianceFullScale();
+  const double nominal_irradiance = job.scene.NominalIrradiance();
+  SweepTemplates sweep;
+
+  // One render per model (per albedo for models not linear in it), at the nominal irradiance.
+  std::map<std::pair<std::size_t, double>, cv::Mat> unit_renders;  // (model, albedo or -1)
+  auto unit_render = [&](std::size_t m, double albedo) {
+    const bool linear = IsLinearInAlbedo(options.models[m]);
+    const std::pair<std::size_t, double> key(m, linear ? -1.0 : albedo);
+    auto it = unit_renders.find(key);
+    if (it == unit_renders.end()) {
+      Renderer one(options.num_threads);
+      BodyDesc body = job.bodies[0];
+      body.material = WithAlbedo(options.models[m], linear ? 1.0 : albedo);
+      one.AddBody(mesh, body);
+      cv::Mat unit = Render(one, job, nominal_irradiance) / full_scale;
+      it = unit_renders.emplace(key, unit).first;
+      ++sweep.renders;
+    }
+    return it->second;
+  };
+  const double middle_albedo = options.albedos[options.albedos.size() / 2];
+  const cv::Mat first =
+      unit_render(0, middle_albedo) * (IsLinearInAlbedo(options.models[0]) ? middle_albedo : 1.0);
+  const double matched = MatchingIrradiance(first, reference_unit, nominal_irradiance);
+  std::vector<double> intensities;
+  for (int i = 0; i < options.num_intensities; ++i) {
+    const double t = options.num_intensities == 1 ? 0.5 : double(i) / (options.num_intensities - 1);
+    intensities.push_back(matched * std::pow(options.intensity_span, t - 0.5));
+  }
+  ProgressBar progress("renders", options.models.size(), options.progress);
+  for (std::size_t m = 0; m < options.models.size(); ++m) {
+    for (double albedo : options.albedos) {
+      const cv::Mat base = unit_render(m, albedo);
+      const double albedo_factor = IsLinearInAlbedo(options.models[m]) ? albedo : 1.0;
+      for (double intensity : intensities) {
+        const double factor = albedo_factor * intensity / nominal_irradiance;
+        const double margin = options.margin_fraction;
+        const int bin = options.bin_factor;
+        sweep.sources.push_back(
+            {TemplateId(options.models[m].model, albedo, intensity), [base, factor, margin, bin] {
+               return CentralWindow(Binned(Clip01(base * factor), bin), margin);
+             }});
+        sweep.models.push_back(options.models[m].model);
+        sweep.albedos.push_back(albedo);
+        sweep.intensities_W_m2.push_back(intensity);
+      }
+    }
+    progress.Advance();
+  }
+  progress.Finish();
+  return sweep;
+}
+
+ReproduceResult Reproduce(const std::string& image_path,
+                          const ReproduceOptions& options,
+                          const std::string& output_dir) {
+  namespace fs = std::filesystem;
+  ReproduceResult result;
+  auto start = std::chrono::steady_clock::now();
+  const MissionImage image = ReadMissionImage(image_path);
+  if (options.import.shape_file.empty())
+    throw InputError(image_path + ": reproduce needs the target's shape model (--shape)");
+  result.scene = ImportScene(image, options.import);
+  // Compared as the camera sees it (the stored frame may be mirrored: CameraViewImage).
+  const cv::Mat real_unit = CameraViewImage(image, UnitImage(image));
+  if (!output_dir.empty())
+    WriteImportedScene(result.scene, image, (fs::path(output_dir) / "import").string());
+  result.import_seconds = SecondsSince(start);
+
+  start = std::chrono::steady_clock::now();
+  const SweepTemplates sweep = RenderSweep(result.scene.job, real_unit, options);
+  result.num_templates = sweep.sources.size();
+  result.num_renders = sweep.renders;
+  result.render_seconds = SecondsSince(start);
+
+  if (options.bin_factor < 1 || options.bin_factor > std::min(real_unit.cols, real_unit.rows) / 8)
+    throw InputError("reproduce: bin factor " + std::to_string(options.bin_factor) +
+                     " (expected 1 … 1/8 of the frame's smaller side)");
+  const cv::Mat compared = Binned(real_unit, options.bin_factor);
+  start = std::chrono::steady_clock::now();
+  result.report = RunValidation(compared, sweep.sources, options.validation);
+  result.validate_seconds = SecondsSince(start);
+  if (result.report.best.empty())
+    throw InputError(image_path +
+                     ": no usable template (the target is not in the rendered frame?)");
+
+  const CandidateScore& best = result.report.best.front();
+  const auto index = static_cast<std::size_t>(
+      std::find_if(sweep.sources.begin(),
+                   sweep.sources.end(),
+                   [&](const TemplateSource& s) { return s.id == best.id; }) -
+      sweep.sources.begin());
+  const TemplateScore& score = result.report.templates[index];
+  const int mx = static_cast<int>(std::round(compared.cols * options.margin_fraction));
+  const int my = static_cast<int>(std::round(compared.rows * options.margin_fraction));
+  PaperRow& row = result.best;
+  row.body = image.metadata.target;
+  row.image = fs::path(image_path).filename().string();
+  row.model = sweep.models[index];
+  row.albedo = sweep.albedos[index];
+  row.sun_intensity_W_m2 = sweep.intensities_W_m2[index];
+  row.noise = best.noise;
+  row.ssim = best.ssim;
+  row.nrmse = best.nrmse;
+  row.ncc_peak = score.ncc_peak;
+  row.offset_x_px = (score.subpixel_x - (score.template_crop.x + mx)) * options.bin_factor;
+  row.offset_y_px = (score.subpixel_y - (score.template_crop.y + my)) * options.bin_factor;
+  row.bin_factor = options.bin_factor;
+
+  if (!output_dir.empty()) {
+    const fs::path dir(output_dir);
+    WriteValidationReport(
+        result.report, compared, sweep.sources, options.validation, (dir / "report").string());
+    // The best template as a full frame (the sweep matched its central window).
+    ReflectanceDesc material = options.models[0];
+    for (const ReflectanceDesc& m : options.models)
+      if (m.model == row.model) material = m;
+    const RenderJob& job = result.scene.job;
+    Renderer renderer(options.num_threads);
+    BodyDesc body = job.bodies[0];
+    body.material = WithAlbedo(material, row.albedo);
+    renderer.AddBody(BuildBodyMesh(body), body);
+    const cv::Mat synthetic =
+        Clip01(Render(renderer, job, row.sun_intensity_W_m2) / job.scene.RadianceFullScale());
+    WritePng((dir / "real.png").string(), ToSixteenBit(real_unit));
+    WritePng((dir / "synthetic.png").string(), ToSixteenBit(synthetic));
+    WritePng((dir / "mosaic.png").string(),
+             FullFrameMosaic(real_unit, synthetic, row.offset_x_px, row.offset_y_px));
+    WriteTextAtomically((dir / "row.md").string(), PaperRow::MarkdownHeader() + row.Markdown());
+    const DerivedGeometry& d = result.scene.derived;
+    nlohmann::json summary = {{"image", fs::absolute(image_path).string()},
+                              {"body", row.body},
+                              {"model", row.model},
+                              {"albedo", row.albedo},
+                              {"sun_intensity_W_m2", row.sun_intensity_W_m2},
+                              {"noise",
+                               {{"gaussian_mean", row.noise.gaussian_mean},
+                                {"gaussian_variance", row.noise.gaussian_variance},
+                                {"blur_sigma_px", row.noise.blur_sigma_px},
+                                {"brightness_gain", row.noise.brightness_gain}}},
+                              {"ssim", row.ssim},
+                              {"nrmse", row.nrmse},
+                              {"ncc_peak", row.ncc_peak},
+                              {"ncc_offset_px", {row.offset_x_px, row.offset_y_px}},
+                              {"bin_factor", row.bin_factor},
+                              {"templates", result.num_templates},
+                              {"renders", result.num_renders},
+                              {"seconds",
+                               {{"import", result.import_seconds},
+                                {"render", result.render_seconds},
+                                {"validate", result.validate_seconds}}},
+                              {"derived",
+                               {{"range_km", d.range_km},
+                                {"phase_deg", d.phase_deg},
+                                {"sub_spacecraft_lat_deg", d.sub_spacecraft_lat_deg},
+                                {"sub_spacecraft_lon_deg", d.sub_spacecraft_lon_deg}}}};
+    WriteTextAtomically((dir / "summary.json").string(), summary.dump(2) + "\n");
+  }
+  return result;
+}
+
+}  // namespace celestim

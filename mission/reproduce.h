@@ -1,0 +1,96 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Reproduces a flown-mission image: imports its geometry (mission/observation.h), renders the
+// target over a template sweep (reflectance model × albedo × Sun intensity) and runs the
+// validation pipeline (validation/pipeline.h: NCC alignment, NRMSE, noise grid, SSIM) against
+// the real frame.
+//
+// The sweep renders each reflectance model once: with no inter-reflections, radiance is
+// proportional to albedo × irradiance for every model whose only scale is "albedo", so each
+// template is that render scaled (then clipped as the PNG would be). Models without an albedo
+// factor (hapke's w, rolo) are rendered per albedo.
+//
+// Sun intensities: the camera's DN-to-radiance calibration is not in the files, so the
+// intensities are spread geometrically around the irradiance at which the first model with the
+// middle albedo matches the real frame's mean over the lit surface. They are thus "Sun
+// intensities" in the paper's sense (the brightness knob of the sweep), in W/m².
+//
+// Alignment: a frame filled by the surface leaves nothing for NCC to slide over, so templates
+// are cut to their central part (margin_fraction of each side removed) before matching; the
+// offset of the match from the template's own position is the pose error in pixels.
+
+#include <string>
+#include <vector>
+
+#include "mission/observation.h"
+#include "validation/pipeline.h"
+#include "validation/template_sources.h"
+
+namespace celestim {
+
+struct ReproduceOptions {
+  ImportOptions import;
+  std::vector<ReflectanceDesc> models = DefaultSweepModels();
+  std::vector<double> albedos = {0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08, 0.10, 0.12, 0.15};
+  int num_intensities = 10;
+  double intensity_span = 4.0;  // largest / smallest Sun intensity of the sweep
+  double margin_fraction = 0.1;
+  // Compare at 1/bin_factor of the frame's resolution (area averaging of the real frame and of
+  // every template): 1 is the paper's comparison; larger factors compare only what a coarse
+  // shape model can hold. Offsets are reported in frame pixels either way.
+  int bin_factor = 1;
+  ValidationOptions validation;
+  int num_threads = 0;
+  bool progress = true;
+
+  static std::vector<ReflectanceDesc> DefaultSweepModels();
+};
+
+// One row in the layout of the paper's Tables 3–4.
+struct PaperRow {
+  std::string body, image, model;
+  double albedo = 0, sun_intensity_W_m2 = 0;
+  NoiseCombination noise;
+  double ssim = 0, nrmse = 0;
+  double ncc_peak = 0;
+  double offset_x_px = 0, offset_y_px = 0;  // real − synthetic position of the match, frame px
+  int bin_factor = 1;
+  std::string Markdown() const;  // "| body | image | model | ... |"
+  static std::string MarkdownHeader();
+};
+
+struct ReproduceResult {
+  ImportedScene scene;
+  ValidationReport report;
+  PaperRow best;
+  std::size_t num_templates = 0;
+  std::size_t num_renders = 0;
+  double import_seconds = 0, render_seconds = 0, validate_seconds = 0;
+};
+
+// The sweep's templates for an imported scene (full frames on [0, 1]); `renders` receives the
+// number of distinct renders made. `reference_unit` is the real frame used to place the Sun
+// intensities.
+struct SweepTemplates {
+  std::vector<TemplateSource> sources;  // id "<model>_albedo<a>_E<E>"
+  std::vector<std::string> models;
+  std::vector<double> albedos, intensities_W_m2;  // per source
+  std::size_t renders = 0;
+};
+SweepTemplates RenderSweep(const RenderJob& job,
+                           const cv::Mat& reference_unit,
+                           const ReproduceOptions& options);
+
+// Everything: import, sweep, validation; writes (when output_dir is not empty)
+//   DIR/import/{scene,geometry,body,import}.json   the imported scene
+//   DIR/real.png, DIR/synthetic.png                 the real frame and the best template (16-bit)
+//   DIR/mosaic.png                                  real | best synthetic (aligned) | |difference|
+//   DIR/report/...                                  WriteValidationReport (best.md, CSVs, ...)
+//   DIR/row.md, DIR/summary.json                    the paper-style row, derived geometry, times
+ReproduceResult Reproduce(const std::string& image_path,
+                          const ReproduceOptions& options,
+                          const std::string& output_dir);
+
+}  // namespace celestim

@@ -1,0 +1,119 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+// `celestim mission import|reproduce` end to end on the real frames (skipped without them).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#ifndef CELESTIM_SHARED_DIR
+#define CELESTIM_SHARED_DIR ""
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct MissionRun {
+  int exit_code = -1;
+  std::string output;
+};
+
+MissionRun RunMission(const std::string& arguments, const fs::path& log) {
+  const std::string command = std::string(CELESTIM_BINARY) + " --no-progress -j 2 " + arguments +
+                              " >" + log.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  MissionRun run;
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  run.output = text.str();
+  return run;
+}
+
+class MissionCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("celestim_mission_cli_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  MissionRun Run(const std::string& arguments) { return RunMission(arguments, dir_ / "log.txt"); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  static std::string Data(const std::string& relative) {
+    return std::string(CELESTIM_SHARED_DIR) + "/data/" + relative;
+  }
+  fs::path dir_;
+};
+
+TEST_F(MissionCli, ImportWritesSceneFilesWithTheDerivedGeometry) {
+  const std::string cube = Data("bennu/tagcams/20200303T213031S138_ncm_L0-reduced.cub");
+  if (!fs::exists(cube)) GTEST_SKIP() << cube << " not found (shared data absent)";
+  const MissionRun run = Run("mission import " + cube + " --shape " +
+                             Data("bennu/bennu-osiris2019.ply") + " -o " + Path("scene"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("range 0.4707"), std::string::npos) << run.output;
+  std::ifstream in(Path("scene/import.json"));
+  const nlohmann::json record = nlohmann::json::parse(in);
+  EXPECT_NEAR(record["derived"]["phase_deg"].get<double>(), 56.7, 0.05);
+  // The written files render as they are.
+  const MissionRun render = Run("render --scene " + Path("scene/scene.json") + " --geometry " +
+                                Path("scene/geometry.json") + " --body " + Path("scene/body.json") +
+                                " -o " + Path("render"));
+  EXPECT_EQ(render.exit_code, 0) << render.output;
+  EXPECT_TRUE(fs::exists(Path("render/img/000000.png"))) << render.output;
+}
+
+TEST_F(MissionCli, AnEpochOnlyFrameIsRefusedWithWhatIsMissing) {
+  const std::string tif = Data("ryugu/onc/hyb2_onc_20180710_060508_tvf_l2a.tif");
+  if (!fs::exists(tif)) GTEST_SKIP() << tif << " not found (shared data absent)";
+  const MissionRun run = Run("mission import " + tif + " -o " + Path("scene"));
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("the file gives the epoch only"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("SPK kernel"), std::string::npos) << run.output;
+}
+
+TEST_F(MissionCli, ReproduceWritesTheRowAndTheMosaic) {
+  const std::string cube = Data("bennu/tagcams/20200303T213031S138_ncm_L0-reduced.cub");
+  if (!fs::exists(cube)) GTEST_SKIP() << cube << " not found (shared data absent)";
+  const MissionRun run =
+      Run("mission reproduce " + cube + " --shape " + Data("bennu/bennu-osiris2019.ply") +
+          " --bin 8 --top-m 2 -o " + Path("out"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("| Bennu |"), std::string::npos) << run.output;
+  for (const char* file : {"row.md",
+                           "mosaic.png",
+                           "real.png",
+                           "synthetic.png",
+                           "summary.json",
+                           "report/best.md",
+                           "import/scene.json"}) {
+    EXPECT_TRUE(fs::exists(Path(std::string("out/") + file))) << file;
+  }
+  std::ifstream in(Path("out/summary.json"));
+  const nlohmann::json summary = nlohmann::json::parse(in);
+  EXPECT_EQ(summary["templates"].get<int>(), 500);
+  EXPECT_GT(summary["ssim"].get<double>(), 0.4);
+}
+
+TEST_F(MissionCli, BadArgumentsExitWithCodeTwo) {
+  EXPECT_EQ(Run("mission import " + Path("missing.cub") + " -o " + Path("x")).exit_code, 2);
+  const std::string cube = Data("bennu/tagcams/20200303T213031S138_ncm_L0-reduced.cub");
+  if (!fs::exists(cube)) GTEST_SKIP() << cube << " not found (shared data absent)";
+  const MissionRun run =
+      Run("mission import " + cube + " --shape " + Data("bennu/bennu-osiris2019.ply") +
+          " --shape-unit mi -o " + Path("x"));
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("--shape-unit: 'mi'"), std::string::npos) << run.output;
+}
+
+}  // namespace
