@@ -15,3 +15,22 @@ target_link_libraries(celestim_postproc_bench PRIVATE celestim::postproc celesti
 
 add_executable(celestim_display_bench display_bench.cpp)
 target_link_libraries(celestim_display_bench PRIVATE celestim::display celestim_flags)
+
+add_executable(celestim_camera_bench camera_bench.cpp)
+target_link_libraries(celestim_camera_bench PRIVATE celestim::camera_drivers celestim::mocks celestim_flags)
+
+add_executable(celestim_dataset_bench dataset_bench.cpp)
+target_link_libraries(celestim_dataset_bench PRIVATE celestim::dataset celestim_flags)
+
+add_executable(celestim_calibration_bench calibration_bench.cpp)
+target_link_libraries(celestim_calibration_bench PRIVATE celestim::calibration celestim::mocks celestim_flags)
+
+add_executable(celestim_model_bench model_bench.cpp)
+target_link_libraries(celestim_model_bench PRIVATE celestim::core celestim_flags)
+
+add_executable(celestim_hil_bench hil_bench.cpp)
+target_link_libraries(celestim_hil_bench PRIVATE celestim::hil celestim::calibration celestim_flags)
+
+add_executable(celestim_mission_bench mission_bench.cpp)
+target_link_libraries(celestim_mission_bench PRIVATE celestim::mission celestim_flags)
+target_compile_definitions(celestim_mission_bench PRIVATE CELESTIM_SHARED_DIR="${CELESTIM_SHARED_DIR}")

@@ -1,0 +1,396 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+//
+// End-to-end rate and per-stage latency (p50 / p99) of open-loop HIL runs at 1024², printed as
+// a table and written as JSON:
+//   noise-only  render → noise chain → save
+//   mock        render → pre-warp → mock display (TinyV3RSE 1440² screen) → synthetic optics →
+//               mock camera (1024², 12 bit, noise) → marker check → photometric correction → save,
+//               calibrated first by calibration/ (the calibration time is printed too)
+//   fake-gige   render → ground-truth homography pre-warp → GLFW display (a 1440² window under
+//               Xvfb, read back from the X screen) → fake GigE Vision camera serving the
+//               synthetic optics' view of it (1024² Mono8) → Aravis over loopback → marker check
+//               → save; only with a DISPLAY and as root (it enters a private network namespace)
+// for a smooth 500 m sphere and for the embedded 200 000-face procedural asteroid; then the cost
+// of each step of the mock bench alone (wall and CPU time, one thread unless said): where the
+// time of a frame goes.
+//   celestim_hil_bench [frames=60] [output.json]
+
+#include <arpa/inet.h>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <sched.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+#include "calibration/calibration_file.h"
+#include "calibration/geometric.h"
+#include "calibration/photometric.h"
+#include "core/default_scene.h"
+#include "core/frames.h"
+#include "core/render_job.h"
+#include "hil/open_loop.h"
+#include "mocks/mock_camera.h"
+#include "mocks/synthetic_optics.h"
+#include "noise/sensor_model.h"
+
+namespace celestim {
+namespace {
+namespace fs = std::filesystem;
+
+nlohmann::json TinyV3rseOptics() {
+  return {
+      {"screen", {{"width_px", 1440}, {"height_px", 1440}, {"pixel_pitch_um", 44.1}}},
+      {"collimator",
+       {{"focal_length_mm", 180},
+        {"k1", 0.004},
+        {"defocus_sigma_px", 0.4},
+        {"vignetting_cos_power", 4}}},
+      {"misalignment", {{"tilt_x_deg", 0.2}, {"tilt_y_deg", -0.15}, {"roll_deg", 0.4}}},
+      {"camera",
+       {{"width_px", 1024},
+        {"height_px", 1024},
+        {"pixel_size_um", 18},
+        {"focal_length_mm", 50.7},
+        {"distortion", {{"k1", -0.06}, {"k2", 0.01}}}}},
+      {"sensor",
+       {{"exposure_s", 2e-3}, {"gain_dn_per_e", 0.25}, {"bit_depth", 12}, {"dark_offset_dn", 40}}}};
+}
+
+double Calibrate(const std::string& optics_file, const std::string& folder) {
+  const auto start = std::chrono::steady_clock::now();
+  const SyntheticOpticsOptions optics = LoadSyntheticOptics(optics_file);
+  MockDisplay display(optics.screen);
+  MockCamera camera(display, optics);
+  camera.Start();
+  GeometricOptions geometric;
+  geometric.collimator_focal_length_mm = optics.collimator.focal_length_mm;
+  geometric.screen_pitch_um = optics.screen.pixel_pitch_um;
+  geometric.progress = false;
+  Calibration calibration;
+  calibration.devices = {display.Describe(),
+                         display.size(),
+                         display.bit_depth(),
+                         camera.info().id,
+                         camera.applied().roi.size()};
+  calibration.geometric =
+      CalibrateGeometry(display, camera, geometric, [&](int, const ViewAttitude& a) {
+        camera.SetMount({a.pitch_rad, a.yaw_rad, 0});
+      });
+  camera.SetMount({});
+  PhotometricOptions photometric;
+  photometric.progress = false;
+  calibration.photometric = CalibratePhotometry(display, camera, photometric);
+  SaveCalibration(folder, calibration);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// An approach: 9 km → 4.5 km towards the body at the origin.
+GeometryDesc Approach(std::size_t frames, double start_m, double end_m) {
+  GeometryDesc geometry;
+  for (std::size_t i = 0; i < frames; ++i) {
+    const double t = frames > 1 ? static_cast<double>(i) / static_cast<double>(frames - 1) : 0.0;
+    GeometrySample s;
+    s.camera.position_m = {-(start_m + (end_m - start_m) * t), 100.0 * std::sin(t), 50.0};
+    s.camera.orientation =
+        LookAt(s.camera.position_m, Eigen::Vector3d(0, 50, -30), Eigen::Vector3d::UnitZ());
+    s.bodies.emplace_back();
+    s.sun.direction = Eigen::Vector3d(-0.6, 0.7, 0.3).normalized();
+    geometry.samples.push_back(s);
+  }
+  return geometry;
+}
+
+RenderJob SphereJob(std::size_t frames) {
+  RenderJob job;
+  job.scene.camera = CameraModel::FromFocalLength(1024, 1024, 50.7e-3, 18e-6);
+  job.scene.image.bit_depth = 8;
+  job.scene.image.radiance_full_scale_W_m2_sr = 0.5 * 1361.0 / M_PI;
+  job.scene.outputs.labels = {"l1"};
+  BodyDesc body;
+  body.name = "sphere";
+  body.shape.kind = ShapeDesc::Kind::kSphere;
+  body.shape.sphere_radius_m = 500;
+  body.shape.sphere_frequency = 40;
+  body.shape.smooth_normals = true;
+  body.material.parameters = {{"albedo", 0.5}};
+  job.bodies.push_back(body);
+  job.geometry = Approach(frames, 9000, 4500);
+  return job;
+}
+
+RenderJob AsteroidJob(std::size_t frames) {
+  RenderJob job = MakeDemoJob();  // 1 km procedural asteroid, 200 000 faces
+  job.scene.camera = CameraModel::FromFocalLength(1024, 1024, 50.7e-3, 18e-6);
+  job.scene.image.bit_depth = 8;
+  job.scene.outputs.labels = {"l1"};
+  job.geometry = Approach(frames, 9000, 4500);
+  return job;
+}
+
+// The fake GigE Vision camera needs an address nobody else uses: a private network namespace
+// with only its own loopback (as the tests do). "" when entered, else why not.
+std::string EnterPrivateNetwork() {
+  if (::unshare(CLONE_NEWNET) != 0) return "unshare(CLONE_NEWNET) failed (needs root)";
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ifreq request{};
+  std::snprintf(request.ifr_name, sizeof(request.ifr_name), "lo");
+  bool up = fd >= 0 && ::ioctl(fd, SIOCGIFFLAGS, &request) == 0;
+  request.ifr_flags = static_cast<short>(request.ifr_flags | IFF_UP);
+  up = up && ::ioctl(fd, SIOCSIFFLAGS, &request) == 0;
+  if (fd >= 0) ::close(fd);
+  return up ? "" : "cannot bring the private loopback up";
+}
+
+// Adds 127.0.0.`last_byte` to the private loopback (an alias, as ifconfig lo:N does).
+bool AddLoopbackAddress(int last_byte) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return false;
+  ifreq request{};
+  std::snprintf(request.ifr_name, sizeof(request.ifr_name), "lo:%d", last_byte);
+  auto* address = reinterpret_cast<sockaddr_in*>(&request.ifr_addr);
+  address->sin_family = AF_INET;
+  address->sin_addr.s_addr = htonl((127u << 24) | static_cast<unsigned>(last_byte));
+  bool ok = ::ioctl(fd, SIOCSIFADDR, &request) == 0;
+  auto* mask = reinterpret_cast<sockaddr_in*>(&request.ifr_netmask);
+  mask->sin_family = AF_INET;
+  mask->sin_addr.s_addr = 0xffffffffu;
+  ok = ok && ::ioctl(fd, SIOCSIFNETMASK, &request) == 0;
+  ::close(fd);
+  return ok;
+}
+
+// The TinyV3RSE bench without distortion or misalignment, whose screen → camera map is a
+// homography known from the optics (no calibration through Xvfb).
+nlohmann::json IdealOptics() {
+  nlohmann::json optics = TinyV3rseOptics();
+  optics["collimator"].erase("k1");
+  optics.erase("misalignment");
+  optics["camera"].erase("distortion");
+  optics["sensor"]["bit_depth"] = 8;
+  optics["sensor"]["exposure_s"] = 2e-5;
+  optics["sensor"]["gain_dn_per_e"] = 0.01;
+  optics["sensor"]["full_well_e"] = 100000;
+  return optics;
+}
+
+nlohmann::json GroundTruthCameraFromScreen(const SyntheticOpticsOptions& optics) {
+  const SyntheticOptics truth(optics);
+  std::vector<cv::Point2d> screen, camera;
+  for (int y = 0; y <= optics.screen.height_px; y += 90) {
+    for (int x = 0; x <= optics.screen.width_px; x += 90) {
+      if (const auto c = truth.ScreenToCamera({x, y})) {
+        screen.emplace_back(x, y);
+        camera.emplace_back(c->x(), c->y());
+      }
+    }
+  }
+  const cv::Mat h = cv::findHomography(screen, camera, 0);
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) {
+    rows.push_back({h.at<double>(r, 0), h.at<double>(r, 1), h.at<double>(r, 2)});
+  }
+  return rows;
+}
+
+double ProcessCpuS() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Mean wall and CPU milliseconds of `step` over `repeats` runs (CPU: the whole process, so that
+// a multi-threaded step counts every core it uses).
+template <typename Step>
+void ProfileStep(const std::string& name, int repeats, nlohmann::json& out, Step&& step) {
+  step();  // warm-up: lazily built maps and allocations
+  const double cpu0 = ProcessCpuS();
+  const auto wall0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < repeats; ++i) step();
+  const double wall_ms =
+      1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() /
+      repeats;
+  const double cpu_ms = 1e3 * (ProcessCpuS() - cpu0) / repeats;
+  std::printf("%-58s %9.1f %9.1f\n", name.c_str(), wall_ms, cpu_ms);
+  out[name] = {{"wall_ms", wall_ms}, {"cpu_ms", cpu_ms}};
+}
+
+// Where the time of a mock-bench frame at 1024² goes, step by step.
+nlohmann::json ProfileMockBench(const SyntheticOpticsOptions& optics, const RenderJob& job) {
+  std::printf(
+      "\n%-58s %9s %9s\n", "step (mock bench, 1024² camera, 1440² screen)", "wall ms", "CPU ms");
+  nlohmann::json out = nlohmann::json::object();
+  const int repeats = 5;
+  auto render = MakeJobRenderStage(job, 0);
+  RenderedImage rendered;
+  ProfileStep("render 1024², labels on (every core)", repeats, out, [&] {
+    rendered = render->Render(job.geometry.samples[0], 0, 8, true);
+  });
+  ProfileStep("render 1024², labels off (every core)", repeats, out, [&] {
+    render->Render(job.geometry.samples[0], 0, 8, false);
+  });
+  MockDisplay display(optics.screen);
+  cv::Mat screen(optics.screen.height_px, optics.screen.width_px, CV_8UC1, cv::Scalar(0));
+  rendered.image.copyTo(screen(cv::Rect(208, 208, 1024, 1024)));
+  ProfileStep("MockDisplay::Show 1440² (codes → radiance screen)", repeats, out, [&] {
+    display.Show(screen, 1);
+  });
+  const SyntheticOptics synthetic(optics);
+  cv::Mat photons;
+  ProfileStep("SyntheticOptics::Photons (filter + bilinear, 1440² → 1024²)", repeats, out, [&] {
+    photons = synthetic.Photons(display.radiance(), optics.screen.oversampling, 2e-3);
+  });
+  SensorFixedPatterns patterns;
+  for (const bool noise : {true, false}) {
+    ProfileStep(std::string("SensorFrame 1024², 12 bit, noise ") + (noise ? "on" : "off"),
+                repeats,
+                out,
+                [&] { SensorFrame(photons, optics.sensor, noise, patterns, 7); });
+  }
+  MockCamera camera(display, optics);
+  camera.Start();
+  ProfileStep(
+      "MockCamera::Grab (free run: Photons + SensorFrame)", repeats, out, [&] { camera.Grab(1); });
+  for (const int level : {1, 3, 6}) {
+    std::vector<std::uint8_t> png;
+    ProfileStep("PNG encode 1024² 8 bit, compression " + std::to_string(level), repeats, out, [&] {
+      cv::imencode(".png", rendered.image, png, {cv::IMWRITE_PNG_COMPRESSION, level});
+    });
+  }
+  return out;
+}
+
+void PrintRow(const std::string& name, const nlohmann::json& timing, double cpu_ms_per_frame) {
+  std::printf("%-26s %6.2f Hz %6.0f",
+              name.c_str(),
+              timing["end_to_end_hz"].get<double>(),
+              cpu_ms_per_frame);
+  for (const char* stage : {"render", "warp", "present", "grab", "verify", "save", "end_to_end"}) {
+    if (timing["stages"].contains(stage)) {
+      const auto& s = timing["stages"][stage];
+      std::printf(" | %6.1f %6.1f", 1e3 * s["p50_s"].get<double>(), 1e3 * s["p99_s"].get<double>());
+    } else {
+      std::printf(" |      -      -");
+    }
+  }
+  std::printf(" | %zu/%zu/%zu\n",
+              timing["dropped"].get<std::size_t>(),
+              timing["mismatched"].get<std::size_t>(),
+              timing["unreadable"].get<std::size_t>());
+}
+
+}  // namespace
+}  // namespace celestim
+
+int main(int argc, char** argv) {
+  using namespace celestim;
+  const std::size_t frames = argc > 1 ? std::stoul(argv[1]) : 60;
+  const std::string json_out = argc > 2 ? argv[2] : "";
+  // Before any thread starts: a namespace entered later would hold only the calling thread.
+  std::string fake_gige_problem = std::getenv("DISPLAY") ? EnterPrivateNetwork() : "no DISPLAY";
+  const fs::path dir =
+      fs::temp_directory_path() / ("celestim-hil-bench-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "optics.json") << TinyV3rseOptics().dump(2);
+  const double calibration_s =
+      Calibrate((dir / "optics.json").string(), (dir / "calibration").string());
+  std::printf("calibration of the 1440² → 1024² mock bench: %.1f s\n\n", calibration_s);
+
+  BenchConfig noise_only;
+  noise_only.noise =
+      ReadNoiseConfig({{"gaussian_blur", {{"sigma_px", 0.8}}},
+                       {"generic_noise", {{"type", "gaussian"}, {"variance", 1e-4}}}},
+                      "bench noise");
+  BenchConfig mock = ParseBenchConfig(
+      {{"display",
+        {{"type", "mock"},
+         {"frame_markers", {{"corner", "top_left"}, {"cell_px", 6}, {"margin_px", 40}}}}},
+       {"camera", {{"type", "mock"}, {"optics", "optics.json"}}},
+       {"calibration", "calibration"}},
+      (dir / "bench.json").string());
+  std::ofstream(dir / "ideal_optics.json") << IdealOptics().dump(2);
+  const SyntheticOpticsOptions ideal = LoadSyntheticOptics((dir / "ideal_optics.json").string());
+  BenchConfig fake_gige;
+  if (fake_gige_problem.empty()) {
+    fake_gige = ParseBenchConfig(
+        {{"display",
+          {{"type", "glfw"},
+           {"fullscreen", false},
+           {"window_size_px", {1440, 1440}},
+           {"frame_markers", {{"corner", "top_left"}, {"cell_px", 6}, {"margin_px", 40}}}}},
+         {"camera",
+          {{"type", "fake-gige"},
+           {"optics", "ideal_optics.json"},
+           {"address", "127.0.0.1"},
+           {"pixel_format", "Mono8"}}},
+         {"calibration", {{"camera_from_screen", GroundTruthCameraFromScreen(ideal)}}}},
+        (dir / "bench.json").string());
+  }
+
+  nlohmann::json results = nlohmann::json::object();
+  std::printf("%-26s %9s %6s | %-13s | %-13s | %-13s | %-13s | %-13s | %-13s | %-13s | %s\n",
+              "bench, scene",
+              "rate",
+              "CPU/fr",
+              "render p50/99",
+              "warp p50/99",
+              "present",
+              "grab",
+              "verify",
+              "save",
+              "end to end",
+              "drop/mism/unread");
+  std::printf("%-26s %9s %6s | (ms; CPU/fr: process CPU ms per frame, every thread)\n", "", "", "");
+  int next_fake_address = 11;
+  for (const auto& [scene_name, make_job] :
+       std::vector<std::pair<std::string, RenderJob (*)(std::size_t)>>{
+           {"sphere", SphereJob}, {"asteroid 200k", AsteroidJob}}) {
+    const RenderJob job = make_job(frames);
+    for (const auto& [bench_name, config] : std::vector<std::pair<std::string, const BenchConfig*>>{
+             {"noise-only", &noise_only}, {"mock", &mock}, {"fake-gige", &fake_gige}}) {
+      if (config == &fake_gige && !fake_gige_problem.empty()) continue;
+      BenchConfig run_config = *config;
+      if (config == &fake_gige) {
+        // A fake's address cannot be reused by the next fake in the same process: one each.
+        const int last_byte = next_fake_address++;
+        if (!AddLoopbackAddress(last_byte)) {
+          std::printf("fake-gige, %s: cannot add 127.0.0.%d\n", scene_name.c_str(), last_byte);
+          continue;
+        }
+        run_config.fake_gige_address = "127.0.0." + std::to_string(last_byte);
+      }
+      Bench bench = BuildBench(run_config, job);
+      OpenLoopOptions options;
+      options.output_dir = (dir / (bench_name + "-" + scene_name)).string();
+      options.progress = false;
+      const double cpu0_s = ProcessCpuS();
+      const OpenLoopResult result = RunOpenLoop(bench, job, options);
+      const double cpu_ms_per_frame =
+          1e3 * (ProcessCpuS() - cpu0_s) / static_cast<double>(std::max<std::size_t>(frames, 1));
+      PrintRow(bench_name + ", " + scene_name, result.timing, cpu_ms_per_frame);
+      results[bench_name + ", " + scene_name] = result.timing;
+      results[bench_name + ", " + scene_name]["cpu_ms_per_frame"] = cpu_ms_per_frame;
+    }
+  }
+  if (!fake_gige_problem.empty()) {
+    std::printf("fake-gige bench skipped: %s\n", fake_gige_problem.c_str());
+  }
+  results["steps"] =
+      ProfileMockBench(LoadSyntheticOptics((dir / "optics.json").string()), SphereJob(1));
+  results["calibration_s"] = calibration_s;
+  results["frames"] = frames;
+  if (!json_out.empty()) std::ofstream(json_out) << results.dump(2) << "\n";
+  fs::remove_all(dir);
+  return 0;
+}

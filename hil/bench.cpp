@@ -1,0 +1,407 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#include "hil/bench.h"
+
+#include <filesystem>
+
+#include "core/config_io.h"
+#include "core/default_scene.h"
+#include "core/errors.h"
+#include "core/json_reader.h"
+#include "display/display_config.h"
+#include "hil/fake_gige_bench.h"
+#include "mocks/mock_camera.h"
+#ifdef CELESTIM_HAVE_CALIBRATION
+#include "calibration/calibration_file.h"
+#include "calibration/prewarp.h"
+#endif
+#include "mocks/synthetic_optics.h"
+
+#if __has_include("camera_drivers/camera_factory.h")
+#include "camera_drivers/camera_factory.h"
+#endif
+
+namespace celestim {
+namespace fs = std::filesystem;
+namespace {
+
+std::string Resolve(const std::string& base_dir, const std::string& path) {
+  if (path.empty() || fs::path(path).is_absolute()) return path;
+  return (fs::path(base_dir) / path).lexically_normal().string();
+}
+
+cv::Matx33d ReadMatrix3(const JsonReader& node) {
+  if (node.ArraySize() != 3) node.Fail("must be 3 rows of 3 numbers");
+  cv::Matx33d m;
+  for (std::size_t r = 0; r < 3; ++r) {
+    const std::vector<double> row = node.Element(r).AsNumbers(3);
+    for (std::size_t c = 0; c < 3; ++c) m(static_cast<int>(r), static_cast<int>(c)) = row[c];
+  }
+  if (std::abs(cv::determinant(m)) < 1e-12) node.Fail("is singular");
+  return m;
+}
+
+DisplayKind ParseDisplayKind(const JsonReader& node) {
+  const std::string type = node.AsString();
+  if (type == "none") return DisplayKind::kNone;
+  if (type == "mock") return DisplayKind::kMock;
+  if (type == "glfw") return DisplayKind::kGlfw;
+  node.Fail("must be \"glfw\", \"mock\" or \"none\"");
+}
+
+CameraKind ParseCameraKind(const JsonReader& node) {
+  const std::string type = node.AsString();
+  if (type == "screen") return CameraKind::kScreen;
+  if (type == "mock") return CameraKind::kMock;
+  if (type == "aravis") return CameraKind::kAravis;
+  if (type == "v4l2") return CameraKind::kV4l2;
+  if (type == "fake-gige") return CameraKind::kFakeGige;
+  node.Fail("must be \"aravis\", \"v4l2\", \"mock\", \"fake-gige\" or \"screen\"");
+}
+
+void ReadDisplay(const JsonReader& node, const std::string& base_dir, BenchConfig& config) {
+  config.display = ParseDisplayKind(node.Child("type"));
+  // Everything else is the display config of docs/display.md (presentation, markers, GLFW),
+  // plus the screen of a mock display without synthetic optics.
+  nlohmann::json rest = node.value();
+  rest.erase("type");
+  MockDisplayOptions& mock = config.mock_display_options;
+  for (const char* key : {"width_px", "height_px", "refresh_hz"}) {
+    if (!rest.contains(key)) continue;
+    const JsonReader child = node.Child(key);
+    if (std::string(key) == "refresh_hz") {
+      mock.refresh_hz = child.AsFiniteNumber();
+    } else {
+      (std::string(key) == "width_px" ? mock.width_px : mock.height_px) = child.AsInt();
+    }
+    rest.erase(key);
+  }
+  if (rest.contains("config")) {
+    config.display_options = LoadDisplayConfig(Resolve(base_dir, node.String("config")));
+    rest.erase("config");
+    if (!rest.empty()) node.FailMember(rest.begin().key(), "cannot be set beside \"config\"");
+  } else {
+    config.display_options =
+        ParseDisplayConfig(rest.dump(), node.file() + " (display" + node.path() + ")");
+  }
+  mock.presentation = config.display_options.presentation;
+  if (config.display_options.requested_bits != 8) {
+    mock.bit_depth = config.display_options.requested_bits;
+  }
+  try {
+    mock.Check();
+  } catch (const InputError& e) {
+    node.Fail(e.what());
+  }
+}
+
+void ReadCamera(const JsonReader& node, const std::string& base_dir, BenchConfig& config) {
+  config.camera = ParseCameraKind(node.Child("type"));
+  config.camera_id = node.StringOr("id", "");
+  if ((config.camera == CameraKind::kAravis || config.camera == CameraKind::kV4l2) &&
+      config.camera_id.empty()) {
+    node.FailMember("id", "is required for this camera type (e.g. \"aravis:127.0.0.2\")");
+  }
+  if (node.Has("address")) {
+    if (config.camera != CameraKind::kFakeGige) {
+      node.FailMember("address", "is for camera type \"fake-gige\" (others take \"id\")");
+    }
+    config.fake_gige_address = node.String("address");
+    if (config.fake_gige_address.rfind("127.", 0) != 0) {
+      node.FailMember("address", "must be a loopback address 127.x.y.z");
+    }
+  }
+  if (node.Has("optics")) config.optics_file = Resolve(base_dir, node.String("optics"));
+  if ((config.camera == CameraKind::kMock || config.camera == CameraKind::kFakeGige) &&
+      !config.optics_file) {
+    node.FailMember("optics", "is required: the synthetic optics JSON (docs/calibration.md)");
+  }
+  if (node.Has("exposure_s")) {
+    config.exposure_s = node.Number("exposure_s");
+    if (*config.exposure_s <= 0) node.FailMember("exposure_s", "must be > 0 s");
+  }
+  if (node.Has("pixel_format")) {
+    config.pixel_format = node.String("pixel_format");
+    try {
+      ParsePixelFormat(*config.pixel_format);
+    } catch (const InputError& e) {
+      node.FailMember("pixel_format", e.what());
+    }
+  }
+  config.software_trigger = node.BoolOr("software_trigger", config.software_trigger);
+  node.CheckAllKeysRead();
+}
+
+void ReadCalibration(const JsonReader& root, const std::string& base_dir, BenchConfig& config) {
+  const JsonReader node = root.Child("calibration");
+  if (node.value().is_string()) {
+    config.calibration_folder = Resolve(base_dir, node.AsString());
+    return;
+  }
+  config.camera_from_screen = ReadMatrix3(node.Child("camera_from_screen"));
+  if (node.Has("lut")) {
+    config.display_options.presentation.lut.levels =
+        node.Child("lut").AsNumbers(node.Child("lut").ArraySize());
+  }
+  node.CheckAllKeysRead();
+}
+
+#ifdef CELESTIM_HAVE_CALIBRATION
+// The calibration's pre-warp (one remap per frame), its screen → camera map for reading the
+// frame markers, and its photometric model to bring grabs back to rendered levels.
+class CalibrationWarp final : public ScreenWarp {
+ public:
+  CalibrationWarp(Calibration calibration, const CameraModel& render_camera)
+      : calibration_(std::move(calibration)), prewarp_(calibration_, render_camera) {}
+
+  PresentationOptions Presentation() const { return prewarp_.Presentation(); }
+  cv::Mat ToScreen(const cv::Mat& rendered) override { return prewarp_.Apply(rendered); }
+  cv::Point2d CameraFromScreen(const cv::Point2d& screen_px) const override {
+    const GeometricCalibration& g = *calibration_.geometric;
+    std::optional<Eigen::Vector2d> c = g.DenseScreenToCamera({screen_px.x, screen_px.y});
+    if (!c) c = g.parametric.ScreenToCamera({screen_px.x, screen_px.y});
+    if (!c) return {std::nan(""), std::nan("")};
+    return {c->x(), c->y()};
+  }
+  nlohmann::json Transform() const override {
+    const GeometricCalibration& g = *calibration_.geometric;
+    return {{"type", "homography"},
+            {"image_from_rendered", {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}},
+            {"convention", "pixel centres at +0.5"},
+            {"calibration",
+             {{"geometric_date_utc", calibration_.geometric_date_utc},
+              {"photometric_date_utc", calibration_.photometric_date_utc},
+              {"dense_rms_px", g.dense_residuals.rms_px},
+              {"parametric_rms_px", g.parametric_residuals.rms_px}}},
+            {"photometric_correction", calibration_.photometric.has_value()}};
+  }
+  cv::Mat ToOutput(const cv::Mat& frame, int bits, int bit_depth) const override {
+    if (!calibration_.photometric) return ToBitDepth(frame, bits, bit_depth);
+    cv::Mat level = prewarp_.CameraToRenderLevel(frame);
+    const double full_scale = bit_depth == 16 ? 65535.0 : 255.0;
+    cv::Mat out;
+    level.convertTo(out, bit_depth == 16 ? CV_16UC1 : CV_8UC1, full_scale);  // saturating
+    return out;
+  }
+  std::string Describe() const override { return "calibrated pre-warp (one remap)"; }
+
+ private:
+  Calibration calibration_;
+  PreWarp prewarp_;
+};
+#endif
+
+void ReadVerification(const JsonReader& node, RetryPolicy& retry) {
+  retry.verify_markers = node.BoolOr("markers", retry.verify_markers);
+  retry.grabs_per_show = node.IntOr("grabs_per_show", retry.grabs_per_show);
+  retry.shows = node.IntOr("shows", retry.shows);
+  retry.grab_timeout_s = node.NumberOr("grab_timeout_s", retry.grab_timeout_s);
+  retry.settle_s = node.NumberOr("settle_s", retry.settle_s);
+  if (retry.grabs_per_show < 1) node.FailMember("grabs_per_show", "must be ≥ 1");
+  if (retry.shows < 1) node.FailMember("shows", "must be ≥ 1");
+  if (retry.grab_timeout_s <= 0) node.FailMember("grab_timeout_s", "must be > 0 s");
+  if (retry.settle_s < 0) node.FailMember("settle_s", "must be ≥ 0 s");
+  node.CheckAllKeysRead();
+}
+
+std::unique_ptr<Camera> OpenBenchCamera(const BenchConfig& config,
+                                        const Display& display,
+                                        const MockDisplay* mock_display,
+                                        const SyntheticOpticsOptions* optics) {
+  switch (config.camera) {
+    case CameraKind::kScreen:
+      return MakeScreenCamera(display);
+    case CameraKind::kMock:
+      if (!mock_display)
+        throw InputError(config.source_file +
+                         ": /camera/type: \"mock\" needs "
+                         "the mock display (/display/type \"mock\")");
+      return std::make_unique<MockCamera>(*mock_display, *optics);
+    case CameraKind::kAravis:
+    case CameraKind::kV4l2:
+#if __has_include("camera_drivers/camera_factory.h")
+      return OpenCamera(config.camera_id);
+#else
+      throw InputError("this build has no camera drivers");
+#endif
+    case CameraKind::kFakeGige:  // built with its display: MakeFakeGigeBench
+    case CameraKind::kNone:
+      break;
+  }
+  throw InputError(config.source_file + ": /camera: a display needs a camera");
+}
+
+void ConfigureCamera(Camera& camera,
+                     const BenchConfig& config,
+                     const SyntheticOpticsOptions* optics) {
+  CameraSettings settings;
+  if (config.camera == CameraKind::kFakeGige && optics) {
+    // The fake's sensor is larger than the simulated camera: read out only the camera's pixels.
+    settings.roi = cv::Rect(0, 0, optics->camera.width(), optics->camera.height());
+  }
+  if (config.exposure_s) settings.exposure_s = config.exposure_s;
+  if (config.pixel_format) settings.pixel_format = ParsePixelFormat(*config.pixel_format);
+  if (config.software_trigger && config.camera != CameraKind::kScreen) {
+    TriggerSettings trigger;
+    trigger.mode = TriggerMode::kSoftware;
+    settings.trigger = trigger;
+  }
+  camera.Configure(settings);
+}
+
+}  // namespace
+
+BenchConfig ParseBenchConfig(const nlohmann::json& json, const std::string& source_file) {
+  BenchConfig config;
+  config.source_file = source_file;
+  const std::string base_dir = fs::path(source_file).parent_path().string();
+  const JsonReader root(json, source_file);
+  if (const auto scene = root.OptionalChild("scene")) {
+    RenderJobFiles files;
+    files.scene = Resolve(base_dir, scene->String("scene"));
+    const JsonReader bodies = scene->Child("bodies");
+    for (std::size_t i = 0; i < bodies.ArraySize(); ++i) {
+      files.bodies.push_back(Resolve(base_dir, bodies.Element(i).AsString()));
+    }
+    if (files.bodies.empty()) bodies.Fail("needs at least one Body JSON");
+    scene->CheckAllKeysRead();
+    config.scene_files = files;
+  }
+  if (const auto display = root.OptionalChild("display")) ReadDisplay(*display, base_dir, config);
+  if (const auto camera = root.OptionalChild("camera")) ReadCamera(*camera, base_dir, config);
+  if (config.display != DisplayKind::kNone && config.camera == CameraKind::kNone) {
+    root.FailMember("camera", "is required with a display");
+  }
+  if (config.display == DisplayKind::kNone && config.camera != CameraKind::kNone) {
+    root.FailMember("display", "is required with a camera");
+  }
+  if (root.Has("calibration")) ReadCalibration(root, base_dir, config);
+  if (const auto noise = root.OptionalChild("noise")) {
+    if (config.display != DisplayKind::kNone) {
+      root.FailMember("noise", "is for the noise-only bench (no display): the camera is real");
+    }
+    config.noise = noise->value().is_string()
+                       ? LoadNoiseConfig(Resolve(base_dir, noise->AsString()))
+                       : ReadNoiseConfig(noise->value(), source_file + " (noise)");
+  }
+  if (const auto verification = root.OptionalChild("verification")) {
+    ReadVerification(*verification, config.retry);
+  }
+  if (const auto output = root.OptionalChild("output")) {
+    config.bit_depth = output->IntOr("bit_depth", config.bit_depth);
+    if (config.bit_depth != 8 && config.bit_depth != 16) {
+      output->FailMember("bit_depth", "must be 8 or 16");
+    }
+    config.png_compression = output->IntOr("png_compression", config.png_compression);
+    if (config.png_compression < 0 || config.png_compression > 9) {
+      output->FailMember("png_compression", "must be 0 … 9");
+    }
+    output->CheckAllKeysRead();
+  }
+  if (root.Has("seed")) {
+    const double seed = root.Number("seed");
+    if (seed < 0 || seed != std::floor(seed)) root.FailMember("seed", "must be an integer ≥ 0");
+    config.seed = static_cast<std::uint64_t>(seed);
+  }
+  config.pipeline_depth = root.IntOr("pipeline_depth", config.pipeline_depth);
+  if (config.pipeline_depth < 1 || config.pipeline_depth > 16) {
+    root.FailMember("pipeline_depth", "must be 1 … 16");
+  }
+  config.render_threads = root.IntOr("render_threads", config.render_threads);
+  if (config.display != DisplayKind::kNone && config.retry.verify_markers &&
+      !config.display_options.presentation.markers.enabled) {
+    // Verification needs markers: enable them with their defaults rather than fail.
+    config.display_options.presentation.markers.enabled = true;
+    config.mock_display_options.presentation.markers.enabled = true;
+  }
+  root.CheckAllKeysRead();
+  return config;
+}
+
+BenchConfig LoadBenchConfig(const std::string& path) {
+  return ParseBenchConfig(ParseJsonFile(path), path);
+}
+
+RenderJob LoadBenchScene(const BenchConfig& config) {
+  if (!config.scene_files) return MakeDemoJob();
+  // The pose sets come from the scenes list (hil/open_loop.h LoadScenes) or the clients.
+  const RenderJobFiles& files = *config.scene_files;
+  RenderJob job;
+  job.scene = ReadSceneFile(files.scene);
+  for (const std::string& body : files.bodies) job.bodies.push_back(ReadBodyFile(body));
+  return job;
+}
+
+std::string Bench::Describe() const {
+  return path ? path->Describe() : std::string("no bench path");
+}
+
+Bench BuildBench(const BenchConfig& config, const RenderJob& job) {
+  Bench bench;
+  bench.config = config;
+  bench.render = MakeJobRenderStage(job, config.render_threads);
+  if (config.display == DisplayKind::kNone) {
+    bench.path = MakeNoiseOnlyPath(config.noise, job.scene, config.seed);
+    return bench;
+  }
+  std::unique_ptr<Display> display;
+  const MockDisplay* mock_display = nullptr;
+  std::optional<SyntheticOpticsOptions> optics;
+  if (config.optics_file) optics = LoadSyntheticOptics(*config.optics_file);
+  if (config.display == DisplayKind::kMock) {
+    MockDisplayOptions options = optics ? optics->screen : config.mock_display_options;
+    options.presentation = config.display_options.presentation;
+    auto mock = std::make_unique<MockDisplay>(options);
+    mock_display = mock.get();
+    display = std::move(mock);
+  } else {
+    DisplayOptions options = config.display_options;
+    if (config.camera == CameraKind::kScreen) options.capture = CaptureSource::kBackBuffer;
+    if (config.camera == CameraKind::kFakeGige && options.capture == CaptureSource::kNone) {
+      // What the X server shows after the swap, as a camera in front of the screen would see.
+      options.capture = CaptureSource::kXScreen;
+      options.capture_region = cv::Rect();
+    }
+    display = OpenGlfwDisplay(options);
+  }
+  std::unique_ptr<Camera> camera;
+  if (config.camera == CameraKind::kFakeGige) {
+    FakeGigeBench fake = MakeFakeGigeBench(std::move(display), *optics, config.fake_gige_address);
+    display = std::move(fake.display);
+    camera = std::move(fake.camera);
+  } else {
+    camera = OpenBenchCamera(config, *display, mock_display, optics ? &*optics : nullptr);
+  }
+  ConfigureCamera(*camera, config, optics ? &*optics : nullptr);
+  const cv::Size rendered_size(job.scene.camera.width(), job.scene.camera.height());
+  std::unique_ptr<ScreenWarp> warp;
+  if (config.calibration_folder) {
+#ifdef CELESTIM_HAVE_CALIBRATION
+    const AppliedCameraSettings applied = camera->applied();
+    BenchDevices devices;
+    devices.display_id = display->Describe();
+    devices.screen_size = display->size();
+    devices.screen_bits = display->bit_depth();
+    devices.camera_id = camera->info().id;
+    devices.camera_size = applied.roi.size();
+    auto calibrated = std::make_unique<CalibrationWarp>(
+        LoadCalibrationFor(*config.calibration_folder, devices, false), job.scene.camera);
+    PresentationOptions presentation = calibrated->Presentation();
+    presentation.markers = config.display_options.presentation.markers;
+    display->SetPresentation(presentation);
+    warp = std::move(calibrated);
+#else
+    throw InputError(config.source_file + ": /calibration: this build has no calibration module");
+#endif
+  } else if (config.camera_from_screen) {
+    warp = MakeHomographyWarp(display->size(), *config.camera_from_screen);
+  } else {
+    warp = MakePlacementWarp(rendered_size, *display, cv::Matx33d::eye());
+  }
+  const bool main_thread = config.display == DisplayKind::kGlfw;
+  bench.path = MakeDisplayCameraPath(
+      std::move(display), std::move(camera), std::move(warp), config.retry, main_thread);
+  return bench;
+}
+
+}  // namespace celestim

@@ -1,0 +1,156 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#include "hil/dataset_sink.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/config_io.h"
+#include "core/errors.h"
+#include "core/image_io.h"
+#include "core/json_reader.h"
+
+namespace celestim {
+namespace fs = std::filesystem;
+namespace {
+
+std::string IndexName(std::size_t index) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu", index);
+  return name;
+}
+
+// Plain writes inside the private staging folder: atomicity comes from the folder's rename.
+void WriteBytes(const fs::path& path, const std::vector<unsigned char>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  if (!out) throw InputError("cannot write " + path.string());
+}
+void WriteText(const fs::path& path, const std::string& text) {
+  WriteBytes(path, std::vector<unsigned char>(text.begin(), text.end()));
+}
+
+std::vector<unsigned char> Png(const cv::Mat& image, int compression) {
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, compression})) {
+    throw InputError("cannot encode a PNG");
+  }
+  return bytes;
+}
+
+nlohmann::json PoseJson(const Pose& pose) {
+  const Eigen::Quaterniond& q = pose.orientation;
+  return {{"position_m", {pose.position_m.x(), pose.position_m.y(), pose.position_m.z()}},
+          {"orientation_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+}
+
+}  // namespace
+
+std::string ScenesFingerprint(const GeometryDesc& scenes) {
+  GeometryDesc copy = scenes;
+  copy.source_file.clear();
+  const std::string text = GeometryToJson(copy).dump();
+  std::uint64_t hash = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    hash ^= c;
+    hash *= 1099511628211ull;
+  }
+  char out[32];
+  std::snprintf(out, sizeof(out), "fnv1a64:%016llx", static_cast<unsigned long long>(hash));
+  return out;
+}
+
+DatasetSink::DatasetSink(std::string output_dir,
+                         const std::string& scenes_fingerprint,
+                         std::size_t num_samples,
+                         int png_compression)
+    : output_dir_(std::move(output_dir)), png_compression_(png_compression) {
+  const fs::path dir(output_dir_);
+  std::error_code error;
+  fs::create_directories(dir / "samples", error);
+  if (error)
+    throw InputError("cannot create " + (dir / "samples").string() + ": " + error.message());
+  // Leftovers of a killed run: never published, so never part of the dataset.
+  fs::remove_all(dir / ".partial", error);
+  fs::create_directories(dir / ".partial", error);
+  const fs::path run_file = dir / "run.json";
+  const nlohmann::json run = {{"scenes", scenes_fingerprint}, {"samples", num_samples}};
+  if (fs::exists(run_file)) {
+    const nlohmann::json existing = ParseJsonFile(run_file.string());
+    if (existing.value("scenes", "") != scenes_fingerprint ||
+        existing.value("samples", std::size_t{0}) != num_samples) {
+      throw InputError(run_file.string() + ": this dataset was made from other scenes (" +
+                       existing.value("scenes", "?") + ", " +
+                       std::to_string(existing.value("samples", std::size_t{0})) +
+                       " samples); use another output folder");
+    }
+  } else {
+    WriteTextAtomically(run_file.string(), run.dump(2) + "\n");
+  }
+}
+
+std::string DatasetSink::SampleDir(std::size_t index) const {
+  return (fs::path(output_dir_) / "samples" / IndexName(index)).string();
+}
+
+bool DatasetSink::Has(std::size_t index) const { return fs::is_directory(SampleDir(index)); }
+
+double DatasetSink::Write(const RenderedImage& rendered, const AcquiredImage& acquired) {
+  const double start_s = SteadyNowS();
+  const std::string name = IndexName(rendered.index);
+  const fs::path staging =
+      fs::path(output_dir_) / ".partial" / (name + "." + std::to_string(::getpid()));
+  fs::remove_all(staging);
+  fs::create_directories(staging);
+  WriteBytes(staging / "image.png", Png(acquired.image, png_compression_));
+  if (!rendered.l1.is_null()) {
+    nlohmann::json l1 = rendered.l1;
+    l1["sample"] = rendered.index;
+    WriteText(staging / "l1.json", l1.dump(2) + "\n");
+  }
+  if (!rendered.label_maps.empty()) {
+    for (const auto& [key, map] : rendered.label_maps) {
+      std::string file = key;
+      for (char& c : file) {
+        if (c == '/') c = '.';
+      }
+      fs::create_directories(staging / "labels");
+      const fs::path path = staging / "labels" / file;
+      if (map.depth() == CV_8U || map.depth() == CV_16U) {
+        WriteBytes(path.string() + ".png", Png(map, png_compression_));
+      } else {
+        WriteFloatTiff(path.string() + ".tiff", map);
+      }
+    }
+  }
+  nlohmann::json transform = acquired.transform;
+  transform["sample"] = rendered.index;
+  transform["frame_id"] = acquired.frame_id;
+  transform["attempts"] = acquired.attempts;
+  transform["camera"] = PoseJson(rendered.sample.camera);
+  nlohmann::json bodies = nlohmann::json::array();
+  for (const Pose& b : rendered.sample.bodies) bodies.push_back(PoseJson(b));
+  transform["bodies"] = bodies;
+  nlohmann::json timings = acquired.timings_s;
+  timings["render"] = rendered.render_s;
+  transform["timings_s"] = timings;
+  if (!acquired.record.is_null()) transform["bench"] = acquired.record;
+  WriteText(staging / "transform.json", transform.dump(2) + "\n");
+  // Publish: one rename makes the whole sample appear at once.
+  const fs::path target = SampleDir(rendered.index);
+  std::error_code error;
+  fs::rename(staging, target, error);
+  if (error) {
+    fs::remove_all(staging);
+    throw InputError("cannot publish " + target.string() + ": " + error.message());
+  }
+  return SteadyNowS() - start_s;
+}
+
+}  // namespace celestim

@@ -1,0 +1,348 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#include "hil/open_loop.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "core/errors.h"
+#include "core/image_io.h"
+#include "core/progress.h"
+#include "hil/dataset_sink.h"
+
+namespace celestim {
+namespace fs = std::filesystem;
+namespace {
+
+// A blocking queue of bounded size; Close() wakes every waiter (pop then drains and ends).
+template <typename T>
+class BoundedQueue {
+ public:
+  explicit BoundedQueue(std::size_t capacity) : capacity_(capacity) {}
+  // False when the queue was closed.
+  bool Push(T value) {
+    std::unique_lock lock(mutex_);
+    not_full_.wait(lock, [&] { return closed_ || items_.size() < capacity_; });
+    if (closed_) return false;
+    items_.push_back(std::move(value));
+    not_empty_.notify_one();
+    return true;
+  }
+  std::optional<T> Pop() {
+    std::unique_lock lock(mutex_);
+    not_empty_.wait(lock, [&] { return closed_ || !items_.empty(); });
+    if (items_.empty()) return std::nullopt;
+    T value = std::move(items_.front());
+    items_.pop_front();
+    not_full_.notify_one();
+    return value;
+  }
+  void Close() {
+    std::lock_guard lock(mutex_);
+    closed_ = true;
+    not_empty_.notify_all();
+    not_full_.notify_all();
+  }
+
+ private:
+  std::size_t capacity_;
+  std::deque<T> items_;
+  bool closed_ = false;
+  std::mutex mutex_;
+  std::condition_variable not_empty_, not_full_;
+};
+
+// The first exception of any stage; the others stop when it is set.
+class FirstError {
+ public:
+  void Set(std::exception_ptr error) {
+    std::lock_guard lock(mutex_);
+    if (!error_) error_ = error;
+  }
+  void RethrowIfSet() {
+    std::lock_guard lock(mutex_);
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::exception_ptr error_;
+};
+
+struct InFlight {
+  RenderedImage rendered;
+  AcquiredImage acquired;
+  double start_s = 0;
+};
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream stream(line);
+  std::string cell;
+  while (std::getline(stream, cell, ',')) {
+    const auto first = cell.find_first_not_of(" \t\r");
+    const auto last = cell.find_last_not_of(" \t\r");
+    cells.push_back(first == std::string::npos ? "" : cell.substr(first, last - first + 1));
+  }
+  return cells;
+}
+
+// Column prefix of body `b` ("body_" accepted for a single body).
+std::string BodyPrefix(const std::map<std::string, std::size_t>& columns,
+                       std::size_t b,
+                       std::size_t num_bodies) {
+  if (num_bodies == 1 && columns.count("body_x_m")) return "body_";
+  return "body" + std::to_string(b) + "_";
+}
+
+}  // namespace
+
+GeometryDesc LoadTrajectoryCsv(const std::string& path, std::size_t num_bodies) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the trajectory CSV");
+  GeometryDesc geometry;
+  geometry.source_file = path;
+  std::map<std::string, std::size_t> columns;
+  std::string line;
+  int line_number = 0;
+  const auto column = [&](const std::string& name) -> std::size_t {
+    const auto it = columns.find(name);
+    if (it == columns.end()) {
+      throw InputError(path + ": header has no column '" + name + "'");
+    }
+    return it->second;
+  };
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
+    const std::vector<std::string> cells = SplitCsv(line);
+    if (columns.empty()) {
+      for (std::size_t i = 0; i < cells.size(); ++i) columns[cells[i]] = i;
+      continue;
+    }
+    const auto number = [&](const std::string& name) {
+      const std::size_t c = column(name);
+      const std::string where = path + ":" + std::to_string(line_number) + ": column '" + name;
+      if (c >= cells.size()) throw InputError(where + "' is missing");
+      char* end = nullptr;
+      const double v = std::strtod(cells[c].c_str(), &end);
+      if (cells[c].empty() || *end != '\0' || !std::isfinite(v)) {
+        throw InputError(where + "': '" + cells[c] + "' is not a finite number");
+      }
+      return v;
+    };
+    const auto pose = [&](const std::string& prefix) {
+      Pose p;
+      p.position_m = {number(prefix + "x_m"), number(prefix + "y_m"), number(prefix + "z_m")};
+      Eigen::Quaterniond q(number(prefix + "qw"),
+                           number(prefix + "qx"),
+                           number(prefix + "qy"),
+                           number(prefix + "qz"));
+      if (std::abs(q.norm() - 1.0) > 1e-3) {
+        throw InputError(path + ":" + std::to_string(line_number) + ": quaternion " + prefix +
+                         "q* has norm " + std::to_string(q.norm()) + " (must be 1)");
+      }
+      p.orientation = q.normalized();
+      return p;
+    };
+    GeometrySample sample;
+    sample.camera = pose("camera_");
+    for (std::size_t b = 0; b < num_bodies; ++b) {
+      sample.bodies.push_back(pose(BodyPrefix(columns, b, num_bodies)));
+    }
+    if (columns.count("sun_dx")) {
+      const Eigen::Vector3d d(number("sun_dx"), number("sun_dy"), number("sun_dz"));
+      if (d.norm() == 0) {
+        throw InputError(path + ":" + std::to_string(line_number) + ": Sun direction is zero");
+      }
+      sample.sun.direction = d.normalized();
+    } else {
+      sample.sun.position_m =
+          Eigen::Vector3d(number("sun_x_m"), number("sun_y_m"), number("sun_z_m"));
+    }
+    geometry.samples.push_back(std::move(sample));
+  }
+  if (geometry.samples.empty()) throw InputError(path + ": no pose sets");
+  return geometry;
+}
+
+std::string TrajectoryCsv(const GeometryDesc& geometry) {
+  const std::size_t num_bodies = geometry.samples.empty() ? 0 : geometry.samples[0].bodies.size();
+  const bool sun_direction = geometry.samples.empty() || geometry.samples[0].sun.direction;
+  std::string text = "camera_x_m,camera_y_m,camera_z_m,camera_qw,camera_qx,camera_qy,camera_qz";
+  for (std::size_t b = 0; b < num_bodies; ++b) {
+    const std::string p = "body" + std::to_string(b) + "_";
+    for (const char* f : {"x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"}) text += "," + p + f;
+  }
+  text += sun_direction ? ",sun_dx,sun_dy,sun_dz\n" : ",sun_x_m,sun_y_m,sun_z_m\n";
+  char cell[64];
+  const auto add = [&](double v) {
+    std::snprintf(cell, sizeof(cell), "%.17g", v);
+    text += cell;
+  };
+  for (const GeometrySample& s : geometry.samples) {
+    const auto pose = [&](const Pose& p) {
+      for (int i = 0; i < 3; ++i) {
+        add(p.position_m[i]);
+        text += ",";
+      }
+      const Eigen::Quaterniond& q = p.orientation;
+      for (double v : {q.w(), q.x(), q.y(), q.z()}) {
+        add(v);
+        text += ",";
+      }
+    };
+    pose(s.camera);
+    for (const Pose& b : s.bodies) pose(b);
+    const Eigen::Vector3d sun = s.sun.direction ? *s.sun.direction : *s.sun.position_m;
+    add(sun.x());
+    text += ",";
+    add(sun.y());
+    text += ",";
+    add(sun.z());
+    text += "\n";
+  }
+  return text;
+}
+
+RenderJob LoadScenes(const std::string& path, const RenderJob& bench_job) {
+  if (fs::is_directory(path)) {
+    RenderJobFiles files;
+    files.scene = (fs::path(path) / "scene.json").string();
+    files.geometry = (fs::path(path) / "geometry.json").string();
+    for (const auto& entry : fs::directory_iterator(path)) {
+      const std::string name = entry.path().filename().string();
+      if (name.starts_with("body") && name.ends_with(".json")) {
+        files.bodies.push_back(entry.path().string());
+      }
+    }
+    std::sort(files.bodies.begin(), files.bodies.end());
+    if (files.bodies.empty()) throw InputError(path + ": no body*.json in the scenes folder");
+    return LoadRenderJob(files);
+  }
+  RenderJob job = bench_job;
+  job.geometry = LoadTrajectoryCsv(path, bench_job.bodies.size());
+  CheckRenderJob(job);
+  return job;
+}
+
+OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOptions& options) {
+  const BenchConfig& config = bench.config;
+  const std::vector<GeometrySample>& samples = job.geometry.samples;
+  DatasetSink sink(
+      options.output_dir, ScenesFingerprint(job.geometry), samples.size(), config.png_compression);
+  std::vector<std::size_t> todo;
+  OpenLoopResult result;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (sink.Has(i)) {
+      ++result.skipped;
+    } else if (options.max_new_samples == 0 || todo.size() < options.max_new_samples) {
+      todo.push_back(i);
+    }
+  }
+  spdlog::info("hil run: {} samples, {} present, {} to do; bench: {}",
+               samples.size(),
+               result.skipped,
+               todo.size(),
+               bench.Describe());
+
+  RunTiming timing;
+  timing.counters().skipped = result.skipped;
+  ProgressBar progress("hil run", todo.size(), options.progress && todo.size() > 1);
+  const std::size_t depth = static_cast<std::size_t>(config.pipeline_depth);
+  BoundedQueue<InFlight> rendered_queue(depth), save_queue(depth);
+  FirstError error;
+  timing.Start();
+
+  std::thread render_thread([&] {
+    try {
+      for (std::size_t index : todo) {
+        InFlight item;
+        item.start_s = SteadyNowS();
+        item.rendered =
+            bench.render->Render(samples[index], index, config.bit_depth, options.labels);
+        timing.Record("render", item.rendered.render_s);
+        if (!rendered_queue.Push(std::move(item))) break;
+      }
+    } catch (...) {
+      error.Set(std::current_exception());
+    }
+    rendered_queue.Close();
+  });
+  std::thread save_thread([&] {
+    try {
+      while (std::optional<InFlight> item = save_queue.Pop()) {
+        const double save_s = sink.Write(item->rendered, item->acquired);
+        timing.Record("save", save_s);
+        timing.Record("end_to_end", SteadyNowS() - item->start_s);
+        {
+          std::lock_guard lock(timing.mutex());
+          ++timing.counters().frames;
+        }
+        progress.Advance();
+      }
+    } catch (...) {
+      error.Set(std::current_exception());
+      rendered_queue.Close();
+    }
+    save_queue.Close();
+  });
+
+  // The bench stage on this thread.
+  try {
+    while (std::optional<InFlight> item = rendered_queue.Pop()) {
+      try {
+        FrameCounters counters;
+        item->acquired = bench.path->Acquire(item->rendered,
+                                             static_cast<std::uint32_t>(item->rendered.index),
+                                             config.bit_depth,
+                                             counters);
+        std::lock_guard lock(timing.mutex());
+        FrameCounters& total = timing.counters();
+        total.mismatched += counters.mismatched;
+        total.unreadable += counters.unreadable;
+        total.camera_faults += counters.camera_faults;
+      } catch (const FrameDropped& dropped) {
+        spdlog::warn("sample {}: {}", item->rendered.index, dropped.what());
+        std::lock_guard lock(timing.mutex());
+        ++timing.counters().dropped;
+        continue;
+      }
+      for (const auto& [stage, seconds] : item->acquired.timings_s) timing.Record(stage, seconds);
+      if (!save_queue.Push(std::move(*item))) break;
+    }
+  } catch (...) {
+    error.Set(std::current_exception());
+    rendered_queue.Close();
+  }
+  save_queue.Close();
+  render_thread.join();
+  save_thread.join();
+  progress.Finish();
+  timing.Stop();
+  error.RethrowIfSet();
+
+  result.written = timing.counters().frames;
+  result.dropped = timing.counters().dropped;
+  result.timing = timing.ToJson();
+  result.timing["bench"] = bench.Describe();
+  result.timing["samples_total"] = samples.size();
+  result.table = timing.Table();
+  WriteTextAtomically((fs::path(options.output_dir) / "timing.json").string(),
+                      result.timing.dump(2) + "\n");
+  return result;
+}
+
+}  // namespace celestim

@@ -1,0 +1,439 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#include "hil/stages.h"
+
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+#include "core/config_io.h"
+#include "core/errors.h"
+#include "core/image_io.h"
+#include "display/frame_marker.h"
+#include "render/radiometry.h"
+
+namespace celestim {
+namespace {
+
+std::string IndexName(std::size_t index) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu", index);
+  return name;
+}
+
+nlohmann::json MatxJson(const cv::Matx33d& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
+  return rows;
+}
+
+nlohmann::json HomographyTransform(const cv::Matx33d& image_from_rendered) {
+  return {{"type", "homography"},
+          {"image_from_rendered", MatxJson(image_from_rendered)},
+          {"convention", "pixel centres at +0.5"}};
+}
+
+cv::Point2d Apply(const cv::Matx33d& h, const cv::Point2d& p) {
+  const cv::Vec3d q = h * cv::Vec3d(p.x, p.y, 1.0);
+  return {q[0] / q[2], q[1] / q[2]};
+}
+
+// ---- render ---------------------------------------------------------------------------------
+
+class JobRenderStage final : public RenderStage {
+ public:
+  JobRenderStage(const RenderJob& job, int num_threads) : job_(job), renderer_(num_threads) {
+    CheckRenderJob(job_);
+    std::map<std::string, std::shared_ptr<const TriangleMesh>> meshes_by_shape;
+    for (const BodyDesc& body : job_.bodies) {
+      auto& mesh = meshes_by_shape[BodyToJson(body)["shape"].dump()];
+      if (!mesh) mesh = BuildBodyMesh(body);
+      renderer_.AddBody(mesh, body);
+    }
+    with_labels_ = job_.scene;
+    with_labels_.outputs.labels.insert("l1");
+    without_labels_ = job_.scene;
+    without_labels_.outputs.labels.clear();
+  }
+
+  const SceneDesc& scene() const override { return job_.scene; }
+  std::size_t num_bodies() const override { return job_.bodies.size(); }
+
+  RenderedImage Render(const GeometrySample& sample,
+                       std::size_t index,
+                       int bit_depth,
+                       bool labels) override {
+    const double start_s = SteadyNowS();
+    const SceneDesc& scene = labels ? with_labels_ : without_labels_;
+    RenderedFrame frame = renderer_.Render(scene, sample);
+    RenderedImage out;
+    out.index = index;
+    out.sample = sample;
+    out.image =
+        scene.sensor
+            ? QuantizeRadiance(ElectronsFromRadiance(frame.radiance, scene.camera, *scene.sensor),
+                               scene.sensor->full_well_e,
+                               bit_depth)
+            : QuantizeRadiance(frame.radiance, scene.RadianceFullScale(), bit_depth);
+    out.radiance = std::move(frame.radiance);
+    out.l1 = std::move(frame.l1);
+    out.label_maps = std::move(frame.labels);
+    out.render_s = SteadyNowS() - start_s;
+    return out;
+  }
+
+ private:
+  RenderJob job_;
+  Renderer renderer_;
+  SceneDesc with_labels_, without_labels_;
+};
+
+// ---- noise only -----------------------------------------------------------------------------
+
+class NoiseOnlyPath final : public ImagePath {
+ public:
+  NoiseOnlyPath(std::optional<NoiseConfig> noise, const SceneDesc& scene, std::uint64_t run_seed)
+      : noise_(std::move(noise)), scene_(scene), run_seed_(run_seed) {}
+
+  std::string Describe() const override {
+    return noise_ ? "noise model (" + noise_->source_file + ")" : "rendered image (no noise)";
+  }
+
+  AcquiredImage Acquire(const RenderedImage& rendered,
+                        std::uint32_t frame_id,
+                        int bit_depth,
+                        FrameCounters&) override {
+    AcquiredImage out;
+    out.frame_id = frame_id;
+    out.transform = HomographyTransform(cv::Matx33d::eye());
+    if (!noise_) {
+      out.image = rendered.image;
+      return out;
+    }
+    const double start_s = SteadyNowS();
+    const std::uint64_t seed = ImageSeed(run_seed_, IndexName(rendered.index));
+    const SampledNoiseOptions sampled = SampleNoiseOptions(*noise_, seed);
+    NoiseOutput noisy;
+    if (sampled.options.sensor) {
+      if (!scene_.sensor) {
+        throw InputError(noise_->source_file +
+                         ": a \"sensor\" block needs electrons, so the scene needs a sensor (" +
+                         scene_.source_file + ": /sensor)");
+      }
+      const cv::Mat electrons =
+          ElectronsFromRadiance(rendered.radiance, scene_.camera, *scene_.sensor);
+      noisy = ApplyNoise(electrons, sampled.options, seed);
+      out.image = ToBitDepth(noisy.image, sampled.options.sensor->bit_depth, bit_depth);
+    } else {
+      noisy = ApplyNoise(rendered.image, sampled.options, seed);
+      out.image = noisy.image;
+    }
+    out.record = {{"noise", NoiseRecordToJson(noisy.record)}, {"noise_seed", seed}};
+    out.timings_s["noise"] = SteadyNowS() - start_s;
+    return out;
+  }
+
+ private:
+  std::optional<NoiseConfig> noise_;
+  SceneDesc scene_;
+  std::uint64_t run_seed_;
+};
+
+// ---- warps ----------------------------------------------------------------------------------
+
+class PlacementWarp final : public ScreenWarp {
+ public:
+  PlacementWarp(const cv::Size& rendered_size,
+                const Display& display,
+                const cv::Matx33d& camera_from_screen)
+      : camera_from_screen_(camera_from_screen) {
+    const cv::Point origin = ImageOrigin(rendered_size, display.size(), display.presentation());
+    const cv::Matx33d screen_from_rendered(1, 0, origin.x, 0, 1, origin.y, 0, 0, 1);
+    image_from_rendered_ = camera_from_screen_ * screen_from_rendered;
+  }
+  cv::Mat ToScreen(const cv::Mat& rendered) override { return rendered; }
+  cv::Point2d CameraFromScreen(const cv::Point2d& screen_px) const override {
+    return Apply(camera_from_screen_, screen_px);
+  }
+  nlohmann::json Transform() const override { return HomographyTransform(image_from_rendered_); }
+  std::string Describe() const override { return "placement (no resampling)"; }
+
+ private:
+  cv::Matx33d camera_from_screen_;
+  cv::Matx33d image_from_rendered_;
+};
+
+class HomographyWarp final : public ScreenWarp {
+ public:
+  HomographyWarp(const cv::Size& screen_size, const cv::Matx33d& camera_from_screen)
+      : screen_size_(screen_size), camera_from_screen_(camera_from_screen) {
+    // Screen pixel index (x, y) has its centre at (x + ½, y + ½); the rendered pixel index of a
+    // camera point c is c − ½.
+    cv::Mat map_x(screen_size, CV_32FC1), map_y(screen_size, CV_32FC1);
+    for (int y = 0; y < screen_size.height; ++y) {
+      float* mx = map_x.ptr<float>(y);
+      float* my = map_y.ptr<float>(y);
+      for (int x = 0; x < screen_size.width; ++x) {
+        const cv::Point2d c = Apply(camera_from_screen_, {x + 0.5, y + 0.5});
+        mx[x] = static_cast<float>(c.x - 0.5);
+        my[x] = static_cast<float>(c.y - 0.5);
+      }
+    }
+    // Fixed-point maps: the fastest remap OpenCV has (1/32-pixel positions).
+    cv::convertMaps(map_x, map_y, map_fixed_, map_fraction_, CV_16SC2);
+  }
+  cv::Mat ToScreen(const cv::Mat& rendered) override {
+    cv::Mat screen;
+    cv::remap(rendered,
+              screen,
+              map_fixed_,
+              map_fraction_,
+              cv::INTER_LINEAR,
+              cv::BORDER_CONSTANT,
+              cv::Scalar(0));
+    return screen;
+  }
+  cv::Point2d CameraFromScreen(const cv::Point2d& screen_px) const override {
+    return Apply(camera_from_screen_, screen_px);
+  }
+  nlohmann::json Transform() const override {
+    nlohmann::json t = HomographyTransform(cv::Matx33d::eye());
+    t["camera_from_screen"] = MatxJson(camera_from_screen_);
+    return t;
+  }
+  std::string Describe() const override { return "homography pre-warp (one remap)"; }
+
+ private:
+  cv::Size screen_size_;
+  cv::Matx33d camera_from_screen_;
+  cv::Mat map_fixed_, map_fraction_;
+};
+
+// ---- display → camera -----------------------------------------------------------------------
+
+class DisplayCameraPath final : public ImagePath {
+ public:
+  DisplayCameraPath(std::unique_ptr<Display> display,
+                    std::unique_ptr<Camera> camera,
+                    std::unique_ptr<ScreenWarp> warp,
+                    const RetryPolicy& policy,
+                    bool main_thread)
+      : display_(std::move(display)),
+        camera_(std::move(camera)),
+        warp_(std::move(warp)),
+        policy_(policy),
+        main_thread_(main_thread) {
+    if (policy_.verify_markers && !display_->presentation().markers.enabled) {
+      throw InputError("frame verification needs frame markers: enable display markers");
+    }
+    if (policy_.verify_markers) {
+      marker_patch_ = MarkerRect(display_->size(), display_->presentation().markers);
+    }
+    if (!camera_->streaming()) camera_->Start();
+  }
+  ~DisplayCameraPath() override {
+    try {
+      if (camera_->streaming()) camera_->Stop();
+      display_->Close();
+    } catch (...) {
+    }
+  }
+
+  std::string Describe() const override {
+    const CameraInfo info = camera_->info();
+    return display_->Describe() + " → " + warp_->Describe() + " → camera " + info.id + " (" +
+           info.model + ")";
+  }
+  bool NeedsMainThread() const override { return main_thread_; }
+
+  AcquiredImage Acquire(const RenderedImage& rendered,
+                        std::uint32_t frame_id,
+                        int bit_depth,
+                        FrameCounters& counters) override {
+    AcquiredImage out;
+    out.frame_id = frame_id;
+    out.attempts = 0;
+    double start_s = SteadyNowS();
+    const cv::Mat screen = warp_->ToScreen(rendered.image);
+    out.timings_s["warp"] = SteadyNowS() - start_s;
+    const AppliedCameraSettings applied = camera_->applied();
+    const bool software_trigger = applied.trigger.mode == TriggerMode::kSoftware;
+    std::string last_problem = "no grab";
+    for (int show = 0; show < policy_.shows; ++show) {
+      start_s = SteadyNowS();
+      display_->Show(screen, frame_id);
+      if (policy_.settle_s > 0) display_->Hold(policy_.settle_s);
+      const double shown_s = SteadyNowS();
+      out.timings_s["present"] = shown_s - start_s;
+      for (int grab = 0; grab < policy_.grabs_per_show; ++grab) {
+        ++out.attempts;
+        if (software_trigger) camera_->SoftwareTrigger();
+        Frame frame = camera_->Grab(policy_.grab_timeout_s);
+        const double grabbed_s = SteadyNowS();
+        if (frame.status != GrabStatus::kComplete) {
+          ++counters.camera_faults;
+          last_problem = std::string(GrabStatusName(frame.status)) +
+                         (frame.detail.empty() ? "" : ": " + frame.detail);
+          continue;
+        }
+        nlohmann::json marker = nullptr;
+        if (policy_.verify_markers) {
+          const double verify_start_s = SteadyNowS();
+          const MarkerDecodeResult result = DecodeFrameMarker(frame.image, [&](cv::Point2d cell) {
+            const cv::Point2d screen_px(
+                marker_patch_.x + cell.x * marker_patch_.width / kMarkerCols,
+                marker_patch_.y + cell.y * marker_patch_.height / kMarkerRows);
+            return warp_->CameraFromScreen(screen_px);
+          });
+          out.timings_s["verify"] = SteadyNowS() - verify_start_s;
+          if (!result.ok()) {
+            ++counters.unreadable;
+            last_problem = "marker: " + result.Describe();
+            continue;
+          }
+          if (result.frame_id != frame_id) {
+            ++counters.mismatched;
+            last_problem = "marker shows frame " + std::to_string(result.frame_id);
+            continue;
+          }
+          marker = {{"frame_id", result.frame_id},
+                    {"min_bit_contrast", result.min_bit_contrast},
+                    {"white_level", result.white_level},
+                    {"black_level", result.black_level}};
+        }
+        out.timings_s["exposure"] = std::max(0.0, frame.host_timestamp_s - shown_s);
+        out.timings_s["grab"] = grabbed_s - shown_s;
+        out.image = warp_->ToOutput(frame.image, PixelFormatBits(applied.pixel_format), bit_depth);
+        out.transform = warp_->Transform();
+        out.record = {{"camera_frame_id", frame.frame_id},
+                      {"marker", marker},
+                      {"shows", show + 1},
+                      {"exposure_s", applied.exposure_s}};
+        return out;
+      }
+    }
+    throw FrameDropped("frame " + std::to_string(frame_id) + ": no verified grab after " +
+                       std::to_string(policy_.shows) + " shows × " +
+                       std::to_string(policy_.grabs_per_show) + " grabs (last: " + last_problem +
+                       ")");
+  }
+
+ private:
+  std::unique_ptr<Display> display_;
+  std::unique_ptr<Camera> camera_;
+  std::unique_ptr<ScreenWarp> warp_;
+  RetryPolicy policy_;
+  bool main_thread_;
+  cv::Rect marker_patch_;
+};
+
+// ---- screen camera --------------------------------------------------------------------------
+
+class ScreenCamera final : public Camera {
+ public:
+  explicit ScreenCamera(const Display& display) : display_(display) {
+    applied_.sensor_size = display.size();
+    applied_.roi = cv::Rect(cv::Point(0, 0), display.size());
+    applied_.pixel_format = display.bit_depth() > 8 ? PixelFormat::kMono16 : PixelFormat::kMono8;
+  }
+  CameraInfo info() const override {
+    CameraInfo info;
+    info.backend = "screen";
+    info.id = "screen";
+    info.transport = "display read-back";
+    info.model = "screen camera";
+    return info;
+  }
+  AppliedCameraSettings Configure(const CameraSettings& settings) override {
+    if (settings.roi || settings.binning || settings.pixel_format || settings.trigger) {
+      throw InputError("screen camera: ROI, binning, pixel format and trigger are fixed");
+    }
+    if (settings.exposure_s) applied_.exposure_s = *settings.exposure_s;
+    return applied_;
+  }
+  AppliedCameraSettings applied() const override { return applied_; }
+  std::vector<CameraFeature> Features() const override { return {}; }
+  void Start() override { streaming_ = true; }
+  void Stop() override { streaming_ = false; }
+  bool streaming() const override { return streaming_; }
+  void SoftwareTrigger() override {
+    throw InputError("screen camera: free-running, no software trigger");
+  }
+  Frame Grab(double) override {
+    Frame frame;
+    const cv::Mat codes = display_.LastFrame();
+    if (!streaming_ || codes.empty()) {
+      frame.status = GrabStatus::kTimeout;
+      frame.detail = streaming_ ? "nothing shown (or the display captures nothing)" : "stopped";
+      return frame;
+    }
+    const int bits = display_.bit_depth();
+    frame.image = applied_.pixel_format == PixelFormat::kMono8 ? ToBitDepth(codes, bits, 8)
+                                                               : ToBitDepth(codes, bits, 16);
+    frame.status = GrabStatus::kComplete;
+    frame.frame_id = ++frames_;
+    frame.host_timestamp_s = SteadyNowS();
+    frame.device_timestamp_s = std::nan("");
+    return frame;
+  }
+  StreamStatistics statistics() const override {
+    StreamStatistics s;
+    s.completed = frames_;
+    return s;
+  }
+
+ private:
+  const Display& display_;
+  AppliedCameraSettings applied_;
+  bool streaming_ = false;
+  std::uint64_t frames_ = 0;
+};
+
+}  // namespace
+
+cv::Mat ToBitDepth(const cv::Mat& image, int bits, int bit_depth) {
+  const int type = bit_depth == 16 ? CV_16UC1 : CV_8UC1;
+  const int native_bits = image.depth() == CV_8U ? 8 : 16;
+  if (image.type() == type && bits == native_bits) return image;
+  const double in_max = std::ldexp(1.0, bits) - 1.0;
+  const double out_max = bit_depth == 16 ? 65535.0 : 255.0;
+  cv::Mat out;
+  image.convertTo(out, type, out_max / in_max);
+  return out;
+}
+
+std::unique_ptr<RenderStage> MakeJobRenderStage(const RenderJob& job, int num_threads) {
+  return std::make_unique<JobRenderStage>(job, num_threads);
+}
+
+std::unique_ptr<ImagePath> MakeNoiseOnlyPath(std::optional<NoiseConfig> noise,
+                                             const SceneDesc& scene,
+                                             std::uint64_t run_seed) {
+  return std::make_unique<NoiseOnlyPath>(std::move(noise), scene, run_seed);
+}
+
+std::unique_ptr<ScreenWarp> MakePlacementWarp(const cv::Size& rendered_size,
+                                              const Display& display,
+                                              const cv::Matx33d& camera_from_screen) {
+  return std::make_unique<PlacementWarp>(rendered_size, display, camera_from_screen);
+}
+
+std::unique_ptr<ScreenWarp> MakeHomographyWarp(const cv::Size& screen_size,
+                                               const cv::Matx33d& camera_from_screen) {
+  return std::make_unique<HomographyWarp>(screen_size, camera_from_screen);
+}
+
+std::unique_ptr<ImagePath> MakeDisplayCameraPath(std::unique_ptr<Display> display,
+                                                 std::unique_ptr<Camera> camera,
+                                                 std::unique_ptr<ScreenWarp> warp,
+                                                 const RetryPolicy& policy,
+                                                 bool main_thread) {
+  return std::make_unique<DisplayCameraPath>(
+      std::move(display), std::move(camera), std::move(warp), policy, main_thread);
+}
+
+std::unique_ptr<Camera> MakeScreenCamera(const Display& display) {
+  return std::make_unique<ScreenCamera>(display);
+}
+
+}  // namespace celestim

@@ -1,0 +1,233 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+//
+// The open loop through the real GLFW display (under Xvfb: scripts/with-display) and a fake
+// GigE Vision camera grabbed by the Aravis backend over loopback: the fake serves the synthetic
+// optics' view of what the X server shows. The camera sees the screen through a known
+// homography (the optics have no distortion or misalignment: the pre-warp comes from the
+// optics' ground truth rather than a calibration through Xvfb), and the screen emits linearly
+// (gamma 1, no black level), so the grabs must match the direct renders (SSIM ≥ 0.95) and the
+// labels must equal the renderer's.
+//
+// The test program runs in a private network namespace (private_network.h) where the fake has
+// an address of its own; without root it skips. Without a display it skips, unless
+// CELESTIM_REQUIRE_DISPLAY is set (CI), where it fails.
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/calib3d.hpp>
+
+#include "core/config_io.h"
+#include "core/errors.h"
+#include "core/image_io.h"
+#include "core/json_reader.h"
+#include "hil/open_loop.h"
+#include "hil_test_scene.h"
+#include "mocks/mock_camera.h"
+#include "mocks/synthetic_optics.h"
+#include "private_network.h"
+#include "render/job_runner.h"
+#include "validation/metrics.h"
+
+namespace celestim {
+namespace {
+namespace fs = std::filesystem;
+
+constexpr int kScreenPx = 640;
+constexpr int kCameraPx = 384;
+constexpr std::size_t kPoses = 12;
+
+nlohmann::json OpticsJson(double exposure_s) {
+  return {{"screen",
+           {{"width_px", kScreenPx},
+            {"height_px", kScreenPx},
+            {"pixel_pitch_um", 99.2},
+            {"gamma", 1.0},
+            {"black_luminance_cd_m2", 0.0}}},
+          {"collimator",
+           {{"focal_length_mm", 180}, {"defocus_sigma_px", 0.4}, {"vignetting_cos_power", 0}}},
+          {"camera",
+           {{"width_px", kCameraPx},
+            {"height_px", kCameraPx},
+            {"pixel_size_um", 48.0},
+            {"focal_length_mm", 50.7}}},
+          {"sensor",
+           {{"exposure_s", exposure_s},
+            {"gain_dn_per_e", 0.01},
+            {"full_well_e", 100000},
+            {"bit_depth", 8},
+            {"dark_noise_e", 2},
+            {"camera_seed", 3}}}};
+}
+
+// The exposure at which a white screen gives `target_dn` at the image centre (Mono8): the
+// signal is linear in the exposure below saturation.
+double ExposureForWhite(const SyntheticOpticsOptions& optics, double target_dn) {
+  MockDisplay display(optics.screen);
+  MockCamera camera(display, optics);
+  camera.Start();
+  display.Show(cv::Mat(optics.screen.height_px, optics.screen.width_px, CV_8UC1, cv::Scalar(255)),
+               1);
+  double exposure_s = 1e-3;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    CameraSettings settings;
+    settings.pixel_format = PixelFormat::kMono8;
+    settings.exposure_s = exposure_s;
+    camera.Configure(settings);
+    const cv::Mat frame = camera.Grab(1).image;
+    const cv::Rect centre(kCameraPx / 2 - 16, kCameraPx / 2 - 16, 32, 32);
+    const double centre_dn = cv::mean(frame(centre))[0];
+    if (centre_dn < 200) return exposure_s * target_dn / std::max(centre_dn, 1.0);
+    exposure_s /= 8;  // saturated: try shorter
+  }
+  ADD_FAILURE() << "a white screen saturates the camera at every exposure tried";
+  return exposure_s;
+}
+
+// Camera pixel from screen pixel: the optics' ground truth, fitted as a homography (exact here:
+// no distortion, misalignment or decentre).
+nlohmann::json CameraFromScreen(const SyntheticOpticsOptions& optics) {
+  const SyntheticOptics truth(optics);
+  std::vector<cv::Point2d> screen, camera;
+  for (int y = 0; y <= kScreenPx; y += 64) {
+    for (int x = 0; x <= kScreenPx; x += 64) {
+      const auto c = truth.ScreenToCamera({x, y});
+      if (!c) continue;
+      screen.emplace_back(x, y);
+      camera.emplace_back(c->x(), c->y());
+    }
+  }
+  const cv::Mat h = cv::findHomography(screen, camera, 0);
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) {
+    rows.push_back({h.at<double>(r, 0), h.at<double>(r, 1), h.at<double>(r, 2)});
+  }
+  return rows;
+}
+
+std::string Name(std::size_t i) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu", i);
+  return name;
+}
+
+// Runs the open loop of kPoses approach poses on a fake-GigE bench with `display` and checks
+// every sample against the direct renders. `skip_reason` is set when the display cannot be
+// opened (and that is allowed).
+void RunAndCheck(const nlohmann::json& display,
+                 const char* address,
+                 const std::string& name,
+                 std::string& skip_reason) {
+  testing::TempDir dir(name);
+  RenderJob job = testing::ApproachJob(kCameraPx, kPoses);
+  job.scene.camera = CameraModel::FromFocalLength(kCameraPx, kCameraPx, 50.7e-3, 48e-6);
+  const SyntheticOpticsOptions probe = ParseSyntheticOptics(OpticsJson(1e-3).dump(), "optics");
+  const double exposure_s = ExposureForWhite(probe, 235.0);
+  std::ofstream(dir / "optics.json") << OpticsJson(exposure_s).dump(2);
+  std::ofstream(dir / "scene.json") << SceneToJson(job.scene).dump(2);
+  std::ofstream(dir / "body.json") << BodyToJson(job.bodies[0]).dump(2);
+  std::ofstream(dir / "trajectory.csv") << TrajectoryCsv(job.geometry);
+  const nlohmann::json bench_json = {
+      {"scene", {{"scene", "scene.json"}, {"bodies", {"body.json"}}}},
+      {"display", display},
+      {"camera",
+       {{"type", "fake-gige"},
+        {"optics", "optics.json"},
+        {"address", address},
+        {"exposure_s", exposure_s},
+        {"pixel_format", "Mono8"}}},
+      {"calibration", {{"camera_from_screen", CameraFromScreen(probe)}}},
+      {"output", {{"bit_depth", 8}}}};
+  std::ofstream(dir / "bench.json") << bench_json.dump(2);
+
+  job.geometry = LoadTrajectoryCsv((dir / "trajectory.csv").string(), 1);
+  JobRunOptions reference;
+  reference.output_dir = (dir / "reference").string();
+  reference.progress = false;
+  RunRenderJob(job, reference);
+
+  const BenchConfig config = LoadBenchConfig((dir / "bench.json").string());
+  std::optional<Bench> bench;
+  try {
+    bench.emplace(BuildBench(config, LoadBenchScene(config)));
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    if (what.find("display") != std::string::npos &&
+        std::getenv("CELESTIM_REQUIRE_DISPLAY") == nullptr && display["type"] == "glfw") {
+      skip_reason = "no usable display: " + what;
+      return;
+    }
+    FAIL() << what;
+  }
+  EXPECT_NE(bench->Describe().find(std::string("aravis:") + address), std::string::npos)
+      << bench->Describe();
+  OpenLoopOptions options;
+  options.output_dir = (dir / "dataset").string();
+  options.progress = false;
+  const OpenLoopResult result = RunOpenLoop(*bench, job, options);
+  std::printf("%s", result.table.c_str());
+  EXPECT_EQ(result.written, kPoses);
+  EXPECT_EQ(result.dropped, 0u);
+  EXPECT_EQ(result.timing["mismatched"], 0);
+  double worst_ssim = 1;
+  for (std::size_t i = 0; i < kPoses; ++i) {
+    const std::string sample = options.output_dir + "/samples/" + Name(i);
+    EXPECT_EQ(ParseJsonFile(sample + "/l1.json"),
+              ParseJsonFile(reference.output_dir + "/l1/" + Name(i) + ".json"));
+    EXPECT_EQ(ParseJsonFile(sample + "/transform.json")["bench"]["marker"]["frame_id"], i);
+    const cv::Mat image = ReadImage(sample + "/image.png");
+    const cv::Mat expected = ReadImage(reference.output_dir + "/img/" + Name(i) + ".png");
+    ASSERT_EQ(image.size(), expected.size());
+    const double ssim = Ssim(ToUnitRange(image), ToUnitRange(expected));
+    worst_ssim = std::min(worst_ssim, ssim);
+    EXPECT_GE(ssim, 0.95) << "sample " << i;
+  }
+  std::printf("SSIM vs direct render over %zu samples (%s display + fake GigE): worst %.4f\n",
+              kPoses,
+              display["type"].get<std::string>().c_str(),
+              worst_ssim);
+  if (const char* keep = std::getenv("CELESTIM_HIL_KEEP")) {
+    cv::Mat mosaic;
+    cv::hconcat(ReadImage(reference.output_dir + "/img/" + Name(kPoses / 2) + ".png"),
+                ReadImage(options.output_dir + "/samples/" + Name(kPoses / 2) + "/image.png"),
+                mosaic);
+    WritePng(std::string(keep) + "-" + name + ".png", mosaic);
+  }
+}
+
+const nlohmann::json kMarkers = {{"corner", "top_left"}, {"cell_px", 6}, {"margin_px", 24}};
+
+TEST(FakeGigeBench, GlfwDisplayUnderXvfbThroughAravisMatchesDirectRenders) {
+  const char* const kAddress = "127.0.0.41";
+  CELESTIM_REQUIRE_LOOPBACK_ADDRESS(kAddress);
+  if (std::getenv("DISPLAY") == nullptr) {
+    if (std::getenv("CELESTIM_REQUIRE_DISPLAY") != nullptr) {
+      FAIL() << "CELESTIM_REQUIRE_DISPLAY set but DISPLAY is not";
+    }
+    GTEST_SKIP() << "no DISPLAY (run under scripts/with-display)";
+  }
+  std::string skip_reason;
+  RunAndCheck({{"type", "glfw"},
+               {"fullscreen", false},
+               {"window_size_px", {kScreenPx, kScreenPx}},
+               {"frame_markers", kMarkers}},
+              kAddress,
+              "fake-gige-glfw",
+              skip_reason);
+  if (!skip_reason.empty()) GTEST_SKIP() << skip_reason;
+}
+
+// The same through the mock display: the fake GigE Vision path without an X server.
+TEST(FakeGigeBench, MockDisplayThroughAravisMatchesDirectRenders) {
+  const char* const kAddress = "127.0.0.42";
+  CELESTIM_REQUIRE_LOOPBACK_ADDRESS(kAddress);
+  std::string skip_reason;
+  RunAndCheck(
+      {{"type", "mock"}, {"frame_markers", kMarkers}}, kAddress, "fake-gige-mock", skip_reason);
+}
+
+}  // namespace
+}  // namespace celestim

@@ -1,0 +1,308 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+//
+// Open-loop runs on the noise-only bench and on the mock display seen by the screen camera:
+// every sample complete, images and labels equal to render/'s own job runner (an independent
+// path through the renderer), resumption without duplicates, frame markers verified, retries
+// counted, bad input named.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgproc.hpp>
+
+#include "core/errors.h"
+#include "core/image_io.h"
+#include "core/json_reader.h"
+#include "display/frame_marker.h"
+#include "hil/open_loop.h"
+#include "hil_test_scene.h"
+#include "render/job_runner.h"
+
+namespace celestim {
+namespace {
+namespace fs = std::filesystem;
+using testing::ApproachJob;
+using testing::TempDir;
+
+// Reference renders through render/job_runner (img/NNNNNN.png, l1/NNNNNN.json).
+std::string RenderReference(const RenderJob& job, const TempDir& dir) {
+  JobRunOptions options;
+  options.output_dir = (dir / "reference").string();
+  options.progress = false;
+  RunRenderJob(job, options);
+  return options.output_dir;
+}
+
+std::string Name(std::size_t i) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu", i);
+  return name;
+}
+
+std::size_t CountSamples(const std::string& dataset) {
+  std::size_t n = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(dataset) / "samples")) {
+    n += entry.is_directory();
+  }
+  return n;
+}
+
+void ExpectComplete(const std::string& sample_dir) {
+  for (const char* f : {"image.png", "l1.json", "transform.json"}) {
+    EXPECT_TRUE(fs::exists(fs::path(sample_dir) / f)) << sample_dir << "/" << f;
+  }
+}
+
+TEST(OpenLoop, NoiseOnlyBenchMatchesDirectRendersAndResumes) {
+  TempDir dir("noise-only");
+  const RenderJob job = ApproachJob(96, 12);
+  const std::string reference = RenderReference(job, dir);
+  BenchConfig config;  // no display: the noise-only path, and no noise block: the render as is
+  Bench bench = BuildBench(config, job);
+  OpenLoopOptions options;
+  options.output_dir = (dir / "dataset").string();
+  options.progress = false;
+  options.max_new_samples = 5;
+  OpenLoopResult first = RunOpenLoop(bench, job, options);
+  EXPECT_EQ(first.written, 5u);
+  EXPECT_EQ(CountSamples(options.output_dir), 5u);
+  options.max_new_samples = 0;
+  OpenLoopResult second = RunOpenLoop(bench, job, options);
+  EXPECT_EQ(second.skipped, 5u);
+  EXPECT_EQ(second.written, 7u);
+  EXPECT_EQ(CountSamples(options.output_dir), 12u);
+  for (std::size_t i = 0; i < job.geometry.samples.size(); ++i) {
+    const std::string sample = options.output_dir + "/samples/" + Name(i);
+    ExpectComplete(sample);
+    const cv::Mat image = ReadImage(sample + "/image.png");
+    const cv::Mat expected = ReadImage(reference + "/img/" + Name(i) + ".png");
+    EXPECT_EQ(cv::norm(image, expected, cv::NORM_INF), 0.0) << "sample " << i;
+    EXPECT_EQ(ParseJsonFile(sample + "/l1.json"),
+              ParseJsonFile(reference + "/l1/" + Name(i) + ".json"))
+        << "sample " << i;
+    const nlohmann::json transform = ParseJsonFile(sample + "/transform.json");
+    EXPECT_EQ(transform["image_from_rendered"], nlohmann::json({{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}));
+    EXPECT_EQ(transform["sample"], i);
+  }
+  EXPECT_TRUE(fs::is_empty(fs::path(options.output_dir) / ".partial"));
+  const nlohmann::json timing = ParseJsonFile(options.output_dir + "/timing.json");
+  EXPECT_EQ(timing["frames"], 7);
+  EXPECT_EQ(timing["stages"]["render"]["count"], 7);
+  EXPECT_GT(timing["end_to_end_hz"].get<double>(), 0.0);
+  // Another trajectory into the same dataset is refused.
+  RenderJob other = ApproachJob(96, 13);
+  EXPECT_THROW(RunOpenLoop(bench, other, options), InputError);
+}
+
+TEST(OpenLoop, NoiseModelIsAppliedAndReproducible) {
+  TempDir dir("noise");
+  const RenderJob job = ApproachJob(64, 3);
+  const nlohmann::json noise = {
+      {"generic_noise", {{"type", "gaussian"}, {"mean", 0.0}, {"variance", 0.0025}}}};
+  const fs::path noise_file = dir / "noise.json";
+  std::ofstream(noise_file) << noise.dump();
+  BenchConfig config = ParseBenchConfig({{"noise", noise_file.filename().string()}, {"seed", 5}},
+                                        (dir / "bench.json").string());
+  for (const char* name : {"a", "b"}) {
+    Bench bench = BuildBench(config, job);
+    OpenLoopOptions options;
+    options.output_dir = (dir / name).string();
+    options.progress = false;
+    options.labels = false;
+    RunOpenLoop(bench, job, options);
+    EXPECT_FALSE(fs::exists(options.output_dir + "/samples/000000/l1.json"));
+  }
+  const std::string reference = RenderReference(job, dir);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const cv::Mat a = ReadImage((dir / "a").string() + "/samples/" + Name(i) + "/image.png");
+    const cv::Mat b = ReadImage((dir / "b").string() + "/samples/" + Name(i) + "/image.png");
+    const cv::Mat clean = ReadImage(reference + "/img/" + Name(i) + ".png");
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);  // same seed, same noise
+    cv::Mat difference;
+    cv::absdiff(a, clean, difference);
+    // σ = 0.05 of full scale ≈ 12.75 DN: the rms difference is near it (clipping lowers it).
+    const double rms = std::sqrt(cv::mean(difference.mul(difference))[0]);
+    EXPECT_GT(rms, 6.0);
+    EXPECT_LT(rms, 14.0);
+  }
+}
+
+nlohmann::json ScreenBenchJson(int screen_px) {
+  return {{"display",
+           {{"type", "mock"},
+            {"width_px", screen_px},
+            {"height_px", screen_px},
+            {"frame_markers", {{"corner", "top_left"}, {"cell_px", 3}}}}},
+          {"camera", {{"type", "screen"}}}};
+}
+
+TEST(OpenLoop, MockDisplayThroughScreenCameraIsVerifiedFrameByFrame) {
+  TempDir dir("screen");
+  const RenderJob job = ApproachJob(128, 6);
+  const std::string reference = RenderReference(job, dir);
+  // A 160² screen: the 128² render is centred at (16, 16); the marker (42 × 30 px) sits in the
+  // top-left corner and overlaps the image's corner by 26 × 14 px.
+  const BenchConfig config = ParseBenchConfig(ScreenBenchJson(160), (dir / "bench.json").string());
+  Bench bench = BuildBench(config, job);
+  OpenLoopOptions options;
+  options.output_dir = (dir / "dataset").string();
+  options.progress = false;
+  const OpenLoopResult result = RunOpenLoop(bench, job, options);
+  EXPECT_EQ(result.written, 6u);
+  EXPECT_EQ(result.dropped, 0u);
+  EXPECT_EQ(result.timing["mismatched"], 0);
+  for (std::size_t i = 0; i < 6; ++i) {
+    const std::string sample = options.output_dir + "/samples/" + Name(i);
+    const nlohmann::json transform = ParseJsonFile(sample + "/transform.json");
+    EXPECT_EQ(transform["bench"]["marker"]["frame_id"], i);
+    // Rendered pixel (c, r) lands at screen (c + 16, r + 16).
+    EXPECT_EQ(transform["image_from_rendered"][0][2], 16.0);
+    const cv::Mat image = ReadImage(sample + "/image.png");
+    ASSERT_EQ(image.size(), cv::Size(160, 160));
+    const cv::Mat expected = ReadImage(reference + "/img/" + Name(i) + ".png");
+    cv::Mat shown = image(cv::Rect(16, 16, 128, 128)).clone();
+    cv::Mat expected_outside_marker = expected.clone();
+    shown(cv::Rect(0, 0, 26, 14)).setTo(0);
+    expected_outside_marker(cv::Rect(0, 0, 26, 14)).setTo(0);
+    EXPECT_EQ(cv::norm(shown, expected_outside_marker, cv::NORM_INF), 0.0) << "sample " << i;
+  }
+  const nlohmann::json timing = ParseJsonFile(options.output_dir + "/timing.json");
+  for (const char* stage : {"render", "warp", "present", "grab", "verify", "save", "end_to_end"}) {
+    EXPECT_EQ(timing["stages"][stage]["count"], 6) << stage;
+  }
+}
+
+// A camera that always delivers the previous frame first (a free-running camera's stale
+// buffer), to exercise the mismatch → grab again policy.
+class LaggingCamera final : public Camera {
+ public:
+  explicit LaggingCamera(std::unique_ptr<Camera> inner) : inner_(std::move(inner)) {}
+  CameraInfo info() const override { return inner_->info(); }
+  AppliedCameraSettings Configure(const CameraSettings& s) override { return inner_->Configure(s); }
+  AppliedCameraSettings applied() const override { return inner_->applied(); }
+  std::vector<CameraFeature> Features() const override { return {}; }
+  void Start() override { inner_->Start(); }
+  void Stop() override { inner_->Stop(); }
+  bool streaming() const override { return inner_->streaming(); }
+  void SoftwareTrigger() override {}
+  // After the screen changes, the first grab is the frame before the change.
+  Frame Grab(double timeout_s) override {
+    Frame now = inner_->Grab(timeout_s);
+    if (!last_.image.empty() && !served_stale_ &&
+        cv::norm(now.image, last_.image, cv::NORM_INF) != 0) {
+      served_stale_ = true;
+      return last_;
+    }
+    served_stale_ = false;
+    last_ = now;
+    return now;
+  }
+  StreamStatistics statistics() const override { return {}; }
+
+ private:
+  std::unique_ptr<Camera> inner_;
+  Frame last_;
+  bool served_stale_ = false;
+};
+
+TEST(OpenLoop, StaleFramesAreDetectedAndRetried) {
+  MockDisplayOptions screen;
+  screen.width_px = screen.height_px = 96;
+  screen.presentation.markers.enabled = true;
+  screen.presentation.markers.cell_px = 3;
+  auto display = std::make_unique<MockDisplay>(screen);
+  auto camera = std::make_unique<LaggingCamera>(MakeScreenCamera(*display));
+  auto warp = MakePlacementWarp({96, 96}, *display, cv::Matx33d::eye());
+  RetryPolicy policy;
+  auto path =
+      MakeDisplayCameraPath(std::move(display), std::move(camera), std::move(warp), policy, false);
+  RenderedImage rendered;
+  rendered.image = cv::Mat(96, 96, CV_8UC1, cv::Scalar(40));
+  FrameCounters counters;
+  for (std::uint32_t id = 10; id < 14; ++id) {
+    const AcquiredImage acquired = path->Acquire(rendered, id, 8, counters);
+    EXPECT_EQ(acquired.frame_id, id);
+    EXPECT_EQ(acquired.record["marker"]["frame_id"], id);
+  }
+  EXPECT_GE(counters.mismatched, 3u);  // every frame after the first saw a stale grab first
+  // A policy of one grab per show, one show: the stale frame drops it.
+  policy.grabs_per_show = 1;
+  policy.shows = 1;
+  MockDisplayOptions screen2 = screen;
+  auto display2 = std::make_unique<MockDisplay>(screen2);
+  auto camera2 = std::make_unique<LaggingCamera>(MakeScreenCamera(*display2));
+  auto warp2 = MakePlacementWarp({96, 96}, *display2, cv::Matx33d::eye());
+  auto strict = MakeDisplayCameraPath(
+      std::move(display2), std::move(camera2), std::move(warp2), policy, false);
+  strict->Acquire(rendered, 1, 8, counters);
+  EXPECT_THROW(strict->Acquire(rendered, 2, 8, counters), FrameDropped);
+}
+
+TEST(OpenLoop, TrajectoryCsvRoundTripsAndErrorsNameTheLine) {
+  TempDir dir("csv");
+  const RenderJob job = ApproachJob(32, 4);
+  const fs::path csv = dir / "trajectory.csv";
+  std::ofstream(csv) << "# approach\n" << TrajectoryCsv(job.geometry);
+  const GeometryDesc back = LoadTrajectoryCsv(csv.string(), 1);
+  ASSERT_EQ(back.samples.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(back.samples[i].camera.position_m, job.geometry.samples[i].camera.position_m);
+    EXPECT_NEAR(back.samples[i].camera.orientation.angularDistance(
+                    job.geometry.samples[i].camera.orientation),
+                0.0,
+                1e-12);
+  }
+  std::ofstream(csv) << "camera_x_m,camera_y_m\n1,2\n";
+  try {
+    LoadTrajectoryCsv(csv.string(), 1);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera_z_m"), std::string::npos) << e.what();
+  }
+  std::string text = TrajectoryCsv(job.geometry);
+  text.replace(text.find('\n') + 1, 1, "x");
+  std::ofstream(csv) << text;
+  try {
+    LoadTrajectoryCsv(csv.string(), 1);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(":2: column 'camera_x_m'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(BenchConfigTest, ErrorsNameFieldAndValue) {
+  const auto message = [](const nlohmann::json& json) {
+    try {
+      ParseBenchConfig(json, "bench.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message({{"display", {{"type", "crt"}}}}).find("/display/type"), std::string::npos);
+  EXPECT_NE(message({{"display", {{"type", "mock"}}}}).find("camera"), std::string::npos);
+  EXPECT_NE(
+      message({{"display", {{"type", "mock"}}}, {"camera", {{"type", "mock"}}}}).find("optics"),
+      std::string::npos);
+  EXPECT_NE(message({{"output", {{"bit_depth", 12}}}}).find("/output/bit_depth"),
+            std::string::npos);
+  EXPECT_NE(message({{"verification", {{"shows", 0}}}}).find("/verification/shows"),
+            std::string::npos);
+  EXPECT_NE(message({{"pipline_depth", 2}}).find("pipline_depth"), std::string::npos);
+  const nlohmann::json fake_on_lan = {
+      {"display", {{"type", "mock"}}},
+      {"camera", {{"type", "fake-gige"}, {"optics", "o.json"}, {"address", "192.168.1.7"}}}};
+  EXPECT_NE(message(fake_on_lan).find("/camera/address"), std::string::npos);
+  const nlohmann::json address_for_mock = {
+      {"display", {{"type", "mock"}}},
+      {"camera", {{"type", "mock"}, {"optics", "o.json"}, {"address", "127.0.0.2"}}}};
+  EXPECT_NE(message(address_for_mock).find("/camera/address"), std::string::npos);
+  EXPECT_NE(message({{"display", {{"type", "glfw"}}}, {"camera", {{"type", "fake-gige"}}}})
+                .find("/camera/optics"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace celestim
