@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -150,33 +152,43 @@ TEST_P(FakeGigeGrab, EveryCompleteFrameIsWhatTheFakeServedForItsId) {
       static_cast<unsigned long long>(statistics.missing_packets));
 }
 
-// 500 frames at 1024^2 as the acceptance asks; at 2048^2 fewer (each frame is 4 or 8 MB through
-// loopback and both sides run on the test machine's cores), to keep the suite fast.
-INSTANTIATE_TEST_SUITE_P(
-    Loopback,
-    FakeGigeGrab,
-    ::testing::Values(
-        GrabCase{"Mono8_1024",
-                 PixelFormat::kMono8,
-                 cv::Rect(512, 256, 1024, 1024),
-                 500,
-                 200.0,
-                 "127.0.0.11"},
-        GrabCase{"Mono16_1024",
-                 PixelFormat::kMono16,
-                 cv::Rect(300, 700, 1024, 1024),
-                 500,
-                 125.0,
-                 "127.0.0.12"},
-        GrabCase{
-            "Mono8_2048", PixelFormat::kMono8, cv::Rect(0, 0, 2048, 2048), 20, 50.0, "127.0.0.13"},
-        GrabCase{"Mono16_2048",
-                 PixelFormat::kMono16,
-                 cv::Rect(0, 0, 2048, 2048),
-                 20,
-                 25.0,
-                 "127.0.0.14"}),
-    [](const ::testing::TestParamInfo<GrabCase>& info) { return std::string(info.param.name); });
+// 500 frames at 1024^2; at 2048^2 fewer by default (each frame is 4 or 8 MB through loopback and
+// both sides run on the test machine's cores), to keep the suite fast.
+// CELESTIM_GIGE_2048_FRAMES=500 runs the full count there too.
+int Frames2048() {
+  const char* value = std::getenv("CELESTIM_GIGE_2048_FRAMES");
+  return value != nullptr && std::atoi(value) > 0 ? std::atoi(value) : 20;
+}
+
+INSTANTIATE_TEST_SUITE_P(Loopback,
+                         FakeGigeGrab,
+                         ::testing::Values(GrabCase{"Mono8_1024",
+                                                    PixelFormat::kMono8,
+                                                    cv::Rect(512, 256, 1024, 1024),
+                                                    500,
+                                                    200.0,
+                                                    "127.0.0.11"},
+                                           GrabCase{"Mono16_1024",
+                                                    PixelFormat::kMono16,
+                                                    cv::Rect(300, 700, 1024, 1024),
+                                                    500,
+                                                    125.0,
+                                                    "127.0.0.12"},
+                                           GrabCase{"Mono8_2048",
+                                                    PixelFormat::kMono8,
+                                                    cv::Rect(0, 0, 2048, 2048),
+                                                    Frames2048(),
+                                                    50.0,
+                                                    "127.0.0.13"},
+                                           GrabCase{"Mono16_2048",
+                                                    PixelFormat::kMono16,
+                                                    cv::Rect(0, 0, 2048, 2048),
+                                                    Frames2048(),
+                                                    25.0,
+                                                    "127.0.0.14"}),
+                         [](const ::testing::TestParamInfo<GrabCase>& info) {
+                           return std::string(info.param.name);
+                         });
 
 class FakeGige : public ::testing::Test {
  protected:
