@@ -12,27 +12,14 @@
 #include <sstream>
 #include <string>
 
+#include "cli_support.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;
-};
-
-RunResult RunCelestim(const std::string& arguments, const fs::path& log) {
-  const std::string command =
-      std::string(CELESTIM_BINARY) + " --no-progress " + arguments + " >" + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  RunResult result;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  result.output = text.str();
-  return result;
-}
+using celestim::cli_test::CliTest;
+using celestim::cli_test::RunResult;
 
 // TinyV3RSE's geometry at a third of its resolution.
 std::string BenchJson(double tilt_x_deg, int camera_px) {
@@ -51,27 +38,15 @@ std::string BenchJson(double tilt_x_deg, int camera_px) {
 })";
 }
 
-class CalibrateCli : public ::testing::Test {
+class CalibrateCli : public CliTest {
  protected:
   void SetUp() override {
-    // One folder per test: ctest runs the tests of this suite in parallel processes.
-    dir_ = fs::temp_directory_path() /
-           ("celestim_calibrate_cli_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    CliTest::SetUp();
     Write("bench.json", BenchJson(0.3, 341));
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  void Write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-  }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  RunResult Run(const std::string& arguments) { return RunCelestim(arguments, dir_ / "log.txt"); }
   std::string Mock(const std::string& bench = "bench.json") const {
     return " --display mock --camera mock --optics " + Path(bench);
   }
-  fs::path dir_;
 };
 
 TEST_F(CalibrateCli, CalibratesChecksAndRefuses) {

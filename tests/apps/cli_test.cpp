@@ -16,48 +16,16 @@
 #include <sstream>
 #include <string>
 
+#include "cli_support.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;  // standard output and standard error
-};
+using celestim::cli_test::RunCelestim;
+using celestim::cli_test::RunResult;
 
-// `prefix` goes before the command (e.g. "env -u DISPLAY ").
-RunResult RunCelestim(const std::string& arguments,
-                      const fs::path& log,
-                      const std::string& prefix = "") {
-  const std::string command = prefix + std::string(CELESTIM_BINARY) + " --no-progress " +
-                              arguments + " >" + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  RunResult result;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  result.output = text.str();
-  return result;
-}
-
-class CelestimCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("celestim_cli_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  void Write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-  }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  RunResult Run(const std::string& arguments) { return RunCelestim(arguments, dir_ / "log.txt"); }
-  fs::path dir_;
-};
+class CelestimCli : public celestim::cli_test::CliTest {};
 
 TEST_F(CelestimCli, DemoWritesALitBody) {
   const RunResult run = Run("demo -o " + Path("demo"));

@@ -11,24 +11,19 @@
 #include <sstream>
 #include <string>
 
+#include "cli_support.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-struct CliResult {
-  int exit_code = -1;
-  std::string output;
-};
+using CliResult = celestim::cli_test::RunResult;
 
-class DatasetCli : public ::testing::Test {
+class DatasetCli : public celestim::cli_test::CliTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("celestim_dataset_cli_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    CliTest::SetUp();
     std::ofstream(dir_ / "ds.json") << R"({
       "samples": 6, "seed": 3,
       "scene": {"camera": {"resolution_px": [32, 32], "fov_deg": 20},
@@ -39,24 +34,6 @@ class DatasetCli : public ::testing::Test {
       "labels": ["mask_lit", "l1"]
     })";
   }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  CliResult Run(const std::string& arguments) {
-    const fs::path log = dir_ / "log.txt";
-    const std::string command = std::string(CELESTIM_BINARY) + " --no-progress " + arguments +
-                                " >" + log.string() + " 2>&1";
-    const int status = std::system(command.c_str());
-    CliResult result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream in(log);
-    std::stringstream text;
-    text << in.rdbuf();
-    result.output = text.str();
-    return result;
-  }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-
-  fs::path dir_;
 };
 
 TEST_F(DatasetCli, ShardsThenMergeThenVerify) {

@@ -16,43 +16,14 @@
 #include <sstream>
 #include <thread>
 
+#include "cli_support.h"
+
 namespace {
 namespace fs = std::filesystem;
 
-struct HilRun {
-  int exit_code = -1;
-  std::string output;
-};
+using HilRun = celestim::cli_test::RunResult;
 
-class HilCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("celestim_hil_cli_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  void Write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-  }
-  HilRun Run(const std::string& arguments) {
-    const std::string log = Path("log.txt");
-    const std::string command =
-        std::string(CELESTIM_BINARY) + " --no-progress " + arguments + " >" + log + " 2>&1";
-    const int status = std::system(command.c_str());
-    HilRun result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream in(log);
-    std::stringstream text;
-    text << in.rdbuf();
-    result.output = text.str();
-    return result;
-  }
-  fs::path dir_;
-};
+class HilCli : public celestim::cli_test::CliTest {};
 
 // Two poses of the demo scene (body at the origin, camera 3 km away on −X).
 const char* kTrajectory =

@@ -15,44 +15,20 @@
 #define CELESTIM_SHARED_DIR ""
 #endif
 
+#include "cli_support.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct MissionRun {
-  int exit_code = -1;
-  std::string output;
-};
+using MissionRun = celestim::cli_test::RunResult;
 
-MissionRun RunMission(const std::string& arguments, const fs::path& log) {
-  const std::string command = std::string(CELESTIM_BINARY) + " --no-progress -j 2 " + arguments +
-                              " >" + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  MissionRun run;
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  run.output = text.str();
-  return run;
-}
-
-class MissionCli : public ::testing::Test {
+class MissionCli : public celestim::cli_test::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("celestim_mission_cli_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  MissionRun Run(const std::string& arguments) { return RunMission(arguments, dir_ / "log.txt"); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  MissionRun Run(const std::string& arguments) const { return CliTest::Run("-j 2 " + arguments); }
   static std::string Data(const std::string& relative) {
     return std::string(CELESTIM_SHARED_DIR) + "/data/" + relative;
   }
-  fs::path dir_;
 };
 
 TEST_F(MissionCli, ImportWritesSceneFilesWithTheDerivedGeometry) {

@@ -16,27 +16,13 @@
 #include <sstream>
 #include <string>
 
+#include "cli_support.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;
-};
-
-RunResult RunCelestim(const std::string& arguments, const fs::path& log) {
-  const std::string command =
-      std::string(CELESTIM_BINARY) + " --no-progress " + arguments + " >" + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  RunResult result;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  result.output = text.str();
-  return result;
-}
+using celestim::cli_test::RunResult;
 
 std::string ReadFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -45,20 +31,7 @@ std::string ReadFile(const fs::path& path) {
   return text.str();
 }
 
-class ModelCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("celestim_model_cli_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  RunResult Run(const std::string& arguments) { return RunCelestim(arguments, dir_ / "log.txt"); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+class ModelCli : public celestim::cli_test::CliTest {};
 
 TEST_F(ModelCli, ExamplesWriteSurfaceBouldersCratersAndPreviews) {
   for (const std::string example : {"rubble", "comet"}) {
