@@ -23,6 +23,7 @@ struct MissionArgs {
   int top_m = 10;
   int top_l = 5;
   int bin_factor = 1;
+  double margin_fraction = 0.1;
 };
 
 double ShapeScale(const std::string& unit) {
@@ -73,6 +74,7 @@ int RunReproduce(const MissionArgs& args, const CommonOptions& common) {
   options.validation.top_m = args.top_m;
   options.validation.top_l = args.top_l;
   options.bin_factor = args.bin_factor;
+  options.margin_fraction = args.margin_fraction;
   options.num_threads = common.threads;
   options.progress = !common.no_progress && !common.quiet;
   const ReproduceResult result = Reproduce(args.image, options, args.output_dir);
@@ -119,6 +121,12 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
   reproduce->add_option("--bin",
                         reproduce_args->bin_factor,
                         "Compare at 1/N resolution (1: the frame's own, as the paper)");
+  reproduce
+      ->add_option("--margin",
+                   reproduce_args->margin_fraction,
+                   "Fraction of each side cut from the templates before NCC; the largest "
+                   "offset the match can find (default 0.1)")
+      ->check(CLI::Range(0.0, 0.4));
   reproduce->add_option("-o,--output", reproduce_args->output_dir, "Output folder")->required();
   table.Add(reproduce, [reproduce_args, &common] { return RunReproduce(*reproduce_args, common); });
 }

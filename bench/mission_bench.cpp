@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mission/reproduce.h"
@@ -35,12 +36,20 @@ double Seconds(std::chrono::steady_clock::time_point start) {
 
 void ReproduceTable(const std::string& data) {
   std::printf(
-      "| frame | bin | templates | renders | import s | renders s | validation s | total s "
-      "| best model | SSIM | NCC peak | NCC offset px |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "| frame | bin | margin | templates | renders | import s | renders s | validation s | "
+      "total s | best model | SSIM | NCC peak | NCC offset px | search limit px |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  // The default margin (0.1) and a wider search (0.25): an offset that moves with the margin was
+  // the search's limit, not a measurement.
   for (const char* frame : {"20200303T213031S138_ncm", "20201020T214241S004_nft"}) {
-    for (int bin : {1, 4, 8}) {
+    for (const auto& [bin, margin] : {std::pair{1, 0.1},
+                                      std::pair{4, 0.1},
+                                      std::pair{8, 0.1},
+                                      std::pair{1, 0.25},
+                                      std::pair{4, 0.25},
+                                      std::pair{8, 0.25}}) {
       ReproduceOptions options;
+      options.margin_fraction = margin;
       options.import.shape_file = data + "/bennu/bennu-osiris2019.ply";
       options.bin_factor = bin;
       options.progress = false;
@@ -49,10 +58,11 @@ void ReproduceTable(const std::string& data) {
           Reproduce(data + "/bennu/tagcams/" + frame + "_L0-reduced.cub", options, "");
       const double total = Seconds(start);
       std::printf(
-          "| %s | %d | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %s | %.3f | %.3f | "
-          "(%+.2f, %+.2f) |\n",
+          "| %s | %d | %.2f | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %s | %.3f | %.3f | "
+          "(%+.2f, %+.2f) | ±%.0f, ±%.0f%s |\n",
           frame,
           bin,
+          margin,
           r.num_templates,
           r.num_renders,
           r.import_seconds,
@@ -63,7 +73,10 @@ void ReproduceTable(const std::string& data) {
           r.best.ssim,
           r.best.ncc_peak,
           r.best.offset_x_px,
-          r.best.offset_y_px);
+          r.best.offset_y_px,
+          r.best.search_limit_x_px,
+          r.best.search_limit_y_px,
+          r.best.offset_at_search_limit ? " (match on the limit)" : "");
       std::fflush(stdout);
     }
   }

@@ -116,6 +116,16 @@ cv::Mat FullFrameMosaic(const cv::Mat& real_unit,
   return eight;
 }
 
+// The match's top-left can range over [0, real − crop] on each axis; the best match at either
+// end of an axis (with room to slide on it) is the search range's limit, not an NCC peak.
+bool MatchOnSearchEdge(const TemplateScore& score, const cv::Size& real_size) {
+  const int max_x = real_size.width - score.real_crop.width;
+  const int max_y = real_size.height - score.real_crop.height;
+  const bool edge_x = max_x > 0 && (score.real_crop.x <= 0 || score.real_crop.x >= max_x);
+  const bool edge_y = max_y > 0 && (score.real_crop.y <= 0 || score.real_crop.y >= max_y);
+  return edge_x || edge_y;
+}
+
 }  // namespace
 
 std::vector<ReflectanceDesc> ReproduceOptions::DefaultSweepModels() {
@@ -137,7 +147,7 @@ std::string PaperRow::Markdown() const {
   std::snprintf(text,
                 sizeof text,
                 "| %s | %s | %s | %.3g | %.4g | %.2f, %.0e, %.1f, %.2f | %.3f | %.3g | %.3f | "
-                "(%+.2f, %+.2f) | %d |\n",
+                "(%+.2f, %+.2f)%s | %d |\n",
                 body.c_str(),
                 image.c_str(),
                 model.c_str(),
@@ -152,6 +162,7 @@ std::string PaperRow::Markdown() const {
                 ncc_peak,
                 offset_x_px,
                 offset_y_px,
+                offset_at_search_limit ? " at the search limit: not aligned" : "",
                 bin_factor);
   return text;
 }
@@ -274,6 +285,9 @@ ReproduceResult Reproduce(const std::string& image_path,
   row.offset_x_px = (score.subpixel_x - (score.template_crop.x + mx)) * options.bin_factor;
   row.offset_y_px = (score.subpixel_y - (score.template_crop.y + my)) * options.bin_factor;
   row.bin_factor = options.bin_factor;
+  row.search_limit_x_px = mx * options.bin_factor;
+  row.search_limit_y_px = my * options.bin_factor;
+  row.offset_at_search_limit = MatchOnSearchEdge(score, compared.size());
 
   if (!output_dir.empty()) {
     const fs::path dir(output_dir);
@@ -296,32 +310,36 @@ ReproduceResult Reproduce(const std::string& image_path,
              FullFrameMosaic(real_unit, synthetic, row.offset_x_px, row.offset_y_px));
     WriteTextAtomically((dir / "row.md").string(), PaperRow::MarkdownHeader() + row.Markdown());
     const DerivedGeometry& d = result.scene.derived;
-    nlohmann::json summary = {{"image", fs::absolute(image_path).string()},
-                              {"body", row.body},
-                              {"model", row.model},
-                              {"albedo", row.albedo},
-                              {"sun_intensity_W_m2", row.sun_intensity_W_m2},
-                              {"noise",
-                               {{"gaussian_mean", row.noise.gaussian_mean},
-                                {"gaussian_variance", row.noise.gaussian_variance},
-                                {"blur_sigma_px", row.noise.blur_sigma_px},
-                                {"brightness_gain", row.noise.brightness_gain}}},
-                              {"ssim", row.ssim},
-                              {"nrmse", row.nrmse},
-                              {"ncc_peak", row.ncc_peak},
-                              {"ncc_offset_px", {row.offset_x_px, row.offset_y_px}},
-                              {"bin_factor", row.bin_factor},
-                              {"templates", result.num_templates},
-                              {"renders", result.num_renders},
-                              {"seconds",
-                               {{"import", result.import_seconds},
-                                {"render", result.render_seconds},
-                                {"validate", result.validate_seconds}}},
-                              {"derived",
-                               {{"range_km", d.range_km},
-                                {"phase_deg", d.phase_deg},
-                                {"sub_spacecraft_lat_deg", d.sub_spacecraft_lat_deg},
-                                {"sub_spacecraft_lon_deg", d.sub_spacecraft_lon_deg}}}};
+    nlohmann::json summary = {
+        {"image", fs::absolute(image_path).string()},
+        {"body", row.body},
+        {"model", row.model},
+        {"albedo", row.albedo},
+        {"sun_intensity_W_m2", row.sun_intensity_W_m2},
+        {"noise",
+         {{"gaussian_mean", row.noise.gaussian_mean},
+          {"gaussian_variance", row.noise.gaussian_variance},
+          {"blur_sigma_px", row.noise.blur_sigma_px},
+          {"brightness_gain", row.noise.brightness_gain}}},
+        {"ssim", row.ssim},
+        {"nrmse", row.nrmse},
+        {"ncc_peak", row.ncc_peak},
+        {"ncc_offset_px", {row.offset_x_px, row.offset_y_px}},
+        {"ncc_search_limit_px", {row.search_limit_x_px, row.search_limit_y_px}},
+        {"ncc_offset_at_search_limit", row.offset_at_search_limit},
+        {"margin_fraction", options.margin_fraction},
+        {"bin_factor", row.bin_factor},
+        {"templates", result.num_templates},
+        {"renders", result.num_renders},
+        {"seconds",
+         {{"import", result.import_seconds},
+          {"render", result.render_seconds},
+          {"validate", result.validate_seconds}}},
+        {"derived",
+         {{"range_km", d.range_km},
+          {"phase_deg", d.phase_deg},
+          {"sub_spacecraft_lat_deg", d.sub_spacecraft_lat_deg},
+          {"sub_spacecraft_lon_deg", d.sub_spacecraft_lon_deg}}}};
     WriteTextAtomically((dir / "summary.json").string(), summary.dump(2) + "\n");
   }
   return result;

@@ -19,7 +19,10 @@
 //
 // Alignment: a frame filled by the surface leaves nothing for NCC to slide over, so templates
 // are cut to their central part (margin_fraction of each side removed) before matching; the
-// offset of the match from the template's own position is the pose error in pixels.
+// offset of the match from the template's own position is the pose error in pixels. The window
+// can slide by at most the margin on each side: a best match on that limit means NCC found no
+// peak inside the search range, so the offset is a bound, not a measurement
+// (PaperRow::offset_at_search_limit), and it must not be read as a pose error.
 
 #include <string>
 #include <vector>
@@ -56,6 +59,11 @@ struct PaperRow {
   double ssim = 0, nrmse = 0;
   double ncc_peak = 0;
   double offset_x_px = 0, offset_y_px = 0;  // real − synthetic position of the match, frame px
+  // Largest offset the search can report on each axis (the margin), frame px.
+  double search_limit_x_px = 0, search_limit_y_px = 0;
+  // The best match sits on the edge of the search range on some axis: no NCC peak was found
+  // inside it, so the offset is not a pose error (the frames did not align).
+  bool offset_at_search_limit = false;
   int bin_factor = 1;
   std::string Markdown() const;  // "| body | image | model | ... |"
   static std::string MarkdownHeader();

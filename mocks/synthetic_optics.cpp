@@ -246,7 +246,23 @@ SyntheticOpticsOptions ParseSyntheticOptics(const std::string& json_text,
 
 SyntheticOptics::SyntheticOptics(const SyntheticOpticsOptions& options) : options_(options) {
   options_.Check();
+  const CameraModel& cam = options_.camera;
+  pixel_rays_.create(cam.height(), cam.width(), CV_64FC3);
+  cv::parallel_for_(cv::Range(0, cam.height()), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      cv::Vec3d* out = pixel_rays_.ptr<cv::Vec3d>(v);
+      for (int u = 0; u < cam.width(); ++u) {
+        const Eigen::Vector3d ray = cam.Unproject({u + 0.5, v + 0.5});
+        out[u] = cv::Vec3d(ray.x(), ray.y(), ray.z());
+      }
+    }
+  });
   SetMount({});
+}
+
+Eigen::Vector3d SyntheticOptics::PixelRay(int u, int v) const {
+  const cv::Vec3d& ray = pixel_rays_.ptr<cv::Vec3d>(v)[u];
+  return {ray[0], ray[1], ray[2]};
 }
 
 void SyntheticOptics::SetMount(const MountAttitude& mount) {
@@ -260,7 +276,7 @@ void SyntheticOptics::SetMount(const MountAttitude& mount) {
     for (int v = rows.start; v < rows.end; ++v) {
       float* out = vignetting_.ptr<float>(v);
       for (int u = 0; u < cam.width(); ++u) {
-        const Eigen::Vector3d d = collimator_from_camera * cam.Unproject({u + 0.5, v + 0.5});
+        const Eigen::Vector3d d = collimator_from_camera * PixelRay(u, v);
         const double cos_theta = d.z() / d.norm();
         out[u] = static_cast<float>(power == 0 ? 1.0 : std::pow(std::max(cos_theta, 0.0), power));
       }
@@ -290,8 +306,13 @@ std::optional<Eigen::Vector2d> SyntheticOptics::ScreenToCamera(
 }
 
 Eigen::Vector2d SyntheticOptics::CameraToScreen(const Eigen::Vector2d& camera_px) const {
-  const Eigen::Vector3d d =
-      CameraFromCollimator().transpose() * options_.camera.Unproject(camera_px);
+  return ScreenFromCameraRay(CameraFromCollimator().transpose(),
+                             options_.camera.Unproject(camera_px));
+}
+
+Eigen::Vector2d SyntheticOptics::ScreenFromCameraRay(const Eigen::Matrix3d& collimator_from_camera,
+                                                     const Eigen::Vector3d& ray) const {
+  const Eigen::Vector3d d = collimator_from_camera * ray;
   const Eigen::Vector2d x_n = UndistortCollimator(options_.collimator, d.head<2>() / d.z());
   const MockDisplayOptions& s = options_.screen;
   const double pitch_mm = s.pixel_pitch_um * 1e-3;
@@ -325,12 +346,14 @@ void SyntheticOptics::PrepareMaps(cv::Size radiance_size, int oversampling) cons
   map_x_.create(cam.height(), cam.width(), CV_32FC1);
   map_y_.create(cam.height(), cam.width(), CV_32FC1);
   const double k = oversampling;
+  const Eigen::Matrix3d collimator_from_camera = CameraFromCollimator().transpose();
   cv::parallel_for_(cv::Range(0, cam.height()), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {
       float* mx = map_x_.ptr<float>(v);
       float* my = map_y_.ptr<float>(v);
       for (int u = 0; u < cam.width(); ++u) {
-        const Eigen::Vector2d s = CameraToScreen({u + 0.5, v + 0.5});
+        // = CameraToScreen({u + 0.5, v + 0.5}), with the cached ray and rotation.
+        const Eigen::Vector2d s = ScreenFromCameraRay(collimator_from_camera, PixelRay(u, v));
         // Sample j covers [j, j + 1) / k screen pixels; its centre is index j for the sampler.
         mx[u] = static_cast<float>(s.x() * k - 0.5);
         my[u] = static_cast<float>(s.y() * k - 0.5);

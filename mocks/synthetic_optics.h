@@ -124,10 +124,16 @@ class SyntheticOptics {
  private:
   void PrepareMaps(cv::Size radiance_size, int oversampling) const;
   Eigen::Matrix3d CameraFromCollimator() const;
+  // Unit ray (camera frame) of the centre of camera pixel (u, v): Unproject iterates on the lens
+  // distortion, so it runs once per camera rather than on every mount change and map.
+  Eigen::Vector3d PixelRay(int u, int v) const;
+  Eigen::Vector2d ScreenFromCameraRay(const Eigen::Matrix3d& collimator_from_camera,
+                                      const Eigen::Vector3d& ray) const;
 
   SyntheticOpticsOptions options_;
   MountAttitude mount_;
   cv::Mat vignetting_;
+  cv::Mat pixel_rays_;  // CV_64FC3, camera size: Unproject of every pixel centre (never changed)
   // Lazily built for the radiance screen last seen.
   mutable cv::Size prepared_size_;
   mutable int prepared_oversampling_ = 0;

@@ -62,11 +62,14 @@ double PoissonByInversion(SampleStream& stream, double mean) {
 
 double PoissonPtrs(SampleStream& stream, double mean) {
   const double sqrt_mean = std::sqrt(mean);
-  const double log_mean = std::log(mean);
   const double b = 0.931 + 2.53 * sqrt_mean;
   const double a = -0.059 + 0.02483 * b;
-  const double log_inv_alpha = std::log(1.1239 + 1.1328 / (b - 3.4));
   const double v_r = 0.9277 - 3.6224 / (b - 2);
+  // The two logarithms of the acceptance test only once it is reached: many draws end at the
+  // squeeze before it (35 % of them at a mean of 10, 67 % at 100, 76 % at 1000).
+  bool have_logs = false;
+  double log_mean = 0;
+  double log_inv_alpha = 0;
   for (;;) {
     const double u = stream.Next() - 0.5;
     const double v = stream.Next();
@@ -74,6 +77,11 @@ double PoissonPtrs(SampleStream& stream, double mean) {
     const double k = std::floor((2 * a / us + b) * u + mean + 0.43);
     if (us >= 0.07 && v <= v_r) return k;
     if (k < 0 || (us < 0.013 && v > us)) continue;
+    if (!have_logs) {
+      have_logs = true;
+      log_mean = std::log(mean);
+      log_inv_alpha = std::log(1.1239 + 1.1328 / (b - 3.4));
+    }
     if (std::log(v) + log_inv_alpha - std::log(a / (us * us) + b) <=
         -mean + k * log_mean - LogFactorial(k)) {
       return k;
@@ -123,6 +131,11 @@ double StandardNormal(SampleStream& stream) {
 double Poisson(SampleStream& stream, double mean) {
   if (!(mean > 0)) return 0;
   return mean < 10 ? PoissonByInversion(stream, mean) : PoissonPtrs(stream, mean);
+}
+
+double PoissonForSensor(SampleStream& stream, double mean) {
+  if (!(mean >= kPoissonNormalThreshold)) return Poisson(stream, mean);
+  return std::max(0.0, std::nearbyint(mean + std::sqrt(mean) * StandardNormal(stream)));
 }
 
 std::uint64_t UniformIndex(SampleStream& stream, std::uint64_t n) {

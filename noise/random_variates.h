@@ -24,6 +24,17 @@ double StandardNormal(SampleStream& stream);
 // a double so that means far beyond the int range (MATLAB scales float images by 1e12) work.
 double Poisson(SampleStream& stream, double mean);
 
+// Means from which PoissonForSensor uses the normal approximation: the Poisson skewness 1/√λ is
+// ≤ 0.032 there and the excess kurtosis 1/λ ≤ 0.001, far below what a sensor's photon-transfer
+// measurement resolves.
+inline constexpr double kPoissonNormalThreshold = 1000.0;
+
+// Poisson(mean) for photon shot noise: exact (Poisson above) below kPoissonNormalThreshold, the
+// rounded normal round(λ + √λ·N(0, 1)) from there (mean λ, variance λ + 1/12, never negative).
+// One normal draw instead of PTRS's two uniforms, three logarithms and a square root: what makes
+// a 1024² sensor frame with bright pixels several times cheaper.
+double PoissonForSensor(SampleStream& stream, double mean);
+
 // Uniform integer in [0, n), n ≥ 1 (53-bit resolution: bias below n / 2^53).
 std::uint64_t UniformIndex(SampleStream& stream, std::uint64_t n);
 

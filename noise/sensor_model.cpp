@@ -131,7 +131,8 @@ cv::Mat SimulateSensorFrame(const cv::Mat& input,
       for (int c = 0; c < input.cols; ++c) {
         double mean_e = std::max(0.0, double(in[c])) * to_electrons;
         if (gain) mean_e *= gain[c];
-        const double charge_e = std::min(Poisson(stream, mean_e + dark_e), options.full_well_e);
+        const double charge_e =
+            std::min(PoissonForSensor(stream, mean_e + dark_e), options.full_well_e);
         double signal_e = charge_e + options.dark_noise_e * StandardNormal(stream);
         if (offset) signal_e += offset[c];
         out[c] =

@@ -79,6 +79,9 @@ TEST_F(MissionCli, ReproduceWritesTheRowAndTheMosaic) {
   const nlohmann::json summary = nlohmann::json::parse(in);
   EXPECT_EQ(summary["templates"].get<int>(), 500);
   EXPECT_GT(summary["ssim"].get<double>(), 0.4);
+  // At bin 8 the default margin (0.1) lets the match slide ±3 binned px: ±24 frame px.
+  EXPECT_DOUBLE_EQ(summary["ncc_search_limit_px"][0].get<double>(), 24.0);
+  EXPECT_FALSE(summary["ncc_offset_at_search_limit"].get<bool>());
 }
 
 TEST_F(MissionCli, BadArgumentsExitWithCodeTwo) {
@@ -90,6 +93,11 @@ TEST_F(MissionCli, BadArgumentsExitWithCodeTwo) {
           " --shape-unit mi -o " + Path("x"));
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_NE(run.output.find("--shape-unit: 'mi'"), std::string::npos) << run.output;
+  const MissionRun margin =
+      Run("mission reproduce " + cube + " --shape " + Data("bennu/bennu-osiris2019.ply") +
+          " --margin 0.6 -o " + Path("x"));
+  EXPECT_NE(margin.exit_code, 0) << margin.output;
+  EXPECT_NE(margin.output.find("--margin"), std::string::npos) << margin.output;
 }
 
 }  // namespace

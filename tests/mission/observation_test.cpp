@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <regex>
 
 #include "core/frames.h"
 #include "mission/reproduce.h"
@@ -155,6 +156,74 @@ TEST(TagcamsGeometry, ReproducesTheLabelsDerivedValues) {
   }
 }
 
+// A card `NAME = value` of the FITS header the cube keeps verbatim (ISIS OriginalLabel blob).
+double OriginalCard(const std::string& bytes, const std::string& name) {
+  std::smatch m;
+  const std::regex card("\\b" + name + "\\s*=\\s*([-+0-9.eE]+)");
+  if (!std::regex_search(bytes, m, card)) throw std::runtime_error("no card " + name);
+  return std::stod(m[1].str());
+}
+
+// The direction of a pixel under the label's own world coordinate system (SPOC's FITS WCS,
+// gnomonic RA---TAN/DEC--TAN, CRVAL at CRPIX, CD in degrees per full-resolution pixel).
+Eigen::Vector3d WcsDirection(const std::string& bytes, double d_sample_px, double d_line_px) {
+  constexpr double kRad = std::numbers::pi / 180.0;
+  const double ra = OriginalCard(bytes, "CRVAL1") * kRad;
+  const double dec = OriginalCard(bytes, "CRVAL2") * kRad;
+  const double xi =
+      (OriginalCard(bytes, "CD1_1") * d_sample_px + OriginalCard(bytes, "CD1_2") * d_line_px) *
+      kRad;
+  const double eta =
+      (OriginalCard(bytes, "CD2_1") * d_sample_px + OriginalCard(bytes, "CD2_2") * d_line_px) *
+      kRad;
+  const Eigen::Vector3d centre(
+      std::cos(dec) * std::cos(ra), std::cos(dec) * std::sin(ra), std::sin(dec));
+  const Eigen::Vector3d east(-std::sin(ra), std::cos(ra), 0);
+  const Eigen::Vector3d north = centre.cross(east);
+  return (centre + xi * east + eta * north).normalized();
+}
+
+// The label carries SPOC's own sky coordinates of the frame (computed by a different pipeline
+// from the same attitude). The imported camera must put them where the label does: same
+// boresight, same roll, same parity (the TRANSY mirror), same scale. For the NFT frame this
+// rules out the camera import (frame, rotation, mirror, focal length) as the cause of its
+// offset against the shape model.
+TEST(TagcamsGeometry, ImportedCameraAgreesWithTheLabelsSkyCoordinates) {
+  for (const TagcamsTruth& truth : kTagcams) {
+    const std::string path = SharedData(std::string("bennu/tagcams/") + truth.file);
+    if (!fs::exists(path)) GTEST_SKIP() << path << " not found (shared data absent)";
+    SCOPED_TRACE(truth.file);
+    const std::string bytes = testing_support::ReadBytes(path);
+    const MissionImage image = ReadMissionImage(path);
+    const Eigen::Matrix3d& camera_from_j2000 = image.metadata.geometry->camera_from_j2000;
+    const CameraIntrinsics& k = *image.metadata.camera;
+    // Full-resolution focal length: the reduced one times the AlphaCube reduction.
+    const double f_full_px = std::sqrt(k.fx_px * k.reduction_x * k.fy_px * k.reduction_y);
+    // Stored-frame pixel offsets from the boresight: +X along samples, lines along −Y
+    // (TRANSY < 0).
+    auto pinhole = [&](const Eigen::Vector3d& j2000, double* sample_px, double* line_px) {
+      const Eigen::Vector3d c = camera_from_j2000 * j2000;
+      *sample_px = f_full_px * c.x() / c.z();
+      *line_px = (k.rows_reversed ? -1.0 : 1.0) * f_full_px * c.y() / c.z();
+    };
+    double ref_sample_px = 0, ref_line_px = 0;
+    pinhole(WcsDirection(bytes, 0, 0), &ref_sample_px, &ref_line_px);
+    // CRVAL is the instrument boresight (+Z).
+    EXPECT_NEAR(std::hypot(ref_sample_px, ref_line_px), 0.0, 1e-3);
+    // 300 full-resolution pixels along each axis and both ways: the label's WCS is linear, and
+    // the step lands within 0.6 px of 300 px (0.1° of roll, 0.2 % of scale); a wrong mirror,
+    // roll or focal length would miss by tens to hundreds of pixels.
+    const double step_px = 300;
+    const double steps[4][2] = {{step_px, 0}, {-step_px, 0}, {0, step_px}, {0, -step_px}};
+    for (const auto& step : steps) {
+      double sample_px = 0, line_px = 0;
+      pinhole(WcsDirection(bytes, step[0], step[1]), &sample_px, &line_px);
+      EXPECT_NEAR(sample_px - ref_sample_px, step[0], 0.6) << "step " << step[0] << ", " << step[1];
+      EXPECT_NEAR(line_px - ref_line_px, step[1], 0.6) << "step " << step[0] << ", " << step[1];
+    }
+  }
+}
+
 TEST(TagcamsGeometry, ImportWritesTheSceneFilesAndTellsTheShapeUnit) {
   const std::string path = SharedData("bennu/tagcams/20200303T213031S138_ncm_L0-reduced.cub");
   const std::string shape = SharedData("bennu/bennu-osiris2019.ply");
@@ -173,10 +242,7 @@ TEST(TagcamsGeometry, ImportWritesTheSceneFilesAndTellsTheShapeUnit) {
   EXPECT_NEAR(scene.job.scene.sun.distance_au.value_or(0), 0.909, 0.001);
 }
 
-TEST(TagcamsReproduce, RenderedBennuLandsOnTheRealSurface) {
-  const std::string path = SharedData("bennu/tagcams/20200303T213031S138_ncm_L0-reduced.cub");
-  const std::string shape = SharedData("bennu/bennu-osiris2019.ply");
-  if (!fs::exists(path) || !fs::exists(shape)) GTEST_SKIP() << "shared data absent";
+ReproduceOptions SmallSweep(const std::string& shape) {
   ReproduceOptions options;
   options.import.shape_file = shape;
   options.import.samples_per_pixel = 1;
@@ -191,11 +257,48 @@ TEST(TagcamsReproduce, RenderedBennuLandsOnTheRealSurface) {
   options.validation.blur_sigmas_px = {0.8};
   options.validation.brightness_gains = {1.0};
   options.progress = false;
-  const ReproduceResult result = Reproduce(path, options, "");
+  return options;
+}
+
+TEST(TagcamsReproduce, RenderedBennuLandsOnTheRealSurface) {
+  const std::string path = SharedData("bennu/tagcams/20200303T213031S138_ncm_L0-reduced.cub");
+  const std::string shape = SharedData("bennu/bennu-osiris2019.ply");
+  if (!fs::exists(path) || !fs::exists(shape)) GTEST_SKIP() << "shared data absent";
+  const ReproduceResult result = Reproduce(path, SmallSweep(shape), "");
+  EXPECT_FALSE(result.best.offset_at_search_limit);
   // The NCC match sits within a couple of frame pixels of where the labels put Bennu (a
   // mirrored or misplaced render matches nowhere: its peak stays below 0.2).
   EXPECT_GT(result.best.ncc_peak, 0.5);
   EXPECT_LT(std::hypot(result.best.offset_x_px, result.best.offset_y_px), 3.0);
+}
+
+// The NFT frame's "constant (−24, −11) px offset" was the search range, not a measurement: with
+// the default margin (±24 px at bin 4) the best match sits on the search limit, and the
+// reproduction now says so; with a wider search (±64 px) the maximum is found inside the range
+// and elsewhere, while the NavCam frame's match stays where it was.
+TEST(TagcamsReproduce, NftMatchOnTheSearchLimitIsFlaggedNotReported) {
+  const std::string nft = SharedData("bennu/tagcams/20201020T214241S004_nft_L0-reduced.cub");
+  const std::string ncm = SharedData("bennu/tagcams/20200303T213031S138_ncm_L0-reduced.cub");
+  const std::string shape = SharedData("bennu/bennu-osiris2019.ply");
+  if (!fs::exists(nft) || !fs::exists(ncm) || !fs::exists(shape))
+    GTEST_SKIP() << "shared data absent";
+  ReproduceOptions options = SmallSweep(shape);
+  const PaperRow narrow = Reproduce(nft, options, "").best;
+  EXPECT_DOUBLE_EQ(narrow.search_limit_x_px, 24.0);
+  EXPECT_DOUBLE_EQ(std::abs(narrow.offset_x_px), narrow.search_limit_x_px);
+  EXPECT_TRUE(narrow.offset_at_search_limit);
+  EXPECT_NE(narrow.Markdown().find("at the search limit: not aligned"), std::string::npos);
+  options.margin_fraction = 0.25;
+  const PaperRow wide = Reproduce(nft, options, "").best;
+  EXPECT_DOUBLE_EQ(wide.search_limit_x_px, 64.0);
+  EXPECT_FALSE(wide.offset_at_search_limit);
+  // The match moved by more than 4 px once the limit was lifted: the narrow one was no peak.
+  EXPECT_GT(
+      std::hypot(wide.offset_x_px - narrow.offset_x_px, wide.offset_y_px - narrow.offset_y_px),
+      4.0);
+  const PaperRow navcam = Reproduce(ncm, options, "").best;
+  EXPECT_FALSE(navcam.offset_at_search_limit);
+  EXPECT_LT(std::hypot(navcam.offset_x_px, navcam.offset_y_px), 3.0);
 }
 
 }  // namespace

@@ -128,6 +128,41 @@ TEST(Poisson, FrequenciesMatchPmf) {
   }
 }
 
+TEST(PoissonForSensor, MatchesPoissonMomentsAroundTheNormalThreshold) {
+  const std::size_t n = 200000;
+  for (const double lambda : {kPoissonNormalThreshold - 1,
+                              kPoissonNormalThreshold,
+                              kPoissonNormalThreshold + 1,
+                              4e4,
+                              1e9}) {
+    std::vector<double> x;
+    x.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      SampleStream stream(12, static_cast<std::uint64_t>(lambda), i);
+      x.push_back(PoissonForSensor(stream, lambda));
+    }
+    const Moments m = MomentsOf(x);
+    EXPECT_NEAR(m.mean, lambda, 5 * std::sqrt(lambda / n)) << lambda;
+    // Poisson variance λ; the rounded normal adds 1/12, far inside the sampling tolerance.
+    EXPECT_NEAR(m.variance, lambda, 5 * std::sqrt((lambda + 2 * lambda * lambda) / n)) << lambda;
+    for (const double v : x) ASSERT_EQ(v, std::floor(v));
+  }
+}
+
+TEST(PoissonForSensor, ExactPoissonBelowTheThresholdNormalAbove) {
+  for (std::uint64_t i = 0; i < 1000; ++i) {
+    SampleStream a(13, 1, i), b(13, 1, i);
+    ASSERT_EQ(PoissonForSensor(a, 999.5), Poisson(b, 999.5));
+  }
+  // Above: exactly round(λ + √λ·z) with z the stream's first normal.
+  for (std::uint64_t i = 0; i < 1000; ++i) {
+    SampleStream a(13, 2, i), b(13, 2, i);
+    const double lambda = 2500;
+    ASSERT_EQ(PoissonForSensor(a, lambda),
+              std::nearbyint(lambda + std::sqrt(lambda) * StandardNormal(b)));
+  }
+}
+
 TEST(Poisson, ZeroAndNegativeMeans) {
   SampleStream stream(1, 2, 3);
   EXPECT_EQ(Poisson(stream, 0), 0);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "noise/random_variates.h"
 
 namespace celestim {
 namespace {
@@ -89,6 +90,39 @@ TEST(EmvaSensor, PhotonTransferCurveGivesGainAndDarkNoise) {
   EXPECT_NEAR(slope, o.gain_dn_per_e, 0.02 * o.gain_dn_per_e);
   // The mean response is linear with slope K (PRNU averages out).
   EXPECT_NEAR(x.back() / (1500.0 * 8), o.gain_dn_per_e, 0.01 * o.gain_dn_per_e);
+}
+
+TEST(EmvaSensor, PhotonTransferHoldsAcrossThePoissonNormalThreshold) {
+  // Shot noise is exact Poisson below kPoissonNormalThreshold electrons and a rounded normal from
+  // there: the temporal variance must follow K²(μ_e + μ_I t + σ_d²) + 1/12 on both sides, and
+  // the photon-transfer slope must stay K.
+  const EmvaSensorOptions o = DatasheetCamera();
+  const double dark_e = o.dark_current_e_per_s * o.exposure_s;
+  const double k2 = o.gain_dn_per_e * o.gain_dn_per_e;
+  std::vector<double> x, y;
+  std::uint64_t frame = 20;
+  for (const double total_e : {0.4 * kPoissonNormalThreshold,
+                               0.7 * kPoissonNormalThreshold,
+                               kPoissonNormalThreshold - 5,
+                               kPoissonNormalThreshold + 5,
+                               1.3 * kPoissonNormalThreshold,
+                               2 * kPoissonNormalThreshold}) {
+    const PairStats s = MeasureLevel(total_e - dark_e, o, frame++);
+    const double truth = k2 * (total_e + o.dark_noise_e * o.dark_noise_e) + 1.0 / 12;
+    EXPECT_NEAR(s.temporal_variance_dn2, truth, 0.02 * truth) << total_e;
+    x.push_back(s.mean_dn);
+    y.push_back(s.temporal_variance_dn2);
+  }
+  const double n = static_cast<double>(x.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sx += x[i];
+    sy += y[i];
+    sxx += x[i] * x[i];
+    sxy += x[i] * y[i];
+  }
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  EXPECT_NEAR(slope, o.gain_dn_per_e, 0.02 * o.gain_dn_per_e);
 }
 
 TEST(EmvaSensor, SaturatesAtFullWell) {
