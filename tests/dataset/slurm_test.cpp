@@ -10,8 +10,10 @@
 #include <sched.h>
 #include <signal.h>
 #include <sys/ioctl.h>
+#include <sys/mount.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/statfs.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -166,9 +168,38 @@ class SlurmCluster {
     return "";
   }
 
+  // slurmd 22.05 initialises its cgroup plugin whatever the task and proctrack plugins, and fails
+  // when /sys/fs/cgroup holds neither cgroup2 nor a v1 tree with a "systemd" hierarchy (a chroot,
+  // some containers). Then this process gets a private mount namespace with an empty v1 tree:
+  // nothing outside the test sees it, and no cgroup is used (proctrack/linuxproc, task/none).
+  static std::string EnsureCgroupMountForSlurmd() {
+    constexpr long kCgroup2Magic = 0x63677270, kCgroupMagic = 0x27e0eb, kTmpfsMagic = 0x01021994;
+    struct statfs root {};
+    struct statfs named {};
+    if (statfs("/sys/fs/cgroup", &root) == 0) {
+      if (static_cast<long>(root.f_type) == kCgroup2Magic) return "";
+      if (static_cast<long>(root.f_type) == kTmpfsMagic &&
+          statfs("/sys/fs/cgroup/systemd", &named) == 0 &&
+          static_cast<long>(named.f_type) == kCgroupMagic) {
+        return "";
+      }
+    }
+    if (unshare(CLONE_NEWNS) != 0 ||
+        mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0)
+      return "no cgroup file system for slurmd and no private mount namespace: " +
+             std::string(std::strerror(errno));
+    if (mount("celestim-cgroup", "/sys/fs/cgroup", "tmpfs", 0, "mode=755") != 0 ||
+        (mkdir("/sys/fs/cgroup/systemd", 0755) != 0 && errno != EEXIST) ||
+        mount("cgroup", "/sys/fs/cgroup/systemd", "cgroup", 0, "none,name=systemd") != 0) {
+      return "cannot mount a cgroup tree for slurmd: " + std::string(std::strerror(errno));
+    }
+    return "";
+  }
+
   std::string Start(const fs::path& dir) {
     if (unshare(CLONE_NEWNET) != 0)
       return "unshare(CLONE_NEWNET) failed: " + std::string(std::strerror(errno));
+    if (const std::string problem = EnsureCgroupMountForSlurmd(); !problem.empty()) return problem;
     if (!SetUpLoopback()) return "cannot configure loopback in the network namespace";
     const fs::path munge = dir / "munge";
     fs::create_directories(munge);
