@@ -172,6 +172,8 @@ class SlurmCluster {
   // when /sys/fs/cgroup holds neither cgroup2 nor a v1 tree with a "systemd" hierarchy (a chroot,
   // some containers). Then this process gets a private mount namespace with an empty v1 tree:
   // nothing outside the test sees it, and no cgroup is used (proctrack/linuxproc, task/none).
+  static constexpr const char* kNoCgroupTree =
+      "no cgroup file system for slurmd and no private mount namespace to give it one: ";
   static std::string EnsureCgroupMountForSlurmd() {
     constexpr long kCgroup2Magic = 0x63677270, kCgroupMagic = 0x27e0eb, kTmpfsMagic = 0x01021994;
     struct statfs root {};
@@ -184,10 +186,13 @@ class SlurmCluster {
         return "";
       }
     }
+    // Mounts must not propagate back to the machine: make the copied tree private, from "/" or,
+    // in a chroot whose root is not a mount point, from "/sys".
     if (unshare(CLONE_NEWNS) != 0 ||
-        mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0)
-      return "no cgroup file system for slurmd and no private mount namespace: " +
-             std::string(std::strerror(errno));
+        (mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0 &&
+         mount(nullptr, "/sys", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0)) {
+      return std::string(kNoCgroupTree) + std::strerror(errno);
+    }
     if (mount("celestim-cgroup", "/sys/fs/cgroup", "tmpfs", 0, "mode=755") != 0 ||
         (mkdir("/sys/fs/cgroup/systemd", 0755) != 0 && errno != EEXIST) ||
         mount("cgroup", "/sys/fs/cgroup/systemd", "cgroup", 0, "none,name=systemd") != 0) {
@@ -285,6 +290,9 @@ TEST_F(DatasetSlurm, FourShardArrayOnALoopbackClusterMergesAndVerifies) {
   ASSERT_NE(mkdtemp(cluster_dir.data()), nullptr);
   SlurmCluster cluster;
   const std::string failure = cluster.Start(cluster_dir);
+  // slurmd 22.05 cannot run at all without a cgroup file system: a machine that has none and
+  // cannot give this process one (a chroot whose /sys cannot be made private) cannot host it.
+  if (failure.rfind(SlurmCluster::kNoCgroupTree, 0) == 0) GTEST_SKIP() << failure;
   ASSERT_TRUE(failure.empty()) << failure;
 
   const std::string command = std::string(CELESTIM_BINARY) + " dataset slurm " + o.dataset_file +
