@@ -14,7 +14,9 @@
 // for a smooth 500 m sphere and for the embedded 200 000-face procedural asteroid; then the cost
 // of each step of the mock bench alone (wall and CPU time, one thread unless said): where the
 // time of a frame goes.
-//   celestim_hil_bench [frames=60] [output.json]
+//   celestim_hil_bench [frames=60] [output.json] [only]
+// where `only` (e.g. "mock, sphere" or "mock") runs only the rows whose name starts with it: for
+// profiling one bench.
 
 #include <arpa/inet.h>
 #include <net/if.h>
@@ -297,6 +299,7 @@ int main(int argc, char** argv) {
   using namespace celestim;
   const std::size_t frames = argc > 1 ? std::stoul(argv[1]) : 60;
   const std::string json_out = argc > 2 ? argv[2] : "";
+  const std::string only = argc > 3 ? argv[3] : "";
   // Before any thread starts: a namespace entered later would hold only the calling thread.
   std::string fake_gige_problem = std::getenv("DISPLAY") ? EnterPrivateNetwork() : "no DISPLAY";
   const fs::path dir =
@@ -360,6 +363,7 @@ int main(int argc, char** argv) {
     for (const auto& [bench_name, config] : std::vector<std::pair<std::string, const BenchConfig*>>{
              {"noise-only", &noise_only}, {"mock", &mock}, {"fake-gige", &fake_gige}}) {
       if (config == &fake_gige && !fake_gige_problem.empty()) continue;
+      if ((bench_name + ", " + scene_name).rfind(only, 0) != 0) continue;
       BenchConfig run_config = *config;
       if (config == &fake_gige) {
         // A fake's address cannot be reused by the next fake in the same process: one each.

@@ -12,6 +12,7 @@
 #include <cmath>
 
 #include "noise/noise_pipeline.h"
+#include "noise/random_variates.h"
 
 namespace celestim {
 namespace {
@@ -135,6 +136,28 @@ void BM_PoissonNoise16Bit(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PoissonNoise16Bit)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One Poisson draw at mean = arg / 10: inversion below 10, PTRS to 1000, the rounded normal of
+// PoissonForSensor above.
+void BM_PoissonDraw(benchmark::State& state) {
+  const double mean = static_cast<double>(state.range(0)) / 10.0;
+  SampleStream stream(1, 2, 3);
+  double sum = 0;
+  for (auto _ : state) sum += PoissonForSensor(stream, mean);
+  benchmark::DoNotOptimize(sum);
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_PoissonDraw)
+    ->ArgName("mean_x10")
+    ->Arg(5)
+    ->Arg(30)
+    ->Arg(80)
+    ->Arg(99)
+    ->Arg(120)
+    ->Arg(500)
+    ->Arg(3000)
+    ->Arg(9990)
+    ->Arg(20000);
 
 void BM_EmvaSensorFrame(benchmark::State& state) {
   const cv::Mat electrons = BodyIntensity() * 20000;

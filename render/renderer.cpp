@@ -94,6 +94,9 @@ struct BodyEntry {
   std::vector<RTCGeometry> boulder_instances;
   std::vector<Crater> craters;
   SphereIndex crater_index;  // craters by rim radius, for the crater_rim label
+  // Radius about the body origin of a sphere holding its surface and every boulder: camera rays
+  // outside the cone it subtends cannot hit the body.
+  double extent_radius_m = 0;
 };
 
 // What an instance of the top-level scene is: a body's surface (boulder −1) or one boulder.
@@ -141,6 +144,15 @@ struct PixelRecord {
 struct SampleIndex {
   int sample = 0;
   int side = 1;
+};
+
+// Image tiles of the parallel loops, in pixels a side; also the unit of empty-tile culling.
+constexpr int kTilePx = 16;
+
+// Directions within half_angle of the unit axis.
+struct DirectionCone {
+  Eigen::Vector3d axis;
+  double half_angle = 0;
 };
 
 struct RayCounts {
@@ -200,9 +212,14 @@ struct Renderer::Impl {
   std::vector<InstanceRef> instances;
   tbb::task_arena arena;
 
+  bool skip_empty_tiles = true;
+
   // Frame state, valid during one Render() call.
   const SceneDesc* scene = nullptr;
   std::vector<BodyInCamera> placed;
+  std::vector<DirectionCone> body_cones;
+  std::vector<PixelRecord> record_buffer;  // what each pixel's centre ray met (labels)
+  bool cull_tiles = false;                 // body_cones bound every body this frame
 
   explicit Impl(int num_threads)
       : arena(num_threads > 0 ? num_threads : tbb::task_arena::automatic) {
@@ -304,6 +321,80 @@ struct Renderer::Impl {
     }
     arena.execute([&] { rtcCommitScene(top); });
     Check("rtcCommitScene (instances)");
+    cull_tiles = skip_empty_tiles && ResolvedBodyCones(body_cones);
+  }
+
+  // Whether the rays of pixels [col0, col1) × [row0, row1), with samples reaching `reach_px`
+  // beyond the pixel, may meet a body.
+  bool TileMayHit(int col0, int row0, int col1, int row1, double reach_px) const {
+    return !cull_tiles || RectMayHit(scene->camera,
+                                     body_cones,
+                                     col0 - reach_px,
+                                     row0 - reach_px,
+                                     col1 + reach_px,
+                                     row1 + reach_px);
+  }
+
+  // ---- Empty tiles ---------------------------------------------------------------------------
+  // Most pixels of a far body's image see only sky; a tile whose rays cannot meet any body's
+  // bounding sphere is left black without tracing a ray (its label records stay background).
+
+  // The directions of the rays that can hit each resolved body: the cone around its centre
+  // whose half-angle is asin(R / d). Empty when some body's sphere holds the camera (every
+  // direction may then hit), which ResolvedBodyCones reports by returning false.
+  bool ResolvedBodyCones(std::vector<DirectionCone>& cones) const {
+    cones.clear();
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      if (!placed[b].resolved) continue;
+      const Eigen::Vector3d& centre = placed[b].camera_from_body.translation;
+      const double range_m = centre.norm();
+      // The BVH holds float32 vertices placed by a float32 transform: 1e-5 of the radius and
+      // 1e-6 of the range cover their rounding with a wide margin.
+      const double radius_m = bodies[b].extent_radius_m * (1.0 + 1e-5) + 1e-6 * range_m;
+      if (range_m <= radius_m) return false;
+      cones.push_back({centre / range_m, std::asin(radius_m / range_m)});
+    }
+    return true;
+  }
+
+  // Whether a ray through the pixel rectangle [x0, x1] × [y0, y1] can meet a body of `cones`.
+  // The rectangle's directions lie within the largest angle, from the direction of its centre,
+  // of its boundary (the camera map is continuous and one-to-one), sampled every pixel; two
+  // pixels' angle more covers the boundary between samples.
+  static bool RectMayHit(const CameraModel& camera,
+                         const std::vector<DirectionCone>& cones,
+                         double x0,
+                         double y0,
+                         double x1,
+                         double y1) {
+    const Eigen::Vector2d centre(0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    const Eigen::Vector3d axis = camera.Unproject(centre);
+    double half_angle = 2.0 * AngleBetween(axis, camera.Unproject(centre + Eigen::Vector2d(1, 0)));
+    const int steps_x = std::max(1, static_cast<int>(std::ceil(x1 - x0)));
+    const int steps_y = std::max(1, static_cast<int>(std::ceil(y1 - y0)));
+    double boundary_angle = 0;
+    for (int i = 0; i <= steps_x; ++i) {
+      const double x = x0 + (x1 - x0) * i / steps_x;
+      boundary_angle = std::max({boundary_angle,
+                                 AngleBetween(axis, camera.Unproject({x, y0})),
+                                 AngleBetween(axis, camera.Unproject({x, y1}))});
+    }
+    for (int j = 1; j < steps_y; ++j) {
+      const double y = y0 + (y1 - y0) * j / steps_y;
+      boundary_angle = std::max({boundary_angle,
+                                 AngleBetween(axis, camera.Unproject({x0, y})),
+                                 AngleBetween(axis, camera.Unproject({x1, y}))});
+    }
+    half_angle += boundary_angle;
+    for (const DirectionCone& cone : cones) {
+      // Written so that a NaN (a direction the lens model cannot give) keeps the tile.
+      if (!(AngleBetween(axis, cone.axis) > half_angle + cone.half_angle)) return true;
+    }
+    return false;
+  }
+
+  static double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::atan2(a.cross(b).norm(), a.dot(b));
   }
 
   static double ProjectedDiameterPx(const CameraModel& camera, double range_m, double radius_m) {
@@ -585,18 +676,26 @@ struct Renderer::Impl {
   }
 
   // One centre ray per pixel (and a shadow ray where `need_lit`), in parallel.
-  std::vector<PixelRecord> TraceLabelRays(bool need_lit, RayCounts& counts) {
+  void TraceLabelRays(bool need_lit, RayCounts& counts, std::vector<PixelRecord>& records) {
     const CameraModel& camera = scene->camera;
-    std::vector<PixelRecord> records(static_cast<std::size_t>(camera.width()) * camera.height());
     std::atomic<std::size_t> primary{0}, shadow{0};
     arena.execute([&] {
       tbb::parallel_for(
-          tbb::blocked_range<int>(0, camera.height()), [&](const tbb::blocked_range<int>& rows) {
+          tbb::blocked_range2d<int>(0, camera.height(), kTilePx, 0, camera.width(), kTilePx),
+          [&](const tbb::blocked_range2d<int>& tile) {
+            ResetRecords(tile, camera.width(), records);
+            if (!TileMayHit(tile.cols().begin(),
+                            tile.rows().begin(),
+                            tile.cols().end(),
+                            tile.rows().end(),
+                            0.0)) {
+              return;
+            }
             RTCIntersectContext context;
             rtcInitIntersectContext(&context);
             std::size_t local_primary = 0, local_shadow = 0;
-            for (int row = rows.begin(); row < rows.end(); ++row) {
-              for (int col = 0; col < camera.width(); ++col) {
+            for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
+              for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
                 const Eigen::Vector3d dir = camera.Unproject({col + 0.5, row + 0.5});
                 SurfaceHit hit;
                 ++local_primary;
@@ -620,7 +719,21 @@ struct Renderer::Impl {
     });
     counts.primary += primary;
     counts.shadow += shadow;
-    return records;
+  }
+
+  // Sizes the per-pixel record buffer, kept from frame to frame: allocating 28 bytes a pixel
+  // anew would page-fault tens of megabytes per frame. Each tile resets its own part.
+  void SizeRecords(std::size_t pixels) {
+    if (record_buffer.size() != pixels) record_buffer.assign(pixels, PixelRecord{});
+  }
+
+  static void ResetRecords(const tbb::blocked_range2d<int>& tile,
+                           int width,
+                           std::vector<PixelRecord>& records) {
+    for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
+      const auto first = records.begin() + static_cast<std::ptrdiff_t>(row) * width;
+      std::fill(first + tile.cols().begin(), first + tile.cols().end(), PixelRecord{});
+    }
   }
 
   static void Put3(cv::Mat& map, int row, int col, const Eigen::Vector3d& v) {
@@ -997,6 +1110,7 @@ Renderer::~Renderer() = default;
 
 int Renderer::NumBodies() const { return static_cast<int>(impl_->bodies.size()); }
 int Renderer::NumMeshes() const { return static_cast<int>(impl_->meshes.size()); }
+void Renderer::SetSkipEmptyTiles(bool skip) { impl_->skip_empty_tiles = skip; }
 
 int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh,
                       const ReflectanceDesc& material,
@@ -1007,6 +1121,7 @@ int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh,
   body.name = name;
   body.model = CreateReflectanceModel(material);
   body.mesh_index = impl_->MeshIndex(mesh);
+  body.extent_radius_m = impl_->meshes[body.mesh_index].bounding_radius_m;
   body.pass_index = pass_index;
   body.instance = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE);
   impl_->Check("rtcNewGeometry (instance)");
@@ -1092,6 +1207,9 @@ void Renderer::AddSurfaceFeatures(int body_index,
                        std::to_string(rock_meshes.size()));
     }
     const std::size_t mesh_index = rock_meshes[static_cast<std::size_t>(boulder.mesh)];
+    body.extent_radius_m = std::max(
+        body.extent_radius_m,
+        boulder.position_m.norm() + boulder.diameter_m * impl.meshes[mesh_index].bounding_radius_m);
     RTCGeometry instance = rtcNewGeometry(impl.device, RTC_GEOMETRY_TYPE_INSTANCE);
     impl.Check("rtcNewGeometry (boulder)");
     rtcSetGeometryInstancedScene(instance, impl.meshes[mesh_index].scene);
@@ -1131,6 +1249,8 @@ RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sam
   const bool centre_only = side == 1 && !settings.gaussian_filter;
   const double footprint_px = settings.gaussian_filter ? 6.0 * settings.filter_sigma_px : 1.0;
   const double inv_two_sigma2 = 0.5 / (settings.filter_sigma_px * settings.filter_sigma_px);
+  // How far beyond its pixel a sample may land (the Gaussian footprint is ±footprint/2).
+  const double sample_reach_px = settings.gaussian_filter ? 0.5 * footprint_px : 0.0;
   std::atomic<std::size_t> primary{0}, shadow{0}, bounce{0}, hit_pixels{0};
   // Labels reuse the image's rays when those are exactly the pixel-centre rays with a shadow ray
   // to the Sun's centre; otherwise they trace their own (TraceLabelRays).
@@ -1138,14 +1258,21 @@ RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sam
   bool point_sun = true;
   for (const BodyInCamera& p : impl.placed) point_sun &= p.sun_angular_radius == 0;
   const bool reuse_rays = !wanted.empty() && centre_only && point_sun && settings.shadows;
-  std::vector<PixelRecord> records;
-  if (reuse_rays) records.resize(static_cast<std::size_t>(camera.width()) * camera.height());
+  std::vector<PixelRecord>& records = impl.record_buffer;
+  if (!wanted.empty()) impl.SizeRecords(static_cast<std::size_t>(camera.width()) * camera.height());
 
-  constexpr int kTile = 16;
   impl.arena.execute([&] {
     tbb::parallel_for(
-        tbb::blocked_range2d<int>(0, camera.height(), kTile, 0, camera.width(), kTile),
+        tbb::blocked_range2d<int>(0, camera.height(), kTilePx, 0, camera.width(), kTilePx),
         [&](const tbb::blocked_range2d<int>& tile) {
+          if (reuse_rays) impl.ResetRecords(tile, camera.width(), records);
+          if (!impl.TileMayHit(tile.cols().begin(),
+                               tile.rows().begin(),
+                               tile.cols().end(),
+                               tile.rows().end(),
+                               sample_reach_px)) {
+            return;
+          }
           RTCIntersectContext primary_context, context;
           rtcInitIntersectContext(&primary_context);
           primary_context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -1203,7 +1330,7 @@ RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sam
     if (!reuse_rays) {
       RayCounts label_counts;
       const bool need_lit = wanted.count("mask_lit") || wanted.count("l1");
-      records = impl.TraceLabelRays(need_lit, label_counts);
+      impl.TraceLabelRays(need_lit, label_counts, records);
       primary += label_counts.primary;
       shadow += label_counts.shadow;
     }

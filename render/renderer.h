@@ -87,6 +87,11 @@ class Renderer {
   // Number of distinct BVHs (meshes shared by several bodies count once).
   int NumMeshes() const;
 
+  // Tiles of 16² pixels whose rays cannot meet any body's bounding sphere are not traced (they
+  // stay black and background in every label); on by default. Off traces every pixel: for tests
+  // and benchmarks of what skipping saves.
+  void SetSkipEmptyTiles(bool skip);
+
   // Renders one sample. Throws InputError when the sample has the wrong number of body poses or
   // the camera is inside a body.
   RenderedFrame Render(const SceneDesc& scene, const GeometrySample& sample);

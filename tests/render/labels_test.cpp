@@ -384,8 +384,9 @@ TEST(Labels, SameLabelsWhetherTheImageRaysAreReusedOrNot) {
     EXPECT_EQ(cv::norm(reused.labels.at(key), traced.labels.at(key), cv::NORM_INF), 0.0) << key;
   }
   EXPECT_EQ(reused.l1["bodies"][0]["bbox_lit_px"], traced.l1["bodies"][0]["bbox_lit_px"]);
-  EXPECT_GT(traced.stats.primary_rays, 16u * 96 * 96);  // the extra centre rays
-  EXPECT_EQ(reused.stats.primary_rays, 96u * 96);
+  // The same tiles are traced both times: 16 samples and an extra centre ray per pixel of them.
+  EXPECT_EQ(traced.stats.primary_rays, 17u * reused.stats.primary_rays);
+  EXPECT_LT(reused.stats.primary_rays, 96u * 96);  // the sky tiles in the corners are skipped
 }
 
 }  // namespace
