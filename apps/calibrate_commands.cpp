@@ -8,11 +8,15 @@
 // Devices: `--display mock --camera mock --optics bench.json` runs on the mock bench (the mock
 // display seen through the synthetic optics; the views turn the mock's stage); otherwise
 // --display is a monitor index or name (GLFW, full screen) and --camera a camera id
-// (camera_drivers/camera_factory.h), and the operator turns the camera between views.
+// (camera_drivers/camera_factory.h), and the operator turns the camera between views. Or
+// `--bench bench.json` calibrates the devices of a HIL bench (docs/hil.md) exactly as
+// `celestim hil run` opens them, so that the calibration matches the run's devices; a
+// fake-gige bench's simulated camera is turned between views like the mock's.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <numbers>
@@ -26,6 +30,7 @@
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "display/display.h"
+#include "hil/bench.h"
 #include "mocks/mock_camera.h"
 #include "mocks/mock_display.h"
 #include "mocks/synthetic_optics.h"
@@ -41,6 +46,7 @@ struct DeviceArgs {
   std::string display = "mock";
   std::string camera = "mock";
   std::string optics;                     // bench JSON of the mock bench
+  std::string bench_file;                 // or a HIL bench.json naming the devices
   double collimator_focal_length_mm = 0;  // 0: the optics JSON's, else 180
   double screen_pitch_um = 0;             // 0: the optics JSON's, else 44.1
   int settle_frames = -1;                 // -1: 0 on mocks, 2 on real devices
@@ -58,17 +64,25 @@ struct CalibrateArgs {
   double max_rms_px = 0.1;
 };
 
-// The bench: mock (display and camera through the synthetic optics) or real devices.
+// The bench: mock (display and camera through the synthetic optics), real devices, or the
+// devices a bench.json names (as `celestim hil run` opens them).
 struct Bench {
-  std::unique_ptr<MockDisplay> mock_display;
-  std::unique_ptr<MockCamera> mock_camera;
-  std::unique_ptr<Display> real_display;
-  std::unique_ptr<Camera> real_camera;
+  std::unique_ptr<Display> display_device;
+  std::unique_ptr<Camera> camera_device;
   std::optional<SyntheticOpticsOptions> optics;
+  // Turns a simulated camera between views; empty: the operator turns the camera.
+  std::function<void(const MountAttitude&)> set_mount;
 
-  Display& display() { return mock_display ? *mock_display : *real_display; }
-  Camera& camera() { return mock_camera ? static_cast<Camera&>(*mock_camera) : *real_camera; }
-  bool mock() const { return mock_camera != nullptr; }
+  Display& display() { return *display_device; }
+  Camera& camera() { return *camera_device; }
+  // Frames to discard after each pattern unless --settle says: none where each grab is exposed
+  // after the Show (a mock, or a camera triggered per grab), else two.
+  int DefaultSettleFrames() const {
+    const bool exposed_after_show =
+        dynamic_cast<const MockCamera*>(camera_device.get()) != nullptr ||
+        camera_device->applied().trigger.mode == TriggerMode::kSoftware;
+    return exposed_after_show ? 0 : 2;
+  }
   BenchDevices Devices() {
     return {display().Describe(),
             display().size(),
@@ -80,22 +94,31 @@ struct Bench {
 
 Bench OpenBench(const DeviceArgs& args) {
   Bench bench;
-  const bool mock_display = args.display == "mock", mock_camera = args.camera == "mock";
-  if (mock_display != mock_camera) {
-    throw InputError(
-        "--display mock and --camera mock go together (the mock camera looks at the "
-        "mock display through the synthetic optics)");
-  }
-  if (mock_display) {
+  if (!args.bench_file.empty()) {
+    OpenedBench opened = OpenBenchDevices(LoadBenchConfig(args.bench_file));
+    bench.display_device = std::move(opened.display);
+    bench.camera_device = std::move(opened.camera);
+    bench.optics = std::move(opened.optics);
+    bench.set_mount = std::move(opened.set_mount);
+  } else if (args.display == "mock" || args.camera == "mock") {
+    if (args.display != args.camera) {
+      throw InputError(
+          "--display mock and --camera mock go together (the mock camera looks at the "
+          "mock display through the synthetic optics)");
+    }
     if (args.optics.empty()) throw InputError("the mock bench needs --optics bench.json");
     bench.optics = LoadSyntheticOptics(args.optics);
-    bench.mock_display = std::make_unique<MockDisplay>(bench.optics->screen);
-    bench.mock_camera = std::make_unique<MockCamera>(*bench.mock_display, *bench.optics);
+    auto display = std::make_unique<MockDisplay>(bench.optics->screen);
+    auto camera = std::make_unique<MockCamera>(*display, *bench.optics);
+    MockCamera* mock = camera.get();
+    bench.set_mount = [mock](const MountAttitude& mount) { mock->SetMount(mount); };
+    bench.display_device = std::move(display);
+    bench.camera_device = std::move(camera);
   } else {
     DisplayOptions d;
     d.monitor = args.display;
-    bench.real_display = OpenGlfwDisplay(d);
-    bench.real_camera = OpenCamera(args.camera);
+    bench.display_device = OpenGlfwDisplay(d);
+    bench.camera_device = OpenCamera(args.camera);
   }
   bench.camera().Start();
   return bench;
@@ -111,7 +134,7 @@ GeometricOptions MakeGeometricOptions(const CalibrateArgs& args,
   g.phase.fine_period_px = args.fine_period_px;
   g.frames_per_pattern = args.frames;
   g.settle_frames =
-      args.devices.settle_frames >= 0 ? args.devices.settle_frames : (bench.mock() ? 0 : 2);
+      args.devices.settle_frames >= 0 ? args.devices.settle_frames : bench.DefaultSettleFrames();
   g.collimator_focal_length_mm = args.devices.collimator_focal_length_mm > 0
                                      ? args.devices.collimator_focal_length_mm
                                  : bench.optics ? bench.optics->collimator.focal_length_mm
@@ -148,8 +171,8 @@ int RunGeometric(const CalibrateArgs& args, const CommonOptions& common) {
   Bench bench = OpenBench(args.devices);
   const GeometricOptions options = MakeGeometricOptions(args, bench, common);
   SetViewFunction set_view = [&](int view, const ViewAttitude& a) {
-    if (bench.mock()) {
-      bench.mock_camera->SetMount({a.pitch_rad, a.yaw_rad, 0});
+    if (bench.set_mount) {
+      bench.set_mount({a.pitch_rad, a.yaw_rad, 0});
       return;
     }
     std::fprintf(stderr,
@@ -207,7 +230,7 @@ int RunPhotometric(const CalibrateArgs& args, const CommonOptions& common) {
   options.levels = args.levels;
   options.frames_per_level = args.frames;
   options.settle_frames =
-      args.devices.settle_frames >= 0 ? args.devices.settle_frames : (bench.mock() ? 0 : 2);
+      args.devices.settle_frames >= 0 ? args.devices.settle_frames : bench.DefaultSettleFrames();
   options.progress = !common.no_progress && !common.quiet;
   PhotometricCalibration p = CalibratePhotometry(bench.display(), bench.camera(), options);
   Calibration c = ExistingFor(args.output_dir, bench.Devices());
@@ -251,11 +274,22 @@ int RunCheck(const CalibrateArgs& args, const CommonOptions& common) {
 }
 
 void AddDeviceOptions(CLI::App* command, DeviceArgs& d) {
-  command->add_option("--display", d.display, "\"mock\" or a monitor index/name")
-      ->capture_default_str();
-  command->add_option("--camera", d.camera, "\"mock\" or a camera id (celestim camera list)")
-      ->capture_default_str();
-  command->add_option("--optics", d.optics, "bench JSON of the mock bench (synthetic optics)");
+  CLI::Option* display =
+      command->add_option("--display", d.display, "\"mock\" or a monitor index/name")
+          ->capture_default_str();
+  CLI::Option* camera =
+      command->add_option("--camera", d.camera, "\"mock\" or a camera id (celestim camera list)")
+          ->capture_default_str();
+  CLI::Option* optics =
+      command->add_option("--optics", d.optics, "bench JSON of the mock bench (synthetic optics)");
+  command
+      ->add_option("--bench",
+                   d.bench_file,
+                   "HIL bench.json: its display and camera, opened as `celestim hil run` opens "
+                   "them (any fake-gige or mock camera is turned between views)")
+      ->excludes(display)
+      ->excludes(camera)
+      ->excludes(optics);
   command->add_option("--collimator-focal-mm",
                       d.collimator_focal_length_mm,
                       "nominal collimator focal length, mm (default: the optics JSON's, or 180)");

@@ -153,13 +153,20 @@ ViewAttitude CalibrationViewAttitude(int view, const GeometricOptions& options) 
   return {a * kPitch[k], a * kYaw[k]};
 }
 
+// One frame; a camera waiting for software triggers is triggered first, so that the frame is
+// exposed after the pattern was shown (no settle frames needed).
+Frame GrabOne(Camera& camera) {
+  if (camera.applied().trigger.mode == TriggerMode::kSoftware) camera.SoftwareTrigger();
+  return camera.Grab(2.0);
+}
+
 cv::Mat GrabAverage(Camera& camera, int count, int settle) {
   if (!camera.streaming()) camera.Start();
-  for (int i = 0; i < settle; ++i) camera.Grab(2.0);
+  for (int i = 0; i < settle; ++i) GrabOne(camera);
   cv::Mat sum;
   int got = 0;
   for (int attempt = 0; attempt < count * 3 && got < count; ++attempt) {
-    const Frame frame = camera.Grab(2.0);
+    const Frame frame = GrabOne(camera);
     if (frame.status != GrabStatus::kComplete) continue;
     cv::Mat f;
     frame.image.convertTo(f, CV_32F);

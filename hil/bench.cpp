@@ -336,24 +336,20 @@ std::string Bench::Describe() const {
   return path ? path->Describe() : std::string("no bench path");
 }
 
-Bench BuildBench(const BenchConfig& config, const RenderJob& job) {
-  Bench bench;
-  bench.config = config;
-  bench.render = MakeJobRenderStage(job, config.render_threads);
+OpenedBench OpenBenchDevices(const BenchConfig& config) {
   if (config.display == DisplayKind::kNone) {
-    bench.path = MakeNoiseOnlyPath(config.noise, job.scene, config.seed);
-    return bench;
+    throw InputError(config.source_file + ": the bench has no display (noise model only)");
   }
-  std::unique_ptr<Display> display;
+  OpenedBench opened;
+  if (config.optics_file) opened.optics = LoadSyntheticOptics(*config.optics_file);
+  const SyntheticOpticsOptions* optics = opened.optics ? &*opened.optics : nullptr;
   const MockDisplay* mock_display = nullptr;
-  std::optional<SyntheticOpticsOptions> optics;
-  if (config.optics_file) optics = LoadSyntheticOptics(*config.optics_file);
   if (config.display == DisplayKind::kMock) {
     MockDisplayOptions options = optics ? optics->screen : config.mock_display_options;
     options.presentation = config.display_options.presentation;
     auto mock = std::make_unique<MockDisplay>(options);
     mock_display = mock.get();
-    display = std::move(mock);
+    opened.display = std::move(mock);
   } else {
     DisplayOptions options = config.display_options;
     if (config.camera == CameraKind::kScreen) options.capture = CaptureSource::kBackBuffer;
@@ -362,17 +358,35 @@ Bench BuildBench(const BenchConfig& config, const RenderJob& job) {
       options.capture = CaptureSource::kXScreen;
       options.capture_region = cv::Rect();
     }
-    display = OpenGlfwDisplay(options);
+    opened.display = OpenGlfwDisplay(options);
   }
-  std::unique_ptr<Camera> camera;
   if (config.camera == CameraKind::kFakeGige) {
-    FakeGigeBench fake = MakeFakeGigeBench(std::move(display), *optics, config.fake_gige_address);
-    display = std::move(fake.display);
-    camera = std::move(fake.camera);
+    FakeGigeBench fake =
+        MakeFakeGigeBench(std::move(opened.display), *optics, config.fake_gige_address);
+    opened.display = std::move(fake.display);
+    opened.camera = std::move(fake.camera);
+    opened.set_mount = std::move(fake.set_mount);
   } else {
-    camera = OpenBenchCamera(config, *display, mock_display, optics ? &*optics : nullptr);
+    opened.camera = OpenBenchCamera(config, *opened.display, mock_display, optics);
+    if (auto* mock = dynamic_cast<MockCamera*>(opened.camera.get())) {
+      opened.set_mount = [mock](const MountAttitude& mount) { mock->SetMount(mount); };
+    }
   }
-  ConfigureCamera(*camera, config, optics ? &*optics : nullptr);
+  ConfigureCamera(*opened.camera, config, optics);
+  return opened;
+}
+
+Bench BuildBench(const BenchConfig& config, const RenderJob& job) {
+  Bench bench;
+  bench.config = config;
+  bench.render = MakeJobRenderStage(job, config.render_threads);
+  if (config.display == DisplayKind::kNone) {
+    bench.path = MakeNoiseOnlyPath(config.noise, job.scene, config.seed);
+    return bench;
+  }
+  OpenedBench opened = OpenBenchDevices(config);
+  std::unique_ptr<Display> display = std::move(opened.display);
+  std::unique_ptr<Camera> camera = std::move(opened.camera);
   const cv::Size rendered_size(job.scene.camera.width(), job.scene.camera.height());
   std::unique_ptr<ScreenWarp> warp;
   if (config.calibration_folder) {

@@ -7,15 +7,18 @@
 // without a display there is no camera and the noise-only path is used; without a noise block
 // no noise model is built; without markers no decoding is done.
 
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
+#include "camera_drivers/camera.h"
 #include "core/render_job.h"
 #include "display/display.h"
 #include "hil/stages.h"
 #include "mocks/mock_display.h"
+#include "mocks/synthetic_optics.h"
 #include "noise/noise_config.h"
 
 namespace celestim {
@@ -58,6 +61,19 @@ BenchConfig ParseBenchConfig(const nlohmann::json& json, const std::string& sour
 
 // The scene of the bench: its files, or the demo scene.
 RenderJob LoadBenchScene(const BenchConfig& config);
+
+// The display and camera of a bench, opened and configured as a run uses them, without its
+// calibration: what `celestim calibrate --bench bench.json` calibrates. A bench without a
+// display has no devices (InputError).
+struct OpenedBench {
+  std::unique_ptr<Display> display;
+  std::unique_ptr<Camera> camera;
+  std::optional<SyntheticOpticsOptions> optics;  // mock / fake-gige
+  // Turns a simulated camera's mount (mock, fake-gige) between calibration views; empty for a
+  // real camera, which the operator turns.
+  std::function<void(const MountAttitude&)> set_mount;
+};
+OpenedBench OpenBenchDevices(const BenchConfig& config);
 
 struct Bench {
   std::unique_ptr<RenderStage> render;

@@ -35,6 +35,11 @@ struct Mirror {
     display.Show(image, frame_id);
   }
 
+  void SetMount(const MountAttitude& mount) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    camera.SetMount(mount);
+  }
+
   // The fake's fill: one triggered MockCamera frame, at the request's exposure and format.
   void Fill(const FakeFrameRequest& request, cv::Mat& image) {
     const std::lock_guard<std::mutex> lock(mutex);
@@ -151,6 +156,7 @@ FakeGigeBench MakeFakeGigeBench(std::unique_ptr<Display> display,
   auto fake = std::make_unique<FakeGigeCamera>(fake_options);
   std::unique_ptr<Camera> aravis = OpenCamera("aravis:" + address);
   FakeGigeBench bench;
+  bench.set_mount = [fill_target](const MountAttitude& mount) { fill_target->SetMount(mount); };
   bench.display = std::make_unique<MirroringDisplay>(std::move(display), mirror);
   bench.camera =
       std::make_unique<FakeBackedCamera>(std::move(mirror), std::move(fake), std::move(aravis));

@@ -16,6 +16,7 @@
 // The mirror is guarded by a mutex: Show() runs on the bench thread, the fake fills on its own.
 // The GigE Vision gain register is not modelled (the optics JSON's sensor gain applies).
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -28,6 +29,9 @@ namespace celestim {
 struct FakeGigeBench {
   std::unique_ptr<Display> display;  // `display`, mirroring each shown frame
   std::unique_ptr<Camera> camera;    // the Aravis camera; owns the fake and the mirror
+  // Turns the simulated camera's mount (what a calibration's views need); valid while `camera`
+  // lives.
+  std::function<void(const MountAttitude&)> set_mount;
 };
 
 // `display` must capture what it shows (LastFrame() non-empty after Show, whole screen). The

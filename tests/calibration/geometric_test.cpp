@@ -141,3 +141,28 @@ TEST_F(GeometricCalibrationTest, NoisyDenseMappingWithinAFifthOfAPixel) {
 
 }  // namespace
 }  // namespace celestim
+
+namespace celestim {
+namespace {
+
+// A camera waiting for software triggers is triggered for each grab, so every averaged frame is
+// exposed after the pattern was shown.
+TEST(GrabAverage, TriggersASoftwareTriggeredCameraAfterEachShow) {
+  testing::MockBench bench(testing::TestBench(false));
+  CameraSettings settings;
+  TriggerSettings trigger;
+  trigger.mode = TriggerMode::kSoftware;
+  settings.trigger = trigger;
+  bench.camera.Configure(settings);
+  const cv::Size screen = bench.display.size();
+  const cv::Rect centre(256 - 32, 256 - 32, 64, 64);
+  bench.display.Show(cv::Mat(screen, CV_8UC1, cv::Scalar(40)), 1);
+  const double dim_dn = cv::mean(GrabAverage(bench.camera, 2, 0)(centre))[0];
+  bench.display.Show(cv::Mat(screen, CV_8UC1, cv::Scalar(200)), 2);
+  const double bright_dn = cv::mean(GrabAverage(bench.camera, 2, 0)(centre))[0];
+  // Gamma 2.2: (200/40)^2.2 ≈ 34 times the luminance above the black level.
+  EXPECT_GT(bright_dn, 10 * dim_dn);
+}
+
+}  // namespace
+}  // namespace celestim

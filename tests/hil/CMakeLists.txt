@@ -23,6 +23,8 @@ target_include_directories(celestim_hil_gige_tests PRIVATE ${PROJECT_SOURCE_DIR}
 target_link_libraries(
   celestim_hil_gige_tests PRIVATE celestim::hil celestim::validation opencv_calib3d
                                   opencv_imgcodecs GTest::gtest_main celestim_flags)
-target_compile_definitions(celestim_hil_gige_tests PRIVATE CELESTIM_SHARED_DIR="${CELESTIM_SHARED_DIR}")
+target_compile_definitions(celestim_hil_gige_tests PRIVATE CELESTIM_SHARED_DIR="${CELESTIM_SHARED_DIR}"
+                           CELESTIM_BINARY="$<TARGET_FILE:celestim>")
+add_dependencies(celestim_hil_gige_tests celestim)
 gtest_discover_tests(celestim_hil_gige_tests TEST_PREFIX "hil/" DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS hil)

@@ -3,15 +3,18 @@
 //
 // The open loop through the real GLFW display (under Xvfb: scripts/with-display) and a fake
 // GigE Vision camera grabbed by the Aravis backend over loopback: the fake serves the synthetic
-// optics' view of what the X server shows. The camera sees the screen through a known
-// homography (the optics have no distortion or misalignment: the pre-warp comes from the
-// optics' ground truth rather than a calibration through Xvfb), and the screen emits linearly
-// (gamma 1, no black level), so the grabs must match the direct renders (SSIM ≥ 0.95) and the
-// labels must equal the renderer's.
+// optics' view of what the X server shows.
+//
+// GlfwUnderXvfb... is the mock bench's acceptance run on these devices: the bench (every
+// optical defect on) is calibrated by `celestim calibrate --bench` through Xvfb and the fake
+// camera, then `celestim hil run` over 200 poses is killed once 100 samples are in and
+// restarted; every sample must be complete, its labels the renderer's and its image within
+// SSIM 0.95 of the direct render. MockDisplayThroughAravis... takes the fake GigE path without
+// an X server, on ideal optics whose homography is known.
 //
 // The test program runs in a private network namespace (private_network.h) where the fake has
-// an address of its own; without root it skips. Without a display it skips, unless
-// CELESTIM_REQUIRE_DISPLAY is set (CI), where it fails.
+// an address of its own, and so do the celestim processes it starts; without root it skips.
+// Without a display it skips, unless CELESTIM_REQUIRE_DISPLAY is set (CI), where it fails.
 
 #include <gtest/gtest.h>
 
@@ -24,8 +27,10 @@
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/json_reader.h"
+#include "hil/bench.h"
 #include "hil/open_loop.h"
 #include "hil_test_scene.h"
+#include "killed_run.h"
 #include "mocks/mock_camera.h"
 #include "mocks/synthetic_optics.h"
 #include "private_network.h"
@@ -108,12 +113,6 @@ nlohmann::json CameraFromScreen(const SyntheticOpticsOptions& optics) {
   return rows;
 }
 
-std::string Name(std::size_t i) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06zu", i);
-  return name;
-}
-
 // Runs the open loop of kPoses approach poses on a fake-GigE bench with `display` and checks
 // every sample against the direct renders. `skip_reason` is set when the display cannot be
 // opened (and that is allowed).
@@ -174,12 +173,13 @@ void RunAndCheck(const nlohmann::json& display,
   EXPECT_EQ(result.timing["mismatched"], 0);
   double worst_ssim = 1;
   for (std::size_t i = 0; i < kPoses; ++i) {
-    const std::string sample = options.output_dir + "/samples/" + Name(i);
+    const std::string sample = options.output_dir + "/samples/" + testing::SampleName(i);
     EXPECT_EQ(ParseJsonFile(sample + "/l1.json"),
-              ParseJsonFile(reference.output_dir + "/l1/" + Name(i) + ".json"));
+              ParseJsonFile(reference.output_dir + "/l1/" + testing::SampleName(i) + ".json"));
     EXPECT_EQ(ParseJsonFile(sample + "/transform.json")["bench"]["marker"]["frame_id"], i);
     const cv::Mat image = ReadImage(sample + "/image.png");
-    const cv::Mat expected = ReadImage(reference.output_dir + "/img/" + Name(i) + ".png");
+    const cv::Mat expected =
+        ReadImage(reference.output_dir + "/img/" + testing::SampleName(i) + ".png");
     ASSERT_EQ(image.size(), expected.size());
     const double ssim = Ssim(ToUnitRange(image), ToUnitRange(expected));
     worst_ssim = std::min(worst_ssim, ssim);
@@ -191,16 +191,44 @@ void RunAndCheck(const nlohmann::json& display,
               worst_ssim);
   if (const char* keep = std::getenv("CELESTIM_HIL_KEEP")) {
     cv::Mat mosaic;
-    cv::hconcat(ReadImage(reference.output_dir + "/img/" + Name(kPoses / 2) + ".png"),
-                ReadImage(options.output_dir + "/samples/" + Name(kPoses / 2) + "/image.png"),
-                mosaic);
+    cv::hconcat(
+        ReadImage(reference.output_dir + "/img/" + testing::SampleName(kPoses / 2) + ".png"),
+        ReadImage(options.output_dir + "/samples/" + testing::SampleName(kPoses / 2) +
+                  "/image.png"),
+        mosaic);
     WritePng(std::string(keep) + "-" + name + ".png", mosaic);
   }
 }
 
 const nlohmann::json kMarkers = {{"corner", "top_left"}, {"cell_px", 6}, {"margin_px", 24}};
 
-TEST(FakeGigeBench, GlfwDisplayUnderXvfbThroughAravisMatchesDirectRenders) {
+// The mock bench's optics (tests/hil/mock_bench_test.cpp), sensed in Mono16.
+nlohmann::json DefectiveOpticsJson() {
+  return {{"screen", {{"width_px", kScreenPx}, {"height_px", kScreenPx}, {"pixel_pitch_um", 99.2}}},
+          {"collimator",
+           {{"focal_length_mm", 180},
+            {"k1", 0.004},
+            {"defocus_sigma_px", 0.4},
+            {"vignetting_cos_power", 4}}},
+          {"misalignment",
+           {{"tilt_x_deg", 0.2}, {"tilt_y_deg", -0.15}, {"roll_deg", 0.4}, {"decentre_x_mm", 0.1}}},
+          {"camera",
+           {{"width_px", kCameraPx},
+            {"height_px", kCameraPx},
+            {"pixel_size_um", 48.0},
+            {"focal_length_mm", 50.7},
+            {"distortion", {{"k1", -0.06}, {"k2", 0.01}}}}},
+          {"sensor",
+           {{"exposure_s", 0.5e-3},
+            {"gain_dn_per_e", 0.25},
+            {"bit_depth", 12},
+            {"dark_offset_dn", 40},
+            {"dark_noise_e", 5},
+            {"prnu_percent", 0.5},
+            {"camera_seed", 7}}}};
+}
+
+TEST(FakeGigeBench, GlfwUnderXvfbCalibratedKilledAndRestartedRunMatchesDirectRenders) {
   const char* const kAddress = "127.0.0.41";
   CELESTIM_REQUIRE_LOOPBACK_ADDRESS(kAddress);
   if (std::getenv("DISPLAY") == nullptr) {
@@ -209,15 +237,52 @@ TEST(FakeGigeBench, GlfwDisplayUnderXvfbThroughAravisMatchesDirectRenders) {
     }
     GTEST_SKIP() << "no DISPLAY (run under scripts/with-display)";
   }
-  std::string skip_reason;
-  RunAndCheck({{"type", "glfw"},
-               {"fullscreen", false},
-               {"window_size_px", {kScreenPx, kScreenPx}},
-               {"frame_markers", kMarkers}},
-              kAddress,
-              "fake-gige-glfw",
-              skip_reason);
-  if (!skip_reason.empty()) GTEST_SKIP() << skip_reason;
+  testing::TempDir dir("fake-gige-glfw");
+  const std::size_t kRunPoses = 200;
+  RenderJob job = testing::ApproachJob(kCameraPx, kRunPoses);
+  job.scene.camera = CameraModel::FromFocalLength(kCameraPx, kCameraPx, 50.7e-3, 48e-6);
+  std::ofstream(dir / "optics.json") << DefectiveOpticsJson().dump(2);
+  const nlohmann::json bench = {{"scene", {{"scene", "scene.json"}, {"bodies", {"body.json"}}}},
+                                {"display",
+                                 {{"type", "glfw"},
+                                  {"fullscreen", false},
+                                  {"window_size_px", {kScreenPx, kScreenPx}},
+                                  {"frame_markers", kMarkers}}},
+                                {"camera",
+                                 {{"type", "fake-gige"},
+                                  {"optics", "optics.json"},
+                                  {"address", kAddress},
+                                  {"exposure_s", 0.5e-3},
+                                  {"pixel_format", "Mono16"}}},
+                                {"calibration", "calibration"},
+                                {"output", {{"bit_depth", 8}}}};
+  std::ofstream(dir / "bench.json") << bench.dump(2);
+  // Whether this machine's X server can be opened at all (else skip, or fail in CI).
+  try {
+    OpenGlfwDisplay(LoadBenchConfig((dir / "bench.json").string()).display_options)->Close();
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    if (what.find("display") == std::string::npos ||
+        std::getenv("CELESTIM_REQUIRE_DISPLAY") != nullptr) {
+      FAIL() << what;
+    }
+    GTEST_SKIP() << "no usable display: " << what;
+  }
+  testing::CalibrateWithCli(dir.path());
+  const std::string reference = testing::WriteSceneAndReference(job, dir.path());
+  const fs::path dataset = dir / "dataset";
+  testing::RunKilledAndRestarted(dir.path(), dataset, 100, kRunPoses);
+  testing::ExpectSamplesMatchReference(
+      dataset, reference, kRunPoses, 0.95, 150, (dir / "mosaic.png").string());
+  const nlohmann::json timing = ParseJsonFile((dataset / "timing.json").string());
+  std::printf("restarted run: %.1f Hz end to end, %s mismatched\n",
+              timing["end_to_end_hz"].get<double>(),
+              timing["mismatched"].dump().c_str());
+  if (const char* keep = std::getenv("CELESTIM_HIL_KEEP")) {
+    fs::copy_file(dir / "mosaic.png",
+                  std::string(keep) + "-fake-gige-glfw.png",
+                  fs::copy_options::overwrite_existing);
+  }
 }
 
 // The same through the mock display: the fake GigE Vision path without an X server.
