@@ -94,6 +94,16 @@ TEST_F(CalibrateCli, BadInputIsExitCodeTwo) {
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_NE(run.output.find("/collimator/focal_lenght_mm"), std::string::npos) << run.output;
   EXPECT_FALSE(fs::exists(dir_ / "c" / "calibration.json"));
+  // --bench names the devices: with --optics it is refused; a bench without a display has none.
+  Write("bench.json", R"({"noise": {"gaussian_blur": {"sigma_px": 1}}})");
+  run =
+      Run("calibrate geometric --bench " + Path("bench.json") + " --optics x.json -o " + Path("c"));
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("excludes"), std::string::npos) << run.output;
+  run = Run("calibrate geometric --bench " + Path("bench.json") + " -o " + Path("c"));
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("no display"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(dir_ / "c" / "calibration.json"));
 }
 
 }  // namespace
