@@ -41,8 +41,8 @@ namespace celestim {
 namespace {
 namespace fs = std::filesystem;
 
-constexpr int kScreenPx = 640;
-constexpr int kCameraPx = 384;
+constexpr int kScreenPx = testing::kBenchScreenPx;
+constexpr int kCameraPx = testing::kBenchCameraPx;
 constexpr std::size_t kPoses = 12;
 
 nlohmann::json OpticsJson(double exposure_s) {
@@ -113,120 +113,7 @@ nlohmann::json CameraFromScreen(const SyntheticOpticsOptions& optics) {
   return rows;
 }
 
-// Runs the open loop of kPoses approach poses on a fake-GigE bench with `display` and checks
-// every sample against the direct renders. `skip_reason` is set when the display cannot be
-// opened (and that is allowed).
-void RunAndCheck(const nlohmann::json& display,
-                 const char* address,
-                 const std::string& name,
-                 std::string& skip_reason) {
-  testing::TempDir dir(name);
-  RenderJob job = testing::ApproachJob(kCameraPx, kPoses);
-  job.scene.camera = CameraModel::FromFocalLength(kCameraPx, kCameraPx, 50.7e-3, 48e-6);
-  const SyntheticOpticsOptions probe = ParseSyntheticOptics(OpticsJson(1e-3).dump(), "optics");
-  const double exposure_s = ExposureForWhite(probe, 235.0);
-  std::ofstream(dir / "optics.json") << OpticsJson(exposure_s).dump(2);
-  std::ofstream(dir / "scene.json") << SceneToJson(job.scene).dump(2);
-  std::ofstream(dir / "body.json") << BodyToJson(job.bodies[0]).dump(2);
-  std::ofstream(dir / "trajectory.csv") << TrajectoryCsv(job.geometry);
-  const nlohmann::json bench_json = {
-      {"scene", {{"scene", "scene.json"}, {"bodies", {"body.json"}}}},
-      {"display", display},
-      {"camera",
-       {{"type", "fake-gige"},
-        {"optics", "optics.json"},
-        {"address", address},
-        {"exposure_s", exposure_s},
-        {"pixel_format", "Mono8"}}},
-      {"calibration", {{"camera_from_screen", CameraFromScreen(probe)}}},
-      {"output", {{"bit_depth", 8}}}};
-  std::ofstream(dir / "bench.json") << bench_json.dump(2);
-
-  job.geometry = LoadTrajectoryCsv((dir / "trajectory.csv").string(), 1);
-  JobRunOptions reference;
-  reference.output_dir = (dir / "reference").string();
-  reference.progress = false;
-  RunRenderJob(job, reference);
-
-  const BenchConfig config = LoadBenchConfig((dir / "bench.json").string());
-  std::optional<Bench> bench;
-  try {
-    bench.emplace(BuildBench(config, LoadBenchScene(config)));
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    if (what.find("display") != std::string::npos &&
-        std::getenv("CELESTIM_REQUIRE_DISPLAY") == nullptr && display["type"] == "glfw") {
-      skip_reason = "no usable display: " + what;
-      return;
-    }
-    FAIL() << what;
-  }
-  EXPECT_NE(bench->Describe().find(std::string("aravis:") + address), std::string::npos)
-      << bench->Describe();
-  OpenLoopOptions options;
-  options.output_dir = (dir / "dataset").string();
-  options.progress = false;
-  const OpenLoopResult result = RunOpenLoop(*bench, job, options);
-  std::printf("%s", result.table.c_str());
-  EXPECT_EQ(result.written, kPoses);
-  EXPECT_EQ(result.dropped, 0u);
-  EXPECT_EQ(result.timing["mismatched"], 0);
-  double worst_ssim = 1;
-  for (std::size_t i = 0; i < kPoses; ++i) {
-    const std::string sample = options.output_dir + "/samples/" + testing::SampleName(i);
-    EXPECT_EQ(ParseJsonFile(sample + "/l1.json"),
-              ParseJsonFile(reference.output_dir + "/l1/" + testing::SampleName(i) + ".json"));
-    EXPECT_EQ(ParseJsonFile(sample + "/transform.json")["bench"]["marker"]["frame_id"], i);
-    const cv::Mat image = ReadImage(sample + "/image.png");
-    const cv::Mat expected =
-        ReadImage(reference.output_dir + "/img/" + testing::SampleName(i) + ".png");
-    ASSERT_EQ(image.size(), expected.size());
-    const double ssim = Ssim(ToUnitRange(image), ToUnitRange(expected));
-    worst_ssim = std::min(worst_ssim, ssim);
-    EXPECT_GE(ssim, 0.95) << "sample " << i;
-  }
-  std::printf("SSIM vs direct render over %zu samples (%s display + fake GigE): worst %.4f\n",
-              kPoses,
-              display["type"].get<std::string>().c_str(),
-              worst_ssim);
-  if (const char* keep = std::getenv("CELESTIM_HIL_KEEP")) {
-    cv::Mat mosaic;
-    cv::hconcat(
-        ReadImage(reference.output_dir + "/img/" + testing::SampleName(kPoses / 2) + ".png"),
-        ReadImage(options.output_dir + "/samples/" + testing::SampleName(kPoses / 2) +
-                  "/image.png"),
-        mosaic);
-    WritePng(std::string(keep) + "-" + name + ".png", mosaic);
-  }
-}
-
 const nlohmann::json kMarkers = {{"corner", "top_left"}, {"cell_px", 6}, {"margin_px", 24}};
-
-// The mock bench's optics (tests/hil/mock_bench_test.cpp), sensed in Mono16.
-nlohmann::json DefectiveOpticsJson() {
-  return {{"screen", {{"width_px", kScreenPx}, {"height_px", kScreenPx}, {"pixel_pitch_um", 99.2}}},
-          {"collimator",
-           {{"focal_length_mm", 180},
-            {"k1", 0.004},
-            {"defocus_sigma_px", 0.4},
-            {"vignetting_cos_power", 4}}},
-          {"misalignment",
-           {{"tilt_x_deg", 0.2}, {"tilt_y_deg", -0.15}, {"roll_deg", 0.4}, {"decentre_x_mm", 0.1}}},
-          {"camera",
-           {{"width_px", kCameraPx},
-            {"height_px", kCameraPx},
-            {"pixel_size_um", 48.0},
-            {"focal_length_mm", 50.7},
-            {"distortion", {{"k1", -0.06}, {"k2", 0.01}}}}},
-          {"sensor",
-           {{"exposure_s", 0.5e-3},
-            {"gain_dn_per_e", 0.25},
-            {"bit_depth", 12},
-            {"dark_offset_dn", 40},
-            {"dark_noise_e", 5},
-            {"prnu_percent", 0.5},
-            {"camera_seed", 7}}}};
-}
 
 TEST(FakeGigeBench, GlfwUnderXvfbCalibratedKilledAndRestartedRunMatchesDirectRenders) {
   const char* const kAddress = "127.0.0.41";
@@ -241,7 +128,8 @@ TEST(FakeGigeBench, GlfwUnderXvfbCalibratedKilledAndRestartedRunMatchesDirectRen
   const std::size_t kRunPoses = 200;
   RenderJob job = testing::ApproachJob(kCameraPx, kRunPoses);
   job.scene.camera = CameraModel::FromFocalLength(kCameraPx, kCameraPx, 50.7e-3, 48e-6);
-  std::ofstream(dir / "optics.json") << DefectiveOpticsJson().dump(2);
+  // The mock bench's optics (tests/hil/mock_bench_test.cpp), sensed in Mono16.
+  std::ofstream(dir / "optics.json") << testing::DefectiveBenchOptics().dump(2);
   const nlohmann::json bench = {{"scene", {{"scene", "scene.json"}, {"bodies", {"body.json"}}}},
                                 {"display",
                                  {{"type", "glfw"},
@@ -285,13 +173,45 @@ TEST(FakeGigeBench, GlfwUnderXvfbCalibratedKilledAndRestartedRunMatchesDirectRen
   }
 }
 
-// The same through the mock display: the fake GigE Vision path without an X server.
+// The fake GigE Vision path without an X server: the mock display, the fake and Aravis, on ideal
+// optics (linear screen, no distortion or misalignment) whose homography is known.
 TEST(FakeGigeBench, MockDisplayThroughAravisMatchesDirectRenders) {
   const char* const kAddress = "127.0.0.42";
   CELESTIM_REQUIRE_LOOPBACK_ADDRESS(kAddress);
-  std::string skip_reason;
-  RunAndCheck(
-      {{"type", "mock"}, {"frame_markers", kMarkers}}, kAddress, "fake-gige-mock", skip_reason);
+  testing::TempDir dir("fake-gige-mock");
+  RenderJob job = testing::ApproachJob(kCameraPx, kPoses);
+  job.scene.camera = CameraModel::FromFocalLength(kCameraPx, kCameraPx, 50.7e-3, 48e-6);
+  const SyntheticOpticsOptions probe = ParseSyntheticOptics(OpticsJson(1e-3).dump(), "optics");
+  const double exposure_s = ExposureForWhite(probe, 235.0);
+  std::ofstream(dir / "optics.json") << OpticsJson(exposure_s).dump(2);
+  const nlohmann::json bench_json = {
+      {"scene", {{"scene", "scene.json"}, {"bodies", {"body.json"}}}},
+      {"display", {{"type", "mock"}, {"frame_markers", kMarkers}}},
+      {"camera",
+       {{"type", "fake-gige"},
+        {"optics", "optics.json"},
+        {"address", kAddress},
+        {"exposure_s", exposure_s},
+        {"pixel_format", "Mono8"}}},
+      {"calibration", {{"camera_from_screen", CameraFromScreen(probe)}}},
+      {"output", {{"bit_depth", 8}}}};
+  std::ofstream(dir / "bench.json") << bench_json.dump(2);
+  const std::string reference = testing::WriteSceneAndReference(job, dir.path());
+
+  const BenchConfig config = LoadBenchConfig((dir / "bench.json").string());
+  Bench bench = BuildBench(config, LoadBenchScene(config));
+  EXPECT_NE(bench.Describe().find(std::string("aravis:") + kAddress), std::string::npos)
+      << bench.Describe();
+  OpenLoopOptions options;
+  options.output_dir = (dir / "dataset").string();
+  options.progress = false;
+  const OpenLoopResult result = RunOpenLoop(bench, job, options);
+  std::printf("%s", result.table.c_str());
+  EXPECT_EQ(result.written, kPoses);
+  EXPECT_EQ(result.dropped, 0u);
+  EXPECT_EQ(result.timing["mismatched"], 0);
+  testing::ExpectSamplesMatchReference(
+      options.output_dir, reference, kPoses, 0.95, kPoses / 2, (dir / "mosaic.png").string());
 }
 
 }  // namespace

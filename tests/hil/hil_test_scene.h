@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "core/frames.h"
 #include "core/render_job.h"
 
@@ -45,6 +47,39 @@ inline RenderJob ApproachJob(int size_px, std::size_t poses, double fov_deg = 20
     job.geometry.samples.push_back(s);
   }
   return job;
+}
+
+// The acceptance bench's synthetic optics: a 640² screen of 99.2 µm (TinyV3RSE's field at 1.45
+// screen px per camera px) behind a 180 mm collimator, a 384² camera of 48 µm (the 1024 × 18 µm
+// sensor's 18.4 mm side) behind 50.7 mm, every defect on, 12-bit EMVA sensor with noise.
+inline constexpr int kBenchScreenPx = 640;
+inline constexpr int kBenchCameraPx = 384;
+inline constexpr double kBenchPixelUm = 48.0;
+
+inline nlohmann::json DefectiveBenchOptics() {
+  return {{"screen",
+           {{"width_px", kBenchScreenPx}, {"height_px", kBenchScreenPx}, {"pixel_pitch_um", 99.2}}},
+          {"collimator",
+           {{"focal_length_mm", 180},
+            {"k1", 0.004},
+            {"defocus_sigma_px", 0.4},
+            {"vignetting_cos_power", 4}}},
+          {"misalignment",
+           {{"tilt_x_deg", 0.2}, {"tilt_y_deg", -0.15}, {"roll_deg", 0.4}, {"decentre_x_mm", 0.1}}},
+          {"camera",
+           {{"width_px", kBenchCameraPx},
+            {"height_px", kBenchCameraPx},
+            {"pixel_size_um", kBenchPixelUm},
+            {"focal_length_mm", 50.7},
+            {"distortion", {{"k1", -0.06}, {"k2", 0.01}}}}},
+          {"sensor",
+           {{"exposure_s", 0.5e-3},
+            {"gain_dn_per_e", 0.25},
+            {"bit_depth", 12},
+            {"dark_offset_dn", 40},
+            {"dark_noise_e", 5},
+            {"prnu_percent", 0.5},
+            {"camera_seed", 7}}}};
 }
 
 // A fresh folder under the system's temporary directory, removed at destruction.
