@@ -25,6 +25,7 @@
 #include "mocks/mock_camera.h"
 #include "mocks/mock_display.h"
 #include "mocks/synthetic_optics.h"
+#include "tests/calibration/test_bench.h"
 
 namespace celestim {
 namespace {
@@ -33,24 +34,14 @@ double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// TinyV3RSE at full size or at half of it, with the defects, lens distortion and sensor it
+// shares with the calibration tests' bench (tests/calibration/test_bench.h).
 SyntheticOpticsOptions Bench(bool full_size, bool noise) {
   const int scale = full_size ? 1 : 2;
-  SyntheticOpticsOptions o;
+  SyntheticOpticsOptions o = testing::BenchOpticsBase();
   o.screen.width_px = 1440 / scale;
   o.screen.height_px = 1440 / scale;
   o.screen.pixel_pitch_um = 44.1 * scale;
-  o.collimator.k1 = 0.005;
-  o.collimator.defocus_sigma_px = 0.4;
-  o.misalignment.tilt_x_rad = 0.3 * M_PI / 180;
-  o.misalignment.tilt_y_rad = -0.2 * M_PI / 180;
-  o.misalignment.roll_rad = 0.5 * M_PI / 180;
-  o.misalignment.decentre_x_mm = 0.2;
-  o.misalignment.decentre_y_mm = -0.1;
-  BrownConrady d;
-  d.k1 = -0.08;
-  d.k2 = 0.02;
-  d.p1 = 2e-4;
-  d.p2 = -1e-4;
   o.pixel_size_um = 18.0 * scale;
   const int n = 1024 / scale;
   o.camera = CameraModel(n,
@@ -59,17 +50,9 @@ SyntheticOpticsOptions Bench(bool full_size, bool noise) {
                          50.75e3 / o.pixel_size_um,
                          0.5 * n + 3.3 / scale,
                          0.5 * n - 2.2 / scale,
-                         d);
-  o.sensor.input_unit = EmvaSensorOptions::InputUnit::kPhotons;
-  o.sensor.quantum_efficiency = 0.6;
-  o.sensor.gain_dn_per_e = 0.25;
+                         testing::BenchLensDistortion());
   // Pixels of half the area at full size: four times the exposure for the same signal.
   o.sensor.exposure_s = full_size ? 2e-3 : 0.5e-3;
-  o.sensor.full_well_e = 20000;
-  o.sensor.dark_offset_dn = 40;
-  o.sensor.dark_noise_e = 5;
-  o.sensor.prnu_percent = 0.5;
-  o.sensor.dsnu_e = 2;
   o.noise = noise;
   return o;
 }
@@ -106,23 +89,16 @@ Errors DenseError(const GeometricCalibration& g, const SyntheticOptics& truth) {
 
 void CalibrationRow(bool full_size, int views, int steps, bool noise) {
   const SyntheticOpticsOptions optics = Bench(full_size, noise);
-  MockDisplay display(optics.screen);
-  MockCamera camera(display, optics);
-  camera.Start();
-  GeometricOptions g;
+  testing::MockBench bench(optics);
+  GeometricOptions g = testing::TestGeometricOptions(optics);
   g.views = views;
   g.phase.steps = steps;
-  g.collimator_focal_length_mm = optics.collimator.focal_length_mm;
-  g.screen_pitch_um = optics.screen.pixel_pitch_um;
-  g.progress = false;
   const auto start = std::chrono::steady_clock::now();
   const GeometricCalibration result =
-      CalibrateGeometry(display, camera, g, [&](int, const ViewAttitude& a) {
-        camera.SetMount({a.pitch_rad, a.yaw_rad, 0});
-      });
+      CalibrateGeometry(bench.display, bench.camera, g, bench.ViewSetter());
   const double seconds = Seconds(start);
-  camera.SetMount({});
-  const Errors e = DenseError(result, camera.optics());
+  bench.camera.SetMount({});
+  const Errors e = DenseError(result, bench.camera.optics());
   const CameraModel& t = optics.camera;
   std::printf("| %4d² | %5d | %5d | %-5s | %6d | %7.1f | %8.4f | %8.4f | %9.5f | %7.3f | %7.3f |\n",
               optics.camera.width(),
@@ -148,9 +124,9 @@ double MillisecondsPerCall(int calls, F&& f) {
 
 void FrameCosts() {
   const SyntheticOpticsOptions optics = Bench(true, true);
-  MockDisplay display(optics.screen);
-  MockCamera camera(display, optics);
-  camera.Start();
+  testing::MockBench bench(optics);
+  MockDisplay& display = bench.display;
+  MockCamera& camera = bench.camera;
   cv::Mat image(1440, 1440, CV_8UC1);
   cv::randu(image, 0, 255);
   display.Show(image, 1);

@@ -46,6 +46,7 @@
 #include "mocks/mock_camera.h"
 #include "mocks/synthetic_optics.h"
 #include "noise/sensor_model.h"
+#include "tests/hil/hil_test_scene.h"
 
 namespace celestim {
 namespace {
@@ -115,19 +116,7 @@ GeometryDesc Approach(std::size_t frames, double start_m, double end_m) {
 }
 
 RenderJob SphereJob(std::size_t frames) {
-  RenderJob job;
-  job.scene.camera = CameraModel::FromFocalLength(1024, 1024, 50.7e-3, 18e-6);
-  job.scene.image.bit_depth = 8;
-  job.scene.image.radiance_full_scale_W_m2_sr = 0.5 * 1361.0 / M_PI;
-  job.scene.outputs.labels = {"l1"};
-  BodyDesc body;
-  body.name = "sphere";
-  body.shape.kind = ShapeDesc::Kind::kSphere;
-  body.shape.sphere_radius_m = 500;
-  body.shape.sphere_frequency = 40;
-  body.shape.smooth_normals = true;
-  body.material.parameters = {{"albedo", 0.5}};
-  job.bodies.push_back(body);
+  RenderJob job = testing::SphereJob(CameraModel::FromFocalLength(1024, 1024, 50.7e-3, 18e-6), 40);
   job.geometry = Approach(frames, 9000, 4500);
   return job;
 }

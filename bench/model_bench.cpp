@@ -15,29 +15,13 @@
 #include <vector>
 
 #include "core/model_generator.h"
+#include "tests/core/power_law_fit.h"
 
 namespace {
 
 using celestim::GeneratedBody;
 using celestim::ModelConfig;
-
-// Maximum-likelihood exponent of a power law truncated to [lo, hi] (bisection on the score).
-double FitExponent(const std::vector<double>& d, double lo, double hi) {
-  if (d.size() < 2) return std::nan("");
-  double sum_log = 0;
-  for (double x : d) sum_log += std::log(x);
-  const double n = static_cast<double>(d.size());
-  auto score = [&](double b) {
-    const double a = std::pow(lo, -b), c = std::pow(hi, -b);
-    return n / b - sum_log + n * (a * std::log(lo) - c * std::log(hi)) / (a - c);
-  };
-  double left = 0.05, right = 20.0;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (left + right);
-    (score(mid) > 0 ? left : right) = mid;
-  }
-  return 0.5 * (left + right);
-}
+using celestim::testing::FitTruncatedPowerLaw;
 
 struct Case {
   std::size_t faces;
@@ -101,8 +85,8 @@ int main(int argc, char** argv) {
         r.seconds_boulders,
         total,
         cpu,
-        FitExponent(crater_d, 8.0, 150.0),
-        FitExponent(boulder_d, 2.0, 30.0),
+        FitTruncatedPowerLaw(crater_d, 8.0, 150.0),
+        FitTruncatedPowerLaw(boulder_d, 2.0, 30.0),
         100.0 * r.volume_change,
         r.craters_placed,
         r.boulders_placed);

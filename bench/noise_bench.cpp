@@ -13,6 +13,7 @@
 
 #include "noise/noise_pipeline.h"
 #include "noise/random_variates.h"
+#include "tests/noise/test_inputs.h"
 
 namespace celestim {
 namespace {
@@ -20,16 +21,7 @@ namespace {
 constexpr int kSide = 1024;
 
 // Intensities of a lit disk (its core above full scale, clipped) on a faint background.
-cv::Mat BodyIntensity() {
-  cv::Mat image(kSide, kSide, CV_32FC1);
-  for (int r = 0; r < kSide; ++r) {
-    for (int c = 0; c < kSide; ++c) {
-      const double d = std::hypot(c - kSide / 2.0, r - kSide / 2.0) / (kSide / 3.0);
-      image.at<float>(r, c) = static_cast<float>(d < 1 ? std::min(1.0, 1.2 * (1 - d * d)) : 0.02);
-    }
-  }
-  return image;
-}
+cv::Mat BodyIntensity() { return testing::BodyIntensity(kSide, 1.2); }
 
 cv::Mat Body16() {
   cv::Mat image;
@@ -39,27 +31,9 @@ cv::Mat Body16() {
 
 // The paper's chain with typical strengths (CORTO's demo values, a 9 px motion blur).
 NoiseOptions EverySteps() {
-  NoiseOptions o;
-  o.gaussian_blur = GaussianBlurOptions{};
-  o.gaussian_blur->sigma_vertical_px = o.gaussian_blur->sigma_horizontal_px = 1.0;
-  o.motion_blur = MotionBlurOptions{};
-  o.motion_blur->length_px = 9;
-  o.motion_blur->angle_deg = 30;
-  o.generic_noise = GenericNoiseOptions{};
-  o.generic_noise->mean = 0.01;
-  o.generic_noise->variance = 1e-4;
-  o.gamma = GammaOptions{};
-  o.gamma->gamma = 1.2;
-  o.brightness = BrightnessOptions{};
-  o.brightness->gain = 1.17;
-  o.dead_pixels = DeadPixelsOptions{};
-  o.dead_pixels->count = 100;
-  o.dead_buckets = DeadBucketsOptions{};
+  NoiseOptions o = testing::EveryNoiseStep(1.0, 9, 100, 50);
   o.dead_buckets->random = 2;
-  o.blooming = BloomingOptions{};  // σ = 10 px: a 41-tap kernel
-  o.radiation_lines = RadiationOptions{};
-  o.radiation_lines->count = 50;
-  return o;
+  return o;  // blooming σ = 10 px: a 41-tap kernel
 }
 
 // Argument: TBB threads (0: every core). OpenCV's filters keep their own thread pool.

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
+#include <utility>
 
 #include "core/errors.h"
 #include "core/json_reader.h"
@@ -83,6 +85,14 @@ std::vector<RoughnessOctave> ReadRoughness(const JsonReader& roughness) {
   return octaves;
 }
 
+// The placement limits that craters and boulders share, read last: then every key of the
+// object has been read.
+void ReadPlacementAndFinish(const JsonReader& object, double& max_overlap, int& max_attempts) {
+  max_overlap = NumberIn(object, "max_overlap", max_overlap, 0, 1, "[0, 1]");
+  max_attempts = IntIn(object, "max_attempts", max_attempts, 1, 100000);
+  object.CheckAllKeysRead();
+}
+
 CraterModel ReadCraters(const JsonReader& c) {
   CraterModel m;
   m.sfd = ReadSfd(c, {100, 10.0, 100.0, 2.0}, 1000000);
@@ -92,9 +102,7 @@ CraterModel ReadCraters(const JsonReader& c) {
   m.ejecta_extent_radii =
       NumberIn(c, "ejecta_extent_radii", m.ejecta_extent_radii, 1.0, 10.0, "[1, 10]");
   m.ejecta_exponent = NumberIn(c, "ejecta_exponent", m.ejecta_exponent, 0.5, 10.0, "[0.5, 10]");
-  m.max_overlap = NumberIn(c, "max_overlap", m.max_overlap, 0, 1, "[0, 1]");
-  m.max_attempts = IntIn(c, "max_attempts", m.max_attempts, 1, 100000);
-  c.CheckAllKeysRead();
+  ReadPlacementAndFinish(c, m.max_overlap, m.max_attempts);
   return m;
 }
 
@@ -119,9 +127,7 @@ BoulderModel ReadBoulders(const JsonReader& b) {
                                     0,
                                     std::numeric_limits<double>::max(),
                                     "[0, ∞)");
-  m.max_overlap = NumberIn(b, "max_overlap", m.max_overlap, 0, 1, "[0, 1]");
-  m.max_attempts = IntIn(b, "max_attempts", m.max_attempts, 1, 100000);
-  b.CheckAllKeysRead();
+  ReadPlacementAndFinish(b, m.max_overlap, m.max_attempts);
   return m;
 }
 
@@ -166,11 +172,54 @@ ModelBase ReadBase(const JsonReader& base, const std::string& file) {
   return result;
 }
 
-nlohmann::json SfdJson(const PowerLawSfd& sfd) {
+// The keys that crater and boulder objects share: the size-frequency distribution and the
+// placement limits.
+nlohmann::json SfdAndPlacementJson(const PowerLawSfd& sfd, double max_overlap, int max_attempts) {
   return {{"count", sfd.count},
           {"min_diameter_m", sfd.min_diameter_m},
           {"max_diameter_m", sfd.max_diameter_m},
-          {"sfd_exponent", sfd.exponent}};
+          {"sfd_exponent", sfd.exponent},
+          {"max_overlap", max_overlap},
+          {"max_attempts", max_attempts}};
+}
+
+nlohmann::json CratersJson(const CraterModel& c) {
+  nlohmann::json json = SfdAndPlacementJson(c.sfd, c.max_overlap, c.max_attempts);
+  json.update({{"depth_to_diameter", c.depth_to_diameter},
+               {"rim_height_to_diameter", c.rim_height_to_diameter},
+               {"ejecta_extent_radii", c.ejecta_extent_radii},
+               {"ejecta_exponent", c.ejecta_exponent}});
+  return json;
+}
+
+nlohmann::json BouldersJson(const BoulderModel& b) {
+  nlohmann::json json = SfdAndPlacementJson(b.sfd, b.max_overlap, b.max_attempts);
+  json.update({{"rock_meshes", b.rock_meshes},
+               {"rock_frequency", b.rock_frequency},
+               {"rock_irregularity", b.rock_irregularity},
+               {"embedded_fraction", {b.min_embedded_fraction, b.max_embedded_fraction}},
+               {"prominent_diameter_m", b.prominent_diameter_m}});
+  return json;
+}
+
+// The examples' common form: an ellipsoid with fractal roughness, craters and boulders, and
+// terrain units when given; every other field keeps its default.
+ModelConfig ExampleBody(std::uint64_t seed,
+                        const Eigen::Vector3d& semi_axes_m,
+                        std::size_t target_faces,
+                        std::vector<RoughnessOctave> roughness,
+                        const CraterModel& craters,
+                        const BoulderModel& boulders,
+                        const std::optional<TerrainModel>& terrain = std::nullopt) {
+  ModelConfig config;
+  config.seed = seed;
+  config.base.semi_axes_m = semi_axes_m;
+  config.target_faces = target_faces;
+  config.roughness = std::move(roughness);
+  config.craters = craters;
+  config.boulders = boulders;
+  config.terrain = terrain;
+  return config;
 }
 
 }  // namespace
@@ -244,29 +293,8 @@ nlohmann::json ModelConfigToJson(const ModelConfig& config) {
       octaves.push_back({{"wavelength_m", o.wavelength_m}, {"amplitude_m", o.amplitude_m}});
     json["roughness"] = {{"octaves", octaves}};
   }
-  if (config.craters) {
-    const CraterModel& c = *config.craters;
-    nlohmann::json craters = SfdJson(c.sfd);
-    craters.update({{"depth_to_diameter", c.depth_to_diameter},
-                    {"rim_height_to_diameter", c.rim_height_to_diameter},
-                    {"ejecta_extent_radii", c.ejecta_extent_radii},
-                    {"ejecta_exponent", c.ejecta_exponent},
-                    {"max_overlap", c.max_overlap},
-                    {"max_attempts", c.max_attempts}});
-    json["craters"] = craters;
-  }
-  if (config.boulders) {
-    const BoulderModel& b = *config.boulders;
-    nlohmann::json boulders = SfdJson(b.sfd);
-    boulders.update({{"rock_meshes", b.rock_meshes},
-                     {"rock_frequency", b.rock_frequency},
-                     {"rock_irregularity", b.rock_irregularity},
-                     {"embedded_fraction", {b.min_embedded_fraction, b.max_embedded_fraction}},
-                     {"prominent_diameter_m", b.prominent_diameter_m},
-                     {"max_overlap", b.max_overlap},
-                     {"max_attempts", b.max_attempts}});
-    json["boulders"] = boulders;
-  }
+  if (config.craters) json["craters"] = CratersJson(*config.craters);
+  if (config.boulders) json["boulders"] = BouldersJson(*config.boulders);
   if (config.terrain) {
     const TerrainModel& t = *config.terrain;
     json["terrain"] = {{"wavelength_m", t.wavelength_m},
@@ -285,45 +313,27 @@ const std::vector<std::string>& ExampleModelNames() {
 }
 
 ModelConfig ExampleModel(const std::string& name) {
-  ModelConfig config;
   if (name == "rubble") {
     // A ~500 m rubble pile in the spirit of Itokawa or Bennu: a lumpy ellipsoid, few large
     // craters (rubble piles erase them), a steep boulder size-frequency distribution.
-    config.seed = 2026;
-    config.base.semi_axes_m = {300.0, 220.0, 180.0};
-    config.target_faces = 500000;
-    config.roughness = FractalOctaves(160.0, 9.0, 7, 0.9);
-    CraterModel craters;
-    craters.sfd = {120, 12.0, 150.0, 2.0};
-    craters.depth_to_diameter = 0.15;
-    config.craters = craters;
-    BoulderModel boulders;
-    boulders.sfd = {6000, 1.5, 40.0, 3.0};
-    boulders.prominent_diameter_m = 10.0;
-    config.boulders = boulders;
-    return config;
+    return ExampleBody(2026,
+                       {300.0, 220.0, 180.0},
+                       500000,
+                       FractalOctaves(160.0, 9.0, 7, 0.9),
+                       {.sfd = {120, 12.0, 150.0, 2.0}, .depth_to_diameter = 0.15},
+                       {.sfd = {6000, 1.5, 40.0, 3.0}, .prominent_diameter_m = 10.0});
   }
   if (name == "comet") {
     // A 2 km comet-like nucleus: smooth dust-covered units beside rough, pitted, boulder-strewn
     // terrain (67P-like), from a noise mask.
-    config.seed = 67;
-    config.base.semi_axes_m = {2000.0, 1300.0, 1100.0};
-    config.target_faces = 600000;
-    config.roughness = FractalOctaves(900.0, 60.0, 8, 0.85);
-    CraterModel craters;
-    craters.sfd = {400, 30.0, 400.0, 2.2};
-    craters.depth_to_diameter = 0.25;
-    craters.rim_height_to_diameter = 0.02;
-    config.craters = craters;
-    BoulderModel boulders;
-    boulders.sfd = {3000, 4.0, 60.0, 3.2};
-    boulders.prominent_diameter_m = 20.0;
-    config.boulders = boulders;
-    TerrainModel terrain;
-    terrain.wavelength_m = 1800.0;
-    terrain.smooth_fraction = 0.45;
-    config.terrain = terrain;
-    return config;
+    return ExampleBody(
+        67,
+        {2000.0, 1300.0, 1100.0},
+        600000,
+        FractalOctaves(900.0, 60.0, 8, 0.85),
+        {.sfd = {400, 30.0, 400.0, 2.2}, .depth_to_diameter = 0.25, .rim_height_to_diameter = 0.02},
+        {.sfd = {3000, 4.0, 60.0, 3.2}, .prominent_diameter_m = 20.0},
+        TerrainModel{.wavelength_m = 1800.0, .smooth_fraction = 0.45});
   }
   std::string list;
   for (const std::string& known : ExampleModelNames()) list += (list.empty() ? "" : ", ") + known;

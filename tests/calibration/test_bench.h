@@ -20,38 +20,51 @@
 
 namespace celestim::testing {
 
-inline SyntheticOpticsOptions TestBench(bool noise) {
+// What the test bench and the calibration benchmark share at any size: the collimator's
+// distortion and defocus, a misalignment of the camera, and the EMVA sensor but its exposure
+// (which depends on the pixel size). The screen and the camera are set by each bench.
+inline SyntheticOpticsOptions BenchOpticsBase() {
   SyntheticOpticsOptions o;
-  o.screen.width_px = 720;
-  o.screen.height_px = 720;
-  o.screen.pixel_pitch_um = 88.2;
-  o.collimator.focal_length_mm = 180;
   o.collimator.k1 = 0.005;
   o.collimator.defocus_sigma_px = 0.4;
-  o.collimator.vignetting_cos_power = 4;
   o.misalignment.tilt_x_rad = 0.3 * M_PI / 180;
   o.misalignment.tilt_y_rad = -0.2 * M_PI / 180;
   o.misalignment.roll_rad = 0.5 * M_PI / 180;
   o.misalignment.decentre_x_mm = 0.2;
   o.misalignment.decentre_y_mm = -0.1;
+  o.sensor.input_unit = EmvaSensorOptions::InputUnit::kPhotons;
+  o.sensor.quantum_efficiency = 0.6;
+  o.sensor.gain_dn_per_e = 0.25;
+  o.sensor.full_well_e = 20000;
+  o.sensor.dark_offset_dn = 40;
+  o.sensor.dark_noise_e = 5;
+  o.sensor.prnu_percent = 0.5;
+  o.sensor.dsnu_e = 2;
+  return o;
+}
+
+// The camera lens' distortion on both benches.
+inline BrownConrady BenchLensDistortion() {
   BrownConrady d;
   d.k1 = -0.08;
   d.k2 = 0.02;
   d.p1 = 2e-4;
   d.p2 = -1e-4;
+  return d;
+}
+
+inline SyntheticOpticsOptions TestBench(bool noise) {
+  SyntheticOpticsOptions o = BenchOpticsBase();
+  o.screen.width_px = 720;
+  o.screen.height_px = 720;
+  o.screen.pixel_pitch_um = 88.2;
+  o.collimator.focal_length_mm = 180;
+  o.collimator.vignetting_cos_power = 4;
   o.pixel_size_um = 36;
-  o.camera = CameraModel(512, 512, 50.7e3 / 36, 50.75e3 / 36, 259.3, 253.8, d);
+  o.camera = CameraModel(512, 512, 50.7e3 / 36, 50.75e3 / 36, 259.3, 253.8, BenchLensDistortion());
   o.lens.f_number = 8;
-  o.sensor.input_unit = EmvaSensorOptions::InputUnit::kPhotons;
-  o.sensor.quantum_efficiency = 0.6;
-  o.sensor.gain_dn_per_e = 0.25;
   o.sensor.exposure_s = 0.5e-3;
-  o.sensor.full_well_e = 20000;
   o.sensor.bit_depth = 12;
-  o.sensor.dark_offset_dn = 40;
-  o.sensor.dark_noise_e = 5;
-  o.sensor.prnu_percent = 0.5;
-  o.sensor.dsnu_e = 2;
   o.sensor.camera_seed = 7;
   o.noise = noise;
   return o;

@@ -16,63 +16,23 @@
 #include <initializer_list>
 #include <iterator>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "core/errors.h"
-
-#ifndef CELESTIM_SHARED_DIR
-#define CELESTIM_SHARED_DIR ""
-#endif
+#include "mesh_test_support.h"
 
 namespace celestim {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh directory under the system temp dir, removed with its contents at scope exit.
-class TempDir {
- public:
-  TempDir() {
-    const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    path_ = fs::temp_directory_path() /
-            ("celestim_mesh_io_" + test + "_" + std::to_string(std::random_device()()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
-
-void WriteFile(const std::string& path, const std::string& content) {
-  std::ofstream out(path, std::ios::binary);
-  out.write(content.data(), static_cast<std::streamsize>(content.size()));
-  ASSERT_TRUE(out.good()) << path;
-}
-
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::string InputErrorMessage(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
 }
 
 void ExpectContains(const std::string& text, std::initializer_list<std::string> parts) {
@@ -86,32 +46,6 @@ void ExpectLoadError(const std::string& path, std::initializer_list<std::string>
   const std::string message = InputErrorMessage([&] { LoadMesh(path); });
   EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
   ExpectContains(message, parts);
-}
-
-// Volume enclosed by a closed mesh (divergence theorem: sum of origin-apex tetrahedra).
-double SignedVolume(const TriangleMesh& mesh) {
-  double six_volume = 0.0;
-  for (const Eigen::Vector3i& f : mesh.faces) {
-    const Eigen::Vector3d a = mesh.vertices_m[f[0]].cast<double>();
-    const Eigen::Vector3d b = mesh.vertices_m[f[1]].cast<double>();
-    const Eigen::Vector3d c = mesh.vertices_m[f[2]].cast<double>();
-    six_volume += a.dot(b.cross(c));
-  }
-  return six_volume / 6.0;
-}
-
-// True when every edge is used once in each direction: closed, 2-manifold along edges and
-// consistently oriented.
-bool IsClosedAndOriented(const TriangleMesh& mesh) {
-  std::vector<std::pair<int, int>> edges;
-  for (const Eigen::Vector3i& f : mesh.faces) {
-    for (int k = 0; k < 3; ++k) edges.emplace_back(f[k], f[(k + 1) % 3]);
-  }
-  std::sort(edges.begin(), edges.end());
-  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
-  return std::all_of(edges.begin(), edges.end(), [&](const std::pair<int, int>& e) {
-    return std::binary_search(edges.begin(), edges.end(), std::make_pair(e.second, e.first));
-  });
 }
 
 std::size_t CountUsedVertices(const TriangleMesh& mesh) {
@@ -709,56 +643,48 @@ TEST(SavePly, ReportsAnUnwritablePath) {
 // ---------------------------------------------------------------------------------------------
 // Real shape models (skipped when the shared data is absent)
 
-std::string SharedFile(const std::string& relative) {
-  return std::string(CELESTIM_SHARED_DIR) + "/data/" + relative;
-}
-
 TEST(SharedShapeModels, ErosObj) {
-  const std::string path = SharedFile("eros/eros_64.obj");
-  if (!fs::exists(path)) GTEST_SKIP() << path << " not found";
-  const LoadedMesh loaded = LoadMesh(path);
-  EXPECT_EQ(loaded.mesh.NumVertices(), 25350u);
+  const std::optional<LoadedMesh> loaded = LoadSharedModel("eros/eros_64.obj");
+  if (!loaded) GTEST_SKIP() << SharedFile("eros/eros_64.obj") << " not found";
+  EXPECT_EQ(loaded->mesh.NumVertices(), 25350u);
   // An ICQ q=64 model stores 6 x 65 x 65 grid points with the cube edges repeated, and the
   // faces use the 6 x 64^2 + 2 distinct ones: 772 vertices are unused.
-  EXPECT_EQ(CountUsedVertices(loaded.mesh), 6u * 64 * 64 + 2);
-  EXPECT_EQ(loaded.mesh.NumFaces(), 49152u);
-  EXPECT_EQ(loaded.report.degenerate_faces_dropped, 0u);
-  EXPECT_TRUE(IsClosedAndOriented(loaded.mesh));
+  EXPECT_EQ(CountUsedVertices(loaded->mesh), 6u * 64 * 64 + 2);
+  EXPECT_EQ(loaded->mesh.NumFaces(), 49152u);
+  EXPECT_EQ(loaded->report.degenerate_faces_dropped, 0u);
+  EXPECT_TRUE(IsClosedAndOriented(loaded->mesh));
   // Published volume 2503 +- 25 km^3 (Thomas et al. 2002); this model: 2506 km^3.
-  EXPECT_NEAR(SignedVolume(loaded.mesh), 2506.0, 0.02 * 2506.0);
+  EXPECT_NEAR(SignedVolume(loaded->mesh), 2506.0, 0.02 * 2506.0);
 }
 
 TEST(SharedShapeModels, BennuBinaryPly) {
-  const std::string path = SharedFile("bennu/bennu-osiris2019.ply");
-  if (!fs::exists(path)) GTEST_SKIP() << path << " not found";
-  const LoadedMesh loaded = LoadMesh(path);
-  EXPECT_EQ(loaded.mesh.NumVertices(), 98306u);
-  EXPECT_EQ(loaded.mesh.NumFaces(), 196608u);
-  EXPECT_EQ(loaded.report.degenerate_faces_dropped, 0u);
-  EXPECT_TRUE(IsClosedAndOriented(loaded.mesh));
+  const std::optional<LoadedMesh> loaded = LoadSharedModel("bennu/bennu-osiris2019.ply");
+  if (!loaded) GTEST_SKIP() << SharedFile("bennu/bennu-osiris2019.ply") << " not found";
+  EXPECT_EQ(loaded->mesh.NumVertices(), 98306u);
+  EXPECT_EQ(loaded->mesh.NumFaces(), 196608u);
+  EXPECT_EQ(loaded->report.degenerate_faces_dropped, 0u);
+  EXPECT_TRUE(IsClosedAndOriented(loaded->mesh));
   // The sphere of equal volume has radius 0.2449 km (published mean radius 0.245 km).
   const double expected_km3 = 4.0 / 3.0 * std::numbers::pi * std::pow(0.2449, 3);
-  const double volume_km3 = SignedVolume(loaded.mesh);
+  const double volume_km3 = SignedVolume(loaded->mesh);
   EXPECT_GT(volume_km3, 0.0);
   EXPECT_NEAR(volume_km3, expected_km3, 0.02 * expected_km3);
 }
 
 TEST(SharedShapeModels, ItokawaObjWithTextureCoordinatesAndMaterial) {
-  const std::string path = SharedFile("itokawa/ItokawaHayabusa.obj");
-  if (!fs::exists(path)) GTEST_SKIP() << path << " not found";
-  const LoadedMesh loaded = LoadMesh(path);
-  EXPECT_EQ(loaded.mesh.NumVertices(), 25350u);
-  EXPECT_EQ(loaded.mesh.NumFaces(), 49152u);
-  EXPECT_GT(SignedVolume(loaded.mesh), 0.0);
+  const std::optional<LoadedMesh> loaded = LoadSharedModel("itokawa/ItokawaHayabusa.obj");
+  if (!loaded) GTEST_SKIP() << SharedFile("itokawa/ItokawaHayabusa.obj") << " not found";
+  EXPECT_EQ(loaded->mesh.NumVertices(), 25350u);
+  EXPECT_EQ(loaded->mesh.NumFaces(), 49152u);
+  EXPECT_GT(SignedVolume(loaded->mesh), 0.0);
 }
 
 TEST(SharedShapeModels, Comet67pPly) {
-  const std::string path = SharedFile("67p/67p-spc.ply");
-  if (!fs::exists(path)) GTEST_SKIP() << path << " not found";
-  const LoadedMesh loaded = LoadMesh(path);
-  EXPECT_EQ(loaded.mesh.NumVertices(), 48420u);
-  EXPECT_EQ(loaded.mesh.NumFaces(), 96834u);
-  EXPECT_NEAR(SignedVolume(loaded.mesh), 18.75, 0.02 * 18.75);  // published ~18.7 km^3
+  const std::optional<LoadedMesh> loaded = LoadSharedModel("67p/67p-spc.ply");
+  if (!loaded) GTEST_SKIP() << SharedFile("67p/67p-spc.ply") << " not found";
+  EXPECT_EQ(loaded->mesh.NumVertices(), 48420u);
+  EXPECT_EQ(loaded->mesh.NumFaces(), 96834u);
+  EXPECT_NEAR(SignedVolume(loaded->mesh), 18.75, 0.02 * 18.75);  // published ~18.7 km^3
 }
 
 }  // namespace

@@ -22,10 +22,12 @@
 #include "core/model_config.h"
 #include "core/model_generator.h"
 #include "core/procedural_body.h"
+#include "power_law_fit.h"
 
 namespace celestim {
 namespace {
 
+using testing::FitTruncatedPowerLaw;
 using Vec3 = Eigen::Vector3d;
 
 // ---- Independent checks -------------------------------------------------------------------
@@ -60,24 +62,6 @@ Vec3 FaceNormal(const TriangleMesh& mesh, std::size_t f) {
   const Eigen::Vector3i& c = mesh.faces[f];
   const Vec3 a = mesh.vertices_m[c[0]].cast<double>();
   return (mesh.vertices_m[c[1]].cast<double>() - a).cross(mesh.vertices_m[c[2]].cast<double>() - a);
-}
-
-// Maximum-likelihood exponent b of a power law truncated to [lo, hi]:
-// d/db of n ln b − b Σ ln D − n ln(lo^−b − hi^−b) = 0, solved by bisection.
-double FitTruncatedPowerLaw(const std::vector<double>& d, double lo, double hi) {
-  double sum_log = 0;
-  for (double x : d) sum_log += std::log(x);
-  const double n = static_cast<double>(d.size());
-  auto score = [&](double b) {
-    const double a = std::pow(lo, -b), c = std::pow(hi, -b);
-    return n / b - sum_log + n * (a * std::log(lo) - c * std::log(hi)) / (a - c);
-  };
-  double left = 0.05, right = 20.0;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (left + right);
-    (score(mid) > 0 ? left : right) = mid;
-  }
-  return 0.5 * (left + right);
 }
 
 // Radius of a star-shaped surface along a direction: rays from the origin against the faces

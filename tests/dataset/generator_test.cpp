@@ -18,22 +18,11 @@
 #include "core/random.h"
 #include "core/render_job.h"
 #include "dataset/assemble.h"
-#include "dataset_fixture.h"
+#include "dataset_test_names.h"
 #include "render/renderer.h"
 
 namespace celestim {
 namespace {
-
-using celestim::testing::DatasetJson;
-using celestim::testing::ExpectSameTrees;
-using celestim::testing::GenerateShard;
-using celestim::testing::ReadBytes;
-using celestim::testing::SmallDataset;
-using celestim::testing::TempDirTest;
-using celestim::testing::TreeBytes;
-using celestim::testing::WriteText;
-using ::testing::HasSubstr;
-namespace fs = std::filesystem;
 
 class DatasetGenerator : public TempDirTest {
  protected:

@@ -24,20 +24,10 @@
 
 #include "dataset/assemble.h"
 #include "dataset/generator.h"
-#include "dataset_fixture.h"
+#include "dataset_test_names.h"
 
 namespace celestim {
 namespace {
-
-using celestim::testing::DatasetJson;
-using celestim::testing::ExpectSameTrees;
-using celestim::testing::GenerateShard;
-using celestim::testing::ReadBytes;
-using celestim::testing::SmallDataset;
-using celestim::testing::TempDirTest;
-using celestim::testing::WriteText;
-using ::testing::HasSubstr;
-namespace fs = std::filesystem;
 
 class DatasetSlurm : public TempDirTest {
  protected:

@@ -17,9 +17,12 @@
 
 namespace celestim::testing {
 
-inline RenderJob ApproachJob(int size_px, std::size_t poses, double fov_deg = 20.0) {
+// A smooth Lambertian sphere of 500 m (albedo 0.5, geodesic `sphere_frequency`) seen by
+// `camera` in 8-bit images with their labels, without geometry: the HIL tests and the HIL
+// benchmark each fly their own trajectory past it.
+inline RenderJob SphereJob(const CameraModel& camera, int sphere_frequency) {
   RenderJob job;
-  job.scene.camera = CameraModel::FromFieldOfView(size_px, size_px, fov_deg * M_PI / 180.0);
+  job.scene.camera = camera;
   job.scene.image.bit_depth = 8;
   job.scene.image.radiance_full_scale_W_m2_sr = 0.5 * 1361.0 / M_PI;
   job.scene.outputs.labels = {"l1"};
@@ -27,11 +30,17 @@ inline RenderJob ApproachJob(int size_px, std::size_t poses, double fov_deg = 20
   body.name = "sphere";
   body.shape.kind = ShapeDesc::Kind::kSphere;
   body.shape.sphere_radius_m = 500;
-  body.shape.sphere_frequency = 24;
+  body.shape.sphere_frequency = sphere_frequency;
   body.shape.smooth_normals = true;
   body.material.model = "lambert";
   body.material.parameters = {{"albedo", 0.5}};
   job.bodies.push_back(body);
+  return job;
+}
+
+inline RenderJob ApproachJob(int size_px, std::size_t poses, double fov_deg = 20.0) {
+  RenderJob job =
+      SphereJob(CameraModel::FromFieldOfView(size_px, size_px, fov_deg * M_PI / 180.0), 24);
   for (std::size_t i = 0; i < poses; ++i) {
     const double t = poses > 1 ? static_cast<double>(i) / static_cast<double>(poses - 1) : 0.0;
     GeometrySample s;

@@ -8,46 +8,23 @@
 #include <algorithm>
 #include <opencv2/core/utility.hpp>
 
+#include "test_inputs.h"
+
 namespace celestim {
 namespace {
 
 // A disk with a saturated core on a dark background, like a rendered body.
 cv::Mat BodyImage(int type, int side = 256) {
-  cv::Mat image(side, side, CV_32FC1);
-  for (int r = 0; r < side; ++r) {
-    for (int c = 0; c < side; ++c) {
-      const double d = std::hypot(c - side / 2.0, r - side / 2.0) / (side / 3.0);
-      image.at<float>(r, c) = static_cast<float>(d < 1 ? std::min(1.0, 1.3 * (1 - d * d)) : 0.02);
-    }
-  }
   cv::Mat out;
-  image.convertTo(out, type, FullScaleOfType(type));
+  testing::BodyIntensity(side, 1.3).convertTo(out, type, FullScaleOfType(type));
   return out;
 }
 
 NoiseOptions EveryStep() {
-  NoiseOptions o;
-  o.gaussian_blur = GaussianBlurOptions{};
-  o.gaussian_blur->sigma_vertical_px = o.gaussian_blur->sigma_horizontal_px = 1.2;
-  o.motion_blur = MotionBlurOptions{};
-  o.motion_blur->length_px = 7;
-  o.motion_blur->angle_deg = 30;
-  o.generic_noise = GenericNoiseOptions{};
-  o.generic_noise->mean = 0.01;
-  o.generic_noise->variance = 1e-4;
-  o.gamma = GammaOptions{};
-  o.gamma->gamma = 1.2;
-  o.brightness = BrightnessOptions{};
-  o.brightness->gain = 1.17;
-  o.dead_pixels = DeadPixelsOptions{};
-  o.dead_pixels->count = 20;
-  o.dead_buckets = DeadBucketsOptions{};
+  NoiseOptions o = testing::EveryNoiseStep(1.2, 7, 20, 5);
   o.dead_buckets->rows = 1;
   o.dead_buckets->columns = 1;
-  o.blooming = BloomingOptions{};
   o.blooming->sigma_px = 4;
-  o.radiation_lines = RadiationOptions{};
-  o.radiation_lines->count = 5;
   return o;
 }
 
