@@ -7,10 +7,11 @@
 //   mock        render → pre-warp → mock display (TinyV3RSE 1440² screen) → synthetic optics →
 //               mock camera (1024², 12 bit, noise) → marker check → photometric correction → save,
 //               calibrated first by calibration/ (the calibration time is printed too)
-//   fake-gige   render → ground-truth homography pre-warp → GLFW display (a 1440² window under
-//               Xvfb, read back from the X screen) → fake GigE Vision camera serving the
-//               synthetic optics' view of it (1024² Mono8) → Aravis over loopback → marker check
-//               → save; only with a DISPLAY and as root (it enters a private network namespace)
+//   fake-gige   the mock bench's optics on real protocols: render → pre-warp → GLFW display (a
+//               1440² window under Xvfb, read back from the X screen) → fake GigE Vision camera
+//               serving the synthetic optics' view of it (1024² Mono16) → Aravis over loopback →
+//               marker check → photometric correction → save, calibrated first through those
+//               devices; only with a DISPLAY and as root (it enters a private network namespace)
 // for a smooth 500 m sphere and for the embedded 200 000-face procedural asteroid; then the cost
 // of each step of the mock bench alone (wall and CPU time, one thread unless said): where the
 // time of a frame goes.
@@ -71,15 +72,17 @@ nlohmann::json TinyV3rseOptics() {
        {{"exposure_s", 2e-3}, {"gain_dn_per_e", 0.25}, {"bit_depth", 12}, {"dark_offset_dn", 40}}}};
 }
 
-double Calibrate(const std::string& optics_file, const std::string& folder) {
+// Calibrates the devices of `config` (geometry, then photometry) into its calibration folder, as
+// `celestim calibrate --bench` does. Returns the seconds it took.
+double Calibrate(const BenchConfig& config) {
   const auto start = std::chrono::steady_clock::now();
-  const SyntheticOpticsOptions optics = LoadSyntheticOptics(optics_file);
-  MockDisplay display(optics.screen);
-  MockCamera camera(display, optics);
+  OpenedBench opened = OpenBenchDevices(config);
+  Display& display = *opened.display;
+  Camera& camera = *opened.camera;
   camera.Start();
   GeometricOptions geometric;
-  geometric.collimator_focal_length_mm = optics.collimator.focal_length_mm;
-  geometric.screen_pitch_um = optics.screen.pixel_pitch_um;
+  geometric.collimator_focal_length_mm = opened.optics->collimator.focal_length_mm;
+  geometric.screen_pitch_um = opened.optics->screen.pixel_pitch_um;
   geometric.progress = false;
   Calibration calibration;
   calibration.devices = {display.Describe(),
@@ -89,13 +92,13 @@ double Calibrate(const std::string& optics_file, const std::string& folder) {
                          camera.applied().roi.size()};
   calibration.geometric =
       CalibrateGeometry(display, camera, geometric, [&](int, const ViewAttitude& a) {
-        camera.SetMount({a.pitch_rad, a.yaw_rad, 0});
+        opened.set_mount({a.pitch_rad, a.yaw_rad, 0});
       });
-  camera.SetMount({});
+  opened.set_mount({});
   PhotometricOptions photometric;
   photometric.progress = false;
   calibration.photometric = CalibratePhotometry(display, camera, photometric);
-  SaveCalibration(folder, calibration);
+  SaveCalibration(*config.calibration_folder, calibration);
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -160,39 +163,6 @@ bool AddLoopbackAddress(int last_byte) {
   ok = ok && ::ioctl(fd, SIOCSIFNETMASK, &request) == 0;
   ::close(fd);
   return ok;
-}
-
-// The TinyV3RSE bench without distortion or misalignment, whose screen → camera map is a
-// homography known from the optics (no calibration through Xvfb).
-nlohmann::json IdealOptics() {
-  nlohmann::json optics = TinyV3rseOptics();
-  optics["collimator"].erase("k1");
-  optics.erase("misalignment");
-  optics["camera"].erase("distortion");
-  optics["sensor"]["bit_depth"] = 8;
-  optics["sensor"]["exposure_s"] = 2e-5;
-  optics["sensor"]["gain_dn_per_e"] = 0.01;
-  optics["sensor"]["full_well_e"] = 100000;
-  return optics;
-}
-
-nlohmann::json GroundTruthCameraFromScreen(const SyntheticOpticsOptions& optics) {
-  const SyntheticOptics truth(optics);
-  std::vector<cv::Point2d> screen, camera;
-  for (int y = 0; y <= optics.screen.height_px; y += 90) {
-    for (int x = 0; x <= optics.screen.width_px; x += 90) {
-      if (const auto c = truth.ScreenToCamera({x, y})) {
-        screen.emplace_back(x, y);
-        camera.emplace_back(c->x(), c->y());
-      }
-    }
-  }
-  const cv::Mat h = cv::findHomography(screen, camera, 0);
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) {
-    rows.push_back({h.at<double>(r, 0), h.at<double>(r, 1), h.at<double>(r, 2)});
-  }
-  return rows;
 }
 
 double ProcessCpuS() {
@@ -295,40 +265,51 @@ int main(int argc, char** argv) {
       fs::temp_directory_path() / ("celestim-hil-bench-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "optics.json") << TinyV3rseOptics().dump(2);
-  const double calibration_s =
-      Calibrate((dir / "optics.json").string(), (dir / "calibration").string());
-  std::printf("calibration of the 1440² → 1024² mock bench: %.1f s\n\n", calibration_s);
-
+  const nlohmann::json markers = {{"corner", "top_left"}, {"cell_px", 6}, {"margin_px", 40}};
   BenchConfig noise_only;
   noise_only.noise =
       ReadNoiseConfig({{"gaussian_blur", {{"sigma_px", 0.8}}},
                        {"generic_noise", {{"type", "gaussian"}, {"variance", 1e-4}}}},
                       "bench noise");
-  BenchConfig mock = ParseBenchConfig(
-      {{"display",
-        {{"type", "mock"},
-         {"frame_markers", {{"corner", "top_left"}, {"cell_px", 6}, {"margin_px", 40}}}}},
-       {"camera", {{"type", "mock"}, {"optics", "optics.json"}}},
-       {"calibration", "calibration"}},
-      (dir / "bench.json").string());
-  std::ofstream(dir / "ideal_optics.json") << IdealOptics().dump(2);
-  const SyntheticOpticsOptions ideal = LoadSyntheticOptics((dir / "ideal_optics.json").string());
+  const BenchConfig mock =
+      ParseBenchConfig({{"display", {{"type", "mock"}, {"frame_markers", markers}}},
+                        {"camera", {{"type", "mock"}, {"optics", "optics.json"}}},
+                        {"calibration", "calibration"}},
+                       (dir / "bench.json").string());
   BenchConfig fake_gige;
-  if (fake_gige_problem.empty()) {
-    fake_gige = ParseBenchConfig(
-        {{"display",
-          {{"type", "glfw"},
-           {"fullscreen", false},
-           {"window_size_px", {1440, 1440}},
-           {"frame_markers", {{"corner", "top_left"}, {"cell_px", 6}, {"margin_px", 40}}}}},
-         {"camera",
-          {{"type", "fake-gige"},
-           {"optics", "ideal_optics.json"},
-           {"address", "127.0.0.1"},
-           {"pixel_format", "Mono8"}}},
-         {"calibration", {{"camera_from_screen", GroundTruthCameraFromScreen(ideal)}}}},
-        (dir / "bench.json").string());
+  if (fake_gige_problem.empty() && !AddLoopbackAddress(11)) {
+    fake_gige_problem = "cannot add 127.0.0.11 to the private loopback";
   }
+  if (fake_gige_problem.empty()) {
+    fake_gige = ParseBenchConfig({{"display",
+                                   {{"type", "glfw"},
+                                    {"fullscreen", false},
+                                    {"window_size_px", {1440, 1440}},
+                                    {"frame_markers", markers}}},
+                                  {"camera",
+                                   {{"type", "fake-gige"},
+                                    {"optics", "optics.json"},
+                                    {"address", "127.0.0.11"},
+                                    {"exposure_s", 2e-3},
+                                    {"pixel_format", "Mono16"}}},
+                                  {"calibration", "calibration-fake-gige"}},
+                                 (dir / "bench.json").string());
+  }
+  const bool want_mock = std::string("mock").rfind(only, 0) == 0 || only.rfind("mock", 0) == 0;
+  const bool want_fake =
+      std::string("fake-gige").rfind(only, 0) == 0 || only.rfind("fake-gige", 0) == 0;
+  nlohmann::json calibration_s = nlohmann::json::object();
+  if (want_mock) {
+    calibration_s["mock"] = Calibrate(mock);
+    std::printf("calibration of the 1440² → 1024² mock bench: %.1f s\n",
+                calibration_s["mock"].get<double>());
+  }
+  if (want_fake && fake_gige_problem.empty()) {
+    calibration_s["fake-gige"] = Calibrate(fake_gige);
+    std::printf("calibration of the same bench through Xvfb and the fake GigE camera: %.1f s\n",
+                calibration_s["fake-gige"].get<double>());
+  }
+  std::printf("\n");
 
   nlohmann::json results = nlohmann::json::object();
   std::printf("%-26s %9s %6s | %-13s | %-13s | %-13s | %-13s | %-13s | %-13s | %-13s | %s\n",
@@ -344,7 +325,6 @@ int main(int argc, char** argv) {
               "end to end",
               "drop/mism/unread");
   std::printf("%-26s %9s %6s | (ms; CPU/fr: process CPU ms per frame, every thread)\n", "", "", "");
-  int next_fake_address = 11;
   for (const auto& [scene_name, make_job] :
        std::vector<std::pair<std::string, RenderJob (*)(std::size_t)>>{
            {"sphere", SphereJob}, {"asteroid 200k", AsteroidJob}}) {
@@ -353,16 +333,7 @@ int main(int argc, char** argv) {
              {"noise-only", &noise_only}, {"mock", &mock}, {"fake-gige", &fake_gige}}) {
       if (config == &fake_gige && !fake_gige_problem.empty()) continue;
       if ((bench_name + ", " + scene_name).rfind(only, 0) != 0) continue;
-      BenchConfig run_config = *config;
-      if (config == &fake_gige) {
-        // A fake's address cannot be reused by the next fake in the same process: one each.
-        const int last_byte = next_fake_address++;
-        if (!AddLoopbackAddress(last_byte)) {
-          std::printf("fake-gige, %s: cannot add 127.0.0.%d\n", scene_name.c_str(), last_byte);
-          continue;
-        }
-        run_config.fake_gige_address = "127.0.0." + std::to_string(last_byte);
-      }
+      const BenchConfig& run_config = *config;
       Bench bench = BuildBench(run_config, job);
       OpenLoopOptions options;
       options.output_dir = (dir / (bench_name + "-" + scene_name)).string();
