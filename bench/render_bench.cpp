@@ -74,6 +74,35 @@ BENCHMARK(BM_RenderDemoLabels)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// What skipping empty tiles saves as the demo body recedes: range = demo range × arg / 4 (the
+// body fills the frame at 1, covers a few percent at 16, a few hundred pixels at 64), skipping
+// on and off (Renderer::SetSkipEmptyTiles). The image is the same either way.
+void BM_RenderDemoEmptyTiles(benchmark::State& state) {
+  RenderJob job = MakeDemoJob();
+  GeometrySample sample = job.geometry.samples[0];
+  const Eigen::Vector3d body_m = sample.bodies[0].position_m;
+  sample.camera.position_m =
+      body_m + (sample.camera.position_m - body_m) * (static_cast<double>(state.range(0)) / 4.0);
+  Renderer renderer;
+  renderer.AddBody(DemoMesh(), job.bodies[0]);
+  renderer.SetSkipEmptyTiles(state.range(1) != 0);
+  double primary = 0;
+  std::size_t hit_pixels = 0;
+  for (auto _ : state) {
+    RenderedFrame frame = renderer.Render(job.scene, sample);
+    benchmark::DoNotOptimize(frame.radiance.data);
+    primary += static_cast<double>(frame.stats.primary_rays);
+    hit_pixels = frame.stats.hit_pixels;
+  }
+  state.counters["primary_rays"] = primary / static_cast<double>(state.iterations());
+  state.counters["hit_pixels"] = static_cast<double>(hit_pixels);
+}
+BENCHMARK(BM_RenderDemoEmptyTiles)
+    ->ArgNames({"range_x4", "skip"})
+    ->ArgsProduct({{4, 16, 64}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 void BM_BuildDemoBvh(benchmark::State& state) {
   const auto mesh = DemoMesh();
   const RenderJob job = MakeDemoJob();
