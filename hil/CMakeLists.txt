@@ -5,7 +5,7 @@ file(GLOB hil_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 celestim_add_library(
   NAME hil
   SRCS ${hil_sources}
-  PUBLIC_LINK_LIBS celestim::render celestim::noise celestim::display celestim::mocks
+  PUBLIC_LINK_LIBS celestim::render celestim::noise celestim::postproc celestim::display celestim::mocks
                    celestim::camera_drivers celestim::core nlohmann_json::nlohmann_json
                    opencv_core opencv_imgproc opencv_imgcodecs
   PRIVATE_LINK_LIBS spdlog::spdlog Threads::Threads)

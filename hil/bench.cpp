@@ -284,6 +284,15 @@ BenchConfig ParseBenchConfig(const nlohmann::json& json, const std::string& sour
                        ? LoadNoiseConfig(Resolve(base_dir, noise->AsString()))
                        : ReadNoiseConfig(noise->value(), source_file + " (noise)");
   }
+  if (const auto postproc = root.OptionalChild("postproc")) {
+    config.postproc = ReadPostprocOptions(*postproc);
+    // The L1 labels are in rendered pixels; only a calibrated bench (or the noise model) gives
+    // images in those pixels.
+    if (config.display != DisplayKind::kNone && !config.calibration_folder) {
+      root.FailMember("postproc",
+                      "needs the bench's images in rendered pixels: give a calibration folder");
+    }
+  }
   if (const auto verification = root.OptionalChild("verification")) {
     ReadVerification(*verification, config.retry);
   }
@@ -380,6 +389,8 @@ Bench BuildBench(const BenchConfig& config, const RenderJob& job) {
   Bench bench;
   bench.config = config;
   bench.render = MakeJobRenderStage(job, config.render_threads);
+  if (config.postproc)
+    bench.postproc = std::make_unique<PostprocStage>(*config.postproc, config.seed);
   if (config.display == DisplayKind::kNone) {
     bench.path = MakeNoiseOnlyPath(config.noise, job.scene, config.seed);
     return bench;

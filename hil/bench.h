@@ -16,6 +16,7 @@
 #include "camera_drivers/camera.h"
 #include "core/render_job.h"
 #include "display/display.h"
+#include "hil/postproc_stage.h"
 #include "hil/stages.h"
 #include "mocks/mock_display.h"
 #include "mocks/synthetic_optics.h"
@@ -47,6 +48,8 @@ struct BenchConfig {
   // neither: the camera is taken to see the screen pixel for pixel.
   std::optional<cv::Matx33d> camera_from_screen;
   std::optional<NoiseConfig> noise;
+  // The S0 → S2 post-processing of each acquired image ("postproc"); absent: none.
+  std::optional<PipelineOptions> postproc;
   RetryPolicy retry;
   int bit_depth = 8;        // of the saved / returned images
   int png_compression = 1;  // 0 … 9 (1: fast, the default for a bench run)
@@ -78,6 +81,7 @@ OpenedBench OpenBenchDevices(const BenchConfig& config);
 struct Bench {
   std::unique_ptr<RenderStage> render;
   std::unique_ptr<ImagePath> path;
+  std::unique_ptr<PostprocStage> postproc;  // when the config asks for it
   BenchConfig config;
   std::string Describe() const;
 };

@@ -141,6 +141,12 @@ double DatasetSink::Write(const RenderedImage& rendered, const AcquiredImage& ac
   timings["render"] = rendered.render_s;
   transform["timings_s"] = timings;
   if (!acquired.record.is_null()) transform["bench"] = acquired.record;
+  if (!acquired.postproc.is_null()) {
+    transform["postproc"] = acquired.postproc["transform"];
+    if (!acquired.postproc["labels_s2"].is_null()) {
+      WriteText(staging / "labels_s2.json", acquired.postproc["labels_s2"].dump(2) + "\n");
+    }
+  }
   WriteText(staging / "transform.json", transform.dump(2) + "\n");
   // Publish: one rename makes the whole sample appear at once.
   const fs::path target = SampleDir(rendered.index);

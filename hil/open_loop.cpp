@@ -309,6 +309,7 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
                                              static_cast<std::uint32_t>(item->rendered.index),
                                              config.bit_depth,
                                              counters);
+        if (bench.postproc) bench.postproc->Apply(item->rendered, item->acquired);
         std::lock_guard lock(timing.mutex());
         FrameCounters& total = timing.counters();
         total.mismatched += counters.mismatched;

@@ -298,8 +298,9 @@ RequestHandler MakeBenchHandler(Bench& bench) {
     const RenderedImage rendered = bench.render->Render(
         request.sample, *frame_id, request.options.bit_depth, request.options.labels);
     FrameCounters counters;
-    const AcquiredImage acquired =
+    AcquiredImage acquired =
         bench.path->Acquire(rendered, (*frame_id)++, request.options.bit_depth, counters);
+    if (bench.postproc) bench.postproc->Apply(rendered, acquired);
     RenderReply reply;
     reply.request_id = request.request_id;
     reply.image = acquired.image;
@@ -314,6 +315,7 @@ RequestHandler MakeBenchHandler(Bench& bench) {
     reply.extra = {{"frame_id", acquired.frame_id},
                    {"attempts", acquired.attempts},
                    {"transform", acquired.transform},
+                   {"postproc", acquired.postproc},
                    {"mismatched", counters.mismatched},
                    {"unreadable", counters.unreadable}};
     return reply;

@@ -9,6 +9,7 @@
 //                  ├ NoiseOnlyPath:     the noise model of noise/ (no bench hardware)
 //                  └ DisplayCameraPath: ScreenWarp (pre-warp) → Display::Show → Camera grab,
 //                                       each grab verified by its frame marker
+//                  then, when asked, PostprocStage (hil/postproc_stage.h): S0 → S2
 //
 // A RenderedImage carries the renderer's labels; an AcquiredImage carries the image the bench
 // produced and the transform from rendered pixels to its pixels, so that every sample is
@@ -50,6 +51,9 @@ struct AcquiredImage {
   std::uint32_t frame_id = 0;
   int attempts = 1;       // grabs it took (1: the first was verified)
   nlohmann::json record;  // what the path did (noise steps, marker read-out, camera)
+  // Set by the post-processing stage (hil/postproc_stage.h): the S0 → S2 transform and the S2
+  // point labels; null when the bench does not post-process.
+  nlohmann::json postproc;
 };
 
 // A frame given up after every retry of the policy.

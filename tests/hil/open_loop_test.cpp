@@ -18,6 +18,8 @@
 #include "display/frame_marker.h"
 #include "hil/open_loop.h"
 #include "hil_test_scene.h"
+#include "killed_run.h"
+#include "postproc/runner.h"
 #include "render/job_runner.h"
 
 namespace celestim {
@@ -302,6 +304,86 @@ TEST(BenchConfigTest, ErrorsNameFieldAndValue) {
   EXPECT_NE(message({{"display", {{"type", "glfw"}}}, {"camera", {{"type", "fake-gige"}}}})
                 .find("/camera/optics"),
             std::string::npos);
+}
+
+}  // namespace
+}  // namespace celestim
+
+namespace celestim {
+namespace {
+
+// bench.json "postproc": every HIL sample is the S2 crop of postproc/'s own offline runner over
+// the direct renders (same options, same seed: the same padding draws), pixel for pixel, with
+// the same transform record and the same L1 point labels moved to S2.
+TEST(OpenLoop, PostprocStageEqualsTheOfflinePostprocRunner) {
+  testing::TempDir dir("postproc");
+  const RenderJob job = testing::ApproachJob(160, 6);
+  JobRunOptions render_options;
+  render_options.output_dir = (dir / "reference").string();
+  render_options.progress = false;
+  RunRenderJob(job, render_options);
+  PostprocOptions offline;
+  offline.input_dir = render_options.output_dir;
+  offline.output_dir = (dir / "offline").string();
+  offline.pipeline.output_width_px = offline.pipeline.output_height_px = 64;
+  offline.pipeline.box_margin = 1.3;
+  offline.seed = 11;
+  offline.progress = false;
+  RunPostproc(offline);
+
+  const BenchConfig config =
+      ParseBenchConfig({{"postproc", {{"output_size_px", 64}, {"box_margin", 1.3}}}, {"seed", 11}},
+                       (dir / "bench.json").string());
+  Bench bench = BuildBench(config, job);
+  OpenLoopOptions options;
+  options.output_dir = (dir / "dataset").string();
+  options.progress = false;
+  const OpenLoopResult result = RunOpenLoop(bench, job, options);
+  EXPECT_EQ(result.written, 6u);
+  EXPECT_TRUE(result.timing["stages"].contains("postproc"));
+  for (std::size_t i = 0; i < 6; ++i) {
+    const std::string name = testing::SampleName(i);
+    const std::string sample = options.output_dir + "/samples/" + name;
+    const cv::Mat image = ReadImage(sample + "/image.png");
+    ASSERT_EQ(image.size(), cv::Size(64, 64));
+    EXPECT_EQ(
+        cv::norm(image, ReadImage(offline.output_dir + "/img/" + name + ".png"), cv::NORM_INF), 0.0)
+        << name;
+    const nlohmann::json transform = ParseJsonFile(sample + "/transform.json")["postproc"];
+    const nlohmann::json expected_transform =
+        ParseJsonFile(offline.output_dir + "/transform/" + name + ".json");
+    ASSERT_TRUE(transform.contains("box_px")) << transform.dump();
+    for (const auto& [key, value] : transform.items()) {
+      EXPECT_EQ(value, expected_transform[key]) << name << " " << key;
+    }
+    EXPECT_EQ(ParseJsonFile(sample + "/labels_s2.json"),
+              ParseJsonFile(offline.output_dir + "/l1_s2/" + name + ".json"))
+        << name;
+  }
+}
+
+TEST(OpenLoop, PostprocBlockErrorsNameTheField) {
+  try {
+    ParseBenchConfig({{"postproc", {{"output_size_px", 64}, {"padding", "sideways"}}}}, "b.json");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/postproc/padding"), std::string::npos) << e.what();
+  }
+  try {
+    ParseBenchConfig({{"postproc", {{"output_size", 64}}}}, "b.json");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("output_size"), std::string::npos) << e.what();
+  }
+  try {  // a display without a calibration: the images are not in rendered pixels
+    ParseBenchConfig({{"display", {{"type", "mock"}}},
+                      {"camera", {{"type", "screen"}}},
+                      {"postproc", {{"output_size_px", 64}}}},
+                     "b.json");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("calibration folder"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
