@@ -478,6 +478,16 @@ void PriorMaps(const ViewCorners& corners,
   }
 }
 
+// Patterns fill the screen centred, without LUT or frame marker: the codes drawn are the codes
+// shown.
+void PresentPatternsAsDrawn(Display& display) {
+  PresentationOptions presentation = display.presentation();
+  presentation.centered = true;
+  presentation.lut = {};
+  presentation.markers.enabled = false;
+  display.SetPresentation(presentation);
+}
+
 }  // namespace
 
 ViewCorners SampleCorrespondences(const cv::Mat& camera_to_screen_x,
@@ -519,11 +529,7 @@ GeometricCalibration CalibrateGeometry(Display& display,
                           : std::clamp(std::min(camera_size.width, camera_size.height) / 36, 6, 12);
   const CharucoPattern board = CharucoPattern::ForScreen(screen, squares);
   const cv::Mat board_image = board.Draw();
-  PresentationOptions presentation = display.presentation();
-  presentation.centered = true;
-  presentation.lut = {};
-  presentation.markers.enabled = false;
-  display.SetPresentation(presentation);
+  PresentPatternsAsDrawn(display);
 
   const std::vector<double> periods = PhaseShiftPeriods(screen.width, options.phase, true);
   const int frames_per_view = 1 + 2 * static_cast<int>(periods.size()) * options.phase.steps;
@@ -600,11 +606,7 @@ Residuals RecheckGeometry(Display& display,
                           const GeometricCalibration& calibration,
                           const GeometricOptions& options) {
   const cv::Size screen = display.size();
-  PresentationOptions presentation = display.presentation();
-  presentation.centered = true;
-  presentation.lut = {};
-  presentation.markers.enabled = false;
-  display.SetPresentation(presentation);
+  PresentPatternsAsDrawn(display);
   const std::vector<double> periods = PhaseShiftPeriods(screen.width, options.phase, true);
   std::uint32_t frame_id = 1;
   auto sequence = [&](Axis axis, const cv::Mat& prior) {
