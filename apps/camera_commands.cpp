@@ -4,6 +4,8 @@
 // `celestim camera list|info|grab`: the bench camera from the command line (docs/cameras.md).
 // Units at this edge: exposure in microseconds (--exposure), frame rate in Hz, timeout in s.
 
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -131,8 +133,21 @@ int RunGrab(const CameraGrabArgs& args, const CommonOptions& common) {
     std::printf("%s applied:\n", camera->info().id.c_str());
     PrintApplied(applied);
   }
-  std::filesystem::create_directories(args.output_dir);
+  std::error_code created;
+  std::filesystem::create_directories(args.output_dir, created);
+  if (created)
+    throw InputError(args.output_dir + ": cannot create directory: " + created.message());
+  const std::string frames_csv = (std::filesystem::path(args.output_dir) / "frames.csv").string();
   std::string table = "index,frame_id,status,device_timestamp_s,host_timestamp_s,file,detail\n";
+  // frames.csv describes the frames kept, however the grab ends (a full disk included).
+  const auto write_table_then_rethrow = [&] {
+    try {
+      WriteTextAtomically(frames_csv, table);
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+    }
+    throw;
+  };
   ProgressBar progress(
       "grab", static_cast<std::size_t>(args.count), !common.no_progress && !common.quiet);
   camera->Start();
@@ -141,7 +156,7 @@ int RunGrab(const CameraGrabArgs& args, const CommonOptions& common) {
   for (int index = 0; index < args.count; ++index) {
     const Frame frame = camera->Grab(args.timeout_s);
     if (frame.status == GrabStatus::kDisconnected) {
-      WriteTextAtomically((std::filesystem::path(args.output_dir) / "frames.csv").string(), table);
+      WriteTextAtomically(frames_csv, table);
       throw CameraError(frame.detail + " after " + std::to_string(saved) + " frames");
     }
     std::string file;
@@ -151,7 +166,11 @@ int RunGrab(const CameraGrabArgs& args, const CommonOptions& common) {
       char name[32];
       std::snprintf(name, sizeof(name), "frame_%06d.png", index);
       file = name;
-      WritePng((std::filesystem::path(args.output_dir) / file).string(), frame.image);
+      try {
+        WritePng((std::filesystem::path(args.output_dir) / file).string(), frame.image);
+      } catch (...) {
+        write_table_then_rethrow();
+      }
       ++saved;
     }
     char row[160];
@@ -168,7 +187,7 @@ int RunGrab(const CameraGrabArgs& args, const CommonOptions& common) {
   }
   camera->Stop();
   progress.Finish();
-  WriteTextAtomically((std::filesystem::path(args.output_dir) / "frames.csv").string(), table);
+  WriteTextAtomically(frames_csv, table);
   const StreamStatistics statistics = camera->statistics();
   std::printf(
       "celestim: %d of %d frames saved into %s (%llu complete, %llu incomplete, %d "
@@ -180,6 +199,11 @@ int RunGrab(const CameraGrabArgs& args, const CommonOptions& common) {
       static_cast<unsigned long long>(statistics.incomplete),
       timeouts,
       static_cast<unsigned long long>(statistics.missing_packets));
+  if (saved == 0) {
+    throw CameraError("no frame arrived in " + std::to_string(args.count) + " grabs (" +
+                      std::to_string(timeouts) + " timeouts of " + std::to_string(args.timeout_s) +
+                      " s): is the camera streaming and triggered? (frames.csv lists each grab)");
+  }
   return kExitOk;
 }
 

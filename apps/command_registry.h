@@ -17,6 +17,8 @@
 // The run function returns the exit code (kExitOk); InputError thrown from it becomes exit code
 // 2 with its message, any other exception exit code 1.
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
 #include <functional>
 #include <utility>
 #include <vector>
@@ -26,6 +28,22 @@ namespace celestim {
 constexpr int kExitOk = 0;
 constexpr int kExitInternalError = 1;
 constexpr int kExitBadInput = 2;
+constexpr int kExitDeviceFault = 4;    // a camera failed or vanished (CameraError)
+constexpr int kExitInterrupted = 130;  // stopped by SIGINT/SIGTERM, output left consistent
+
+// A flag that SIGINT and SIGTERM set (handlers installed on the first call; SIGPIPE ignored), for
+// long commands that stop between units of work and leave their output complete-or-absent.
+inline const std::atomic<bool>& StopRequestedBySignal() {
+  static std::atomic<bool> stop{false};
+  static const bool installed = [] {
+    std::signal(SIGINT, [](int) { stop = true; });
+    std::signal(SIGTERM, [](int) { stop = true; });
+    std::signal(SIGPIPE, SIG_IGN);
+    return true;
+  }();
+  (void)installed;
+  return stop;
+}
 
 struct CommonOptions {
   bool verbose = false;

@@ -21,9 +21,6 @@
 namespace celestim {
 namespace {
 
-std::atomic<bool> g_stop{false};
-void RequestStop(int) { g_stop = true; }
-
 struct HilRunArgs {
   std::string scenes;
   std::string bench;
@@ -86,9 +83,7 @@ int RunHilServe(const HilServeArgs& args, const CommonOptions& common) {
   const RenderJob job = LoadBenchScene(config);
   Bench bench = BuildBench(config, job);
   const RequestHandler handler = MakeBenchHandler(bench);
-  std::signal(SIGINT, RequestStop);
-  std::signal(SIGTERM, RequestStop);
-  std::signal(SIGPIPE, SIG_IGN);
+  const std::atomic<bool>& stop = StopRequestedBySignal();
   ServerStats stats;
   const auto write_port_file = [&](const std::string& text) {
     if (!args.port_file.empty()) WriteTextAtomically(args.port_file, text + "\n");
@@ -103,7 +98,7 @@ int RunHilServe(const HilServeArgs& args, const CommonOptions& common) {
     options.stop_after_requests = args.max_requests;
     CortoServer server(options, handler);
     write_port_file(std::to_string(server.udp_port()) + " " + std::to_string(server.tcp_port()));
-    server.Serve(g_stop);
+    server.Serve(stop);
     stats = server.stats();
   } else {
     ServerOptions options;
@@ -123,7 +118,7 @@ int RunHilServe(const HilServeArgs& args, const CommonOptions& common) {
                       {"fy_px", job.scene.camera.fy()},
                       {"bodies", bench.render->num_bodies()}});
     write_port_file(std::to_string(server.port()));
-    server.Serve(g_stop);
+    server.Serve(stop);
     stats = server.stats();
   }
   if (!common.quiet) std::printf("%s\n", stats.ToJson().dump().c_str());

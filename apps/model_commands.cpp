@@ -20,6 +20,7 @@
 #include "core/model_generator.h"
 #include "core/model_io.h"
 #include "render/renderer.h"
+#include "render/scene_builder.h"
 
 namespace celestim {
 namespace {
@@ -64,10 +65,9 @@ void WritePreviews(const GeneratedBody& body, const GenerateArgs& args, int thre
   BodyDesc desc;
   desc.name = "generated";
   desc.material.parameters = {{"albedo", 0.15}};
-  auto surface = std::make_shared<const TriangleMesh>(body.surface);
-  const int id = renderer.AddBody(surface, desc);
-  renderer.AddSurfaceFeatures(id, body.boulders, body.craters);
-  PreviewView view = MakePreviewView(surface->BoundingRadius(), args.preview_size_px);
+  const BodyGeometry geometry = GeometryOf(std::make_shared<const GeneratedBody>(body));
+  AddBody(renderer, geometry, desc);
+  PreviewView view = MakePreviewView(geometry.mesh->BoundingRadius(), args.preview_size_px);
   view.scene.outputs.labels = {"class_hierarchy", "crater_rim"};
   const RenderedFrame frame = renderer.Render(view.scene, view.sample);
   // Grey levels: an albedo-0.2 Lambertian surface at normal incidence is full scale, gamma 1/2.2

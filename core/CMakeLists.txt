@@ -7,6 +7,7 @@ celestim_add_library(
        errors.cpp
        image_io.cpp
        json_reader.cpp
+       label_catalog.cpp
        mesh.cpp
        mesh_io.cpp
        model_config.cpp
@@ -16,5 +17,6 @@ celestim_add_library(
        progress.cpp
        reflectance_catalog.cpp
        render_job.cpp
+       sample_layout.cpp
   PUBLIC_LINK_LIBS Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
   PRIVATE_LINK_LIBS opencv_imgcodecs tinyobjloader::tinyobjloader)

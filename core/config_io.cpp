@@ -10,6 +10,7 @@
 
 #include "core/errors.h"
 #include "core/json_reader.h"
+#include "core/label_catalog.h"
 #include "core/model_config.h"
 #include "core/reflectance_catalog.h"
 
@@ -317,11 +318,12 @@ std::set<std::string> ReadLabelNames(const JsonReader& labels) {
 }  // namespace
 
 const std::vector<std::string>& KnownLabels() {
-  static const std::vector<std::string> labels = {
-      "mask_lit",      "mask_silhouette",    "instance",   "depth_range",     "depth_z",
-      "normal_camera", "normal_body",        "slope",      "incidence",       "emission",
-      "phase",         "longitude_latitude", "body_xyz",   "class_texture",   "class_group",
-      "terminator",    "boulder_instance",   "crater_rim", "class_hierarchy", "l1"};
+  static const std::vector<std::string> labels = [] {
+    std::vector<std::string> names;
+    for (const LabelSpec& spec : LabelCatalog()) names.push_back(spec.name);
+    names.push_back("l1");  // the per-image JSON record
+    return names;
+  }();
   return labels;
 }
 

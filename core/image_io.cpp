@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -48,12 +49,26 @@ void WriteTextAtomically(const std::string& path, const std::string& text) {
 
 cv::Mat QuantizeRadiance(const cv::Mat& radiance, double radiance_full_scale, int bit_depth) {
   CV_Assert(radiance.type() == CV_32FC1);
-  CV_Assert(bit_depth == 8 || bit_depth == 16);
+  CV_Assert(bit_depth >= 1 && bit_depth <= 16);
   CV_Assert(radiance_full_scale > 0);
-  const double max_dn = bit_depth == 8 ? 255.0 : 65535.0;
+  const double max_dn = std::ldexp(1.0, bit_depth) - 1.0;
+  // Clamped before scaling: convertTo goes through int32, so a value above 2³¹ / scale would wrap
+  // to 0 instead of saturating (an overexposed body turned black). Values in range are untouched,
+  // so the rounding below is the same as without the clamp; NaN becomes 0.
+  cv::Mat bounded(radiance.size(), CV_32FC1);
+  const float cap = static_cast<float>(2.0 * radiance_full_scale);
+  for (int r = 0; r < radiance.rows; ++r) {
+    const float* in = radiance.ptr<float>(r);
+    float* out = bounded.ptr<float>(r);
+    for (int c = 0; c < radiance.cols; ++c) {
+      const float v = in[c];
+      out[c] = v == v ? std::min(v, cap) : 0.0f;  // v != v: NaN
+    }
+  }
   cv::Mat dn;
-  // convertTo rounds to nearest and saturates at 0 and max_dn.
-  radiance.convertTo(dn, bit_depth == 8 ? CV_8U : CV_16U, max_dn / radiance_full_scale);
+  // convertTo rounds to nearest and saturates at 0 and the type's maximum.
+  bounded.convertTo(dn, bit_depth <= 8 ? CV_8U : CV_16U, max_dn / radiance_full_scale);
+  if (bit_depth != 8 && bit_depth != 16) cv::min(dn, max_dn, dn);
   return dn;
 }
 
@@ -102,7 +117,14 @@ std::optional<double> UnitScaleOfDepth(int depth) {
 
 cv::Mat ReadImage(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": image file not found");
-  cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
+  cv::Mat image;
+  try {
+    image = cv::imread(path, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    // OpenCV refuses headers it will not allocate for (e.g. a PNG declaring 10⁹ × 10⁹ pixels)
+    // with an exception: bad input, not an internal error.
+    throw InputError(path + ": cannot decode image: " + e.err);
+  }
   if (image.empty()) throw InputError(path + ": cannot decode image");
   return image;
 }

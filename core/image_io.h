@@ -19,7 +19,8 @@ void WriteFileAtomically(const std::string& path, const std::vector<unsigned cha
 void WriteTextAtomically(const std::string& path, const std::string& text);
 
 // Radiance (CV_32FC1) to digital numbers: dn = round(clamp(L / full_scale, 0, 1) · (2^bits − 1)),
-// as CV_8UC1 or CV_16UC1.
+// as CV_8UC1 (bits ≤ 8) or CV_16UC1 (9 to 16 bits). Saturates at any radiance (never wraps); NaN
+// gives 0.
 cv::Mat QuantizeRadiance(const cv::Mat& radiance, double radiance_full_scale, int bit_depth);
 
 // PNG of a CV_8UC1/CV_16UC1 image; float32 TIFF of a CV_32FC1 or CV_32FC3 image (exact round

@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include "core/errors.h"
 
@@ -80,16 +82,107 @@ std::string JsonValueText(const nlohmann::json& value) {
   if (IsNonFiniteMarker(value)) {
     return value.get_ref<const std::string&>().substr(kNonFinitePrefix.size());
   }
-  std::string text = value.dump();
+  // Replace, not throw, on invalid UTF-8: this text goes into error messages.
+  std::string text = value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   constexpr std::size_t kMaxLength = 80;
   if (text.size() > kMaxLength) text = text.substr(0, kMaxLength) + "...";
   return text;
 }
 
+namespace {
+
+// Limits every JSON input is held to: nesting depth (arrays and objects) and size. Config files
+// nest fewer than 10 levels; the bound only keeps recursive consumers off the stack's end.
+constexpr int kMaxJsonDepth = 128;
+constexpr std::size_t kMaxJsonBytes = std::size_t{1} << 30;
+
+// Checks made while parsing, before a value is built: nesting depth (deep documents overflow
+// the stack of every recursive consumer, the serializer included) and duplicate keys (which
+// nlohmann would silently resolve to the last).
+class ParseLimits {
+ public:
+  explicit ParseLimits(const std::string& source_name) : source_name_(source_name) {}
+
+  bool operator()(int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        if (depth >= kMaxJsonDepth) {
+          throw InputError(source_name_ + ": JSON nested deeper than " +
+                           std::to_string(kMaxJsonDepth) + " levels at " + Path());
+        }
+        open_.push_back({event == Event::object_start, {}, {}, 0});
+        break;
+      case Event::key: {
+        Container& object = open_.back();
+        const std::string& key = parsed.get_ref<const std::string&>();
+        if (!object.keys.insert(key).second) {
+          throw InputError(source_name_ + ": key \"" + Printable(key) + "\" appears twice in " +
+                           (open_.size() == 1 ? std::string("the top-level object") : Path()) +
+                           " (the second would silently replace the first)");
+        }
+        object.current_key = key;
+        break;
+      }
+      case Event::object_end:
+      case Event::array_end:
+        open_.pop_back();
+        ElementDone();
+        break;
+      case Event::value:
+        ElementDone();
+        break;
+    }
+    return true;
+  }
+
+ private:
+  struct Container {
+    bool is_object;
+    std::set<std::string> keys;
+    std::string current_key;
+    std::size_t index;  // elements completed, for arrays
+  };
+
+  void ElementDone() {
+    if (!open_.empty() && !open_.back().is_object) ++open_.back().index;
+  }
+
+  // JSON Pointer of the innermost open container.
+  std::string Path() const {
+    std::string path;
+    for (std::size_t i = 0; i + 1 < open_.size(); ++i) {
+      const Container& c = open_[i];
+      path += "/" + (c.is_object ? Printable(c.current_key) : std::to_string(c.index));
+    }
+    return path.empty() ? "/" : path;
+  }
+
+  static std::string Printable(const std::string& key) {
+    return key.size() > 80 ? key.substr(0, 80) + "..." : key;
+  }
+
+  const std::string& source_name_;
+  std::vector<Container> open_;
+};
+
+// Where `token` first appears in `text` (for errors nlohmann reports without a position).
+std::string WhereIs(const std::string& text, const std::string& token) {
+  const std::size_t at = token.empty() ? std::string::npos : text.find(token);
+  return at == std::string::npos ? std::string() : " at " + LineAndColumn(text, at);
+}
+
+}  // namespace
+
 nlohmann::json ParseJsonText(const std::string& text, const std::string& source_name) {
+  if (text.size() > kMaxJsonBytes) {
+    throw InputError(source_name + ": JSON of " + std::to_string(text.size()) +
+                     " bytes is above the limit of " + std::to_string(kMaxJsonBytes));
+  }
   const std::string quoted = QuoteNonFiniteTokens(text);
   try {
-    return nlohmann::json::parse(quoted);
+    return nlohmann::json::parse(quoted, ParseLimits(source_name));
   } catch (const nlohmann::json::parse_error& e) {
     // Byte offsets shift by the quoting only after a non-finite token; report on the original.
     std::string what = e.what();
@@ -97,6 +190,17 @@ nlohmann::json ParseJsonText(const std::string& text, const std::string& source_
     if (pos != std::string::npos) what = what.substr(pos + 2);
     throw InputError(source_name + ": invalid JSON at " + LineAndColumn(quoted, e.byte) + ": " +
                      what);
+  } catch (const nlohmann::json::exception& e) {
+    // Numbers beyond a double ("1e400", 400-digit integers): out_of_range.406 names the token.
+    std::string what = e.what();
+    const auto pos = what.find("] ");
+    if (pos != std::string::npos) what = what.substr(pos + 2);
+    std::string token;
+    const auto open = what.find('\'');
+    const auto close = what.rfind('\'');
+    if (open != std::string::npos && close > open) token = what.substr(open + 1, close - open - 1);
+    throw InputError(source_name + ": invalid JSON" + WhereIs(text, token) + ": " + what +
+                     " (beyond the range of a double)");
   }
 }
 

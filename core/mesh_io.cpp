@@ -123,6 +123,37 @@ void CheckObjVertex(const std::vector<std::string_view>& words,
   Fail(path, message.str());
 }
 
+// A face corner is v, v/vt, v//vn or v/vt/vn with integer indices (negative: relative).
+// tinyobjloader reads "1.5" as 1 and "1x" as 1 without a word; such a file is rejected here.
+bool IsObjIndex(std::string_view text) {
+  if (!text.empty() && text[0] == '-') text.remove_prefix(1);
+  return !text.empty() &&
+         std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+void CheckObjFaceLine(const std::vector<std::string_view>& words,
+                      std::size_t line_number,
+                      const std::string& path) {
+  for (std::size_t i = 1; i < words.size(); ++i) {
+    if (words[i][0] == '#') break;  // a trailing comment
+    const std::string_view corner = words[i];
+    const std::size_t first = corner.find('/');
+    const std::size_t second =
+        first == std::string_view::npos ? first : corner.find('/', first + 1);
+    bool ok = IsObjIndex(corner.substr(0, first));
+    if (ok && first != std::string_view::npos) {
+      const std::string_view vt = corner.substr(first + 1, second - first - 1);
+      ok = second == std::string_view::npos ? IsObjIndex(vt) : (vt.empty() || IsObjIndex(vt));
+      if (ok && second != std::string_view::npos) ok = IsObjIndex(corner.substr(second + 1));
+    }
+    if (!ok) {
+      Fail(path,
+           "line " + std::to_string(line_number) + ": face corner '" + std::string(corner) +
+               "' is not v, v/vt, v//vn or v/vt/vn with integer indices");
+    }
+  }
+}
+
 // tinyobjloader reads "nan", "inf" or any other unparsable coordinate as 0 without a warning,
 // which would silently flatten part of a shape model; this pass rejects such files first.
 void CheckObjVertexLines(const std::string& text, const std::string& path) {
@@ -137,7 +168,16 @@ void CheckObjVertexLines(const std::string& text, const std::string& path) {
     ++line_number;
 
     const std::vector<std::string_view> words = SplitWords(line);
-    if (words.empty() || words[0] != "v") continue;
+    if (words.empty()) continue;
+    if (line_end == text.size() &&
+        (words[0] == "v" || words[0] == "f" || words[0] == "vt" || words[0] == "vn")) {
+      Fail(path,
+           "line " + std::to_string(line_number) + " ('" + std::string(line.substr(0, 60)) +
+               "') ends the file without a line end: the file looks truncated (if it is "
+               "complete, end it with a newline)");
+    }
+    if (words[0] == "f") CheckObjFaceLine(words, line_number, path);
+    if (words[0] != "v") continue;
     CheckObjVertex(words, line_number, vertex++, path);
   }
 }
@@ -492,6 +532,8 @@ class BinaryCursor {
   }
 
   std::string LastToken() const { return {}; }
+  // Bytes after the last record read.
+  std::size_t Remaining() const { return data_.size() - offset_; }
 
  private:
   std::string_view data_;
@@ -523,6 +565,12 @@ class AsciiCursor {
   }
 
   std::string LastToken() const { return std::string(token_); }
+  // Non-space bytes after the last record read (trailing white space is fine in ASCII).
+  std::size_t Remaining() const {
+    std::size_t at = offset_;
+    while (at < data_.size() && IsSpace(data_[at])) ++at;
+    return data_.size() - at;
+  }
 
  private:
   ReadStatus ParseIntegerToken(PlyType type, double* value) const {
@@ -597,6 +645,13 @@ class PlyBodyReader {
       for (std::uint64_t record = 0; record < element.count; ++record) {
         ReadRecord(element, record, is_vertex);
       }
+    }
+    // Data beyond the declared elements means the header's counts are not the file's: a file
+    // appended to, or a count written wrong. Either way the mesh read would be a guess.
+    if (cursor_.Remaining() > 0) {
+      Fail(path_,
+           std::to_string(cursor_.Remaining()) +
+               " bytes follow the last element the header declares (element counts wrong?)");
     }
     return short_polygons_;
   }

@@ -2,6 +2,10 @@
 // SPDX-License-Identifier: MIT
 #include "core/render_job.h"
 
+#include <cctype>
+#include <cstdio>
+#include <filesystem>
+
 #include "core/config_io.h"
 #include "core/corto_import.h"
 #include "core/errors.h"
@@ -11,6 +15,25 @@
 #include "core/procedural_body.h"
 
 namespace celestim {
+namespace {
+
+bool IsShapeFile(const std::string& path) {
+  std::string extension = std::filesystem::path(path).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return extension == ".obj" || extension == ".ply" || extension == ".icq";
+}
+
+BodyDesc BodyFromShapeFile(const std::string& path, double unit_m) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": shape file not found");
+  BodyDesc body;
+  body.name = std::filesystem::path(path).stem().string();
+  body.shape.kind = ShapeDesc::Kind::kFile;
+  body.shape.file = path;
+  body.shape.scale_to_m = unit_m;
+  return body;
+}
+
+}  // namespace
 
 void CheckRenderJob(const RenderJob& job) {
   if (job.bodies.empty()) throw InputError("no body given");
@@ -42,7 +65,24 @@ RenderJob LoadRenderJob(const RenderJobFiles& files) {
   job.geometry = IsCortoGeometry(geometry_json)
                      ? ImportCortoGeometry(geometry_json, files.geometry, files.corto_unit_m)
                      : ReadGeometry(geometry_json, files.geometry);
-  for (const std::string& path : files.bodies) job.bodies.push_back(ReadBodyFile(path));
+  for (const std::string& path : files.bodies) {
+    if (IsShapeFile(path)) {
+      // A shape model where a Body JSON is expected, as CORTO takes a body: a body with a default
+      // material, said so.
+      job.bodies.push_back(BodyFromShapeFile(path, files.corto_unit_m));
+      char note[160];
+      std::snprintf(note,
+                    sizeof(note),
+                    ": a shape file given as a body: Lambert albedo %g, %g m per mesh unit "
+                    "(--corto-unit-m)",
+                    job.bodies.back().material.Parameter("albedo"),
+                    files.corto_unit_m);
+      job.warnings.push_back(path + note +
+                             "; write a Body JSON to choose the material (docs/config.md)");
+      continue;
+    }
+    job.bodies.push_back(ReadBodyFile(path));
+  }
   // A CORTO scene's pass indices apply to bodies whose own file does not set one.
   for (std::size_t b = 0; b < job.bodies.size() && b < corto_pass_indices.size(); ++b) {
     if (corto_pass_indices[b] > 0 && !job.bodies[b].pass_index_given) {

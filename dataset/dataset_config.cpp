@@ -372,14 +372,7 @@ DatasetConfig ReadDatasetConfig(const nlohmann::json& json,
       }
     }
   }
-  if (build_mesh && sample0.body.shape.kind == ShapeDesc::Kind::kGenerated &&
-      sample0.body.shape.model) {
-    config.generated =
-        std::make_shared<const GeneratedBody>(GenerateBody(*sample0.body.shape.model));
-    config.mesh = std::shared_ptr<const TriangleMesh>(config.generated, &config.generated->surface);
-  } else if (build_mesh) {
-    config.mesh = BuildBodyMesh(sample0.body);
-  }
+  if (build_mesh) config.geometry = BodyGeometryCache().Get(sample0.body);
   return config;
 }
 

@@ -25,6 +25,7 @@
 #include "noise/noise_config.h"
 #include "noise/parameter_sampling.h"
 #include "postproc/pipeline.h"
+#include "render/scene_builder.h"
 
 namespace celestim {
 
@@ -67,12 +68,11 @@ struct DatasetConfig {
   std::optional<NoiseConfig> noise;
   std::optional<PipelineOptions> postproc;
   int postproc_repeat = 1;
-  bool keep_s0 = true;                       // write the S0 image and labels when post-processing
-  std::string body_file;                     // file the body's relative paths resolve against
-  std::shared_ptr<const TriangleMesh> mesh;  // built once by LoadDatasetConfig(…, build_mesh)
-  // A generated body ("shape": {"model": …}): its surface is `mesh`, its boulders and craters
-  // are added to every renderer.
-  std::shared_ptr<const GeneratedBody> generated;
+  bool keep_s0 = true;    // write the S0 image and labels when post-processing
+  std::string body_file;  // file the body's relative paths resolve against
+  // The body's mesh (and a generated body's boulders and craters), built once by
+  // LoadDatasetConfig(…, build_mesh) and added to every renderer (render/scene_builder.h).
+  BodyGeometry geometry;
 
   // The canonical text of the whole config (what dataset.json in the output holds): two runs
   // write the same dataset exactly when their canonical texts are equal.

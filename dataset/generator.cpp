@@ -24,12 +24,14 @@
 #include "core/model_generator.h"
 #include "core/progress.h"
 #include "core/render_job.h"
+#include "core/sample_layout.h"
 #include "dataset/assemble.h"
 #include "noise/noise_pipeline.h"
 #include "postproc/labels.h"
+#include "render/film.h"
 #include "render/job_runner.h"
-#include "render/radiometry.h"
 #include "render/renderer.h"
+#include "render/scene_builder.h"
 
 namespace celestim {
 namespace {
@@ -40,12 +42,6 @@ constexpr const char* kRecordFormat = "celestim.dataset.record/1";
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 // Renderers kept per thread for distinct materials (each holds its own BVH of the one mesh).
 constexpr std::size_t kMaxRenderers = 4;
-
-std::string IndexName(std::size_t index) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06zu", index);
-  return name;
-}
 
 // Models whose radiance factor is the albedo times a function of the geometry alone: with no
 // inter-reflection, rendering at albedo 1 and scaling the radiance gives the image of any albedo,
@@ -70,7 +66,7 @@ void WriteMap(const std::string& path, const cv::Mat& map) {
 // "labels/depth_z/000003.tiff" → "s2/labels/depth_z/000012.tiff" for output sample j = 12.
 std::string S2Path(const std::string& s0_relative, std::size_t j) {
   const fs::path p(s0_relative);
-  return (fs::path("s2") / p.parent_path() / (IndexName(j) + p.extension().string()))
+  return (fs::path("s2") / p.parent_path() / (SampleName(j) + p.extension().string()))
       .generic_string();
 }
 
@@ -109,7 +105,7 @@ std::pair<int, int> ParseShard(const std::string& text, const std::string& field
   return {k, n};
 }
 
-std::string FragmentPath(std::size_t index) { return "manifest.d/" + IndexName(index) + ".json"; }
+std::string FragmentPath(std::size_t index) { return "manifest.d/" + SampleName(index) + ".json"; }
 
 std::vector<std::string> FilesOfManifestLine(const nlohmann::json& line) {
   std::vector<std::string> files;
@@ -164,9 +160,7 @@ struct SampleGenerator::Impl {
       }
     }
     auto renderer = std::make_unique<Renderer>(renderer_threads);
-    const int id = renderer->AddBody(config.mesh, body);
-    if (config.generated)
-      renderer->AddSurfaceFeatures(id, config.generated->boulders, config.generated->craters);
+    AddBody(*renderer, config.geometry, body);
     renderers.emplace_front(key, std::move(renderer));
     if (renderers.size() > kMaxRenderers) renderers.pop_back();
     return *renderers.front().second;
@@ -191,9 +185,8 @@ struct SampleGenerator::Impl {
                 nlohmann::json& line,
                 const fs::path& dir) {
     const SceneDesc& scene = s.scene;
-    cv::Mat electrons;
-    if (scene.sensor)
-      electrons = ElectronsFromRadiance(frame.radiance, scene.camera, *scene.sensor);
+    const Film film(scene);
+    const cv::Mat electrons = film.Electrons(frame.radiance);
     const bool noise_sensor = s.noise && s.noise->options.sensor;
     if (noise_sensor && !scene.sensor) {
       throw InputError(config.source_file +
@@ -201,10 +194,7 @@ struct SampleGenerator::Impl {
     }
     cv::Mat image;
     if (!noise_sensor) {
-      image =
-          scene.sensor
-              ? QuantizeRadiance(electrons, scene.sensor->full_well_e, scene.image.bit_depth)
-              : QuantizeRadiance(frame.radiance, scene.RadianceFullScale(), scene.image.bit_depth);
+      image = film.Digital(frame.radiance, electrons);
     }
     if (s.noise) {
       NoiseOutput noisy =
@@ -242,7 +232,7 @@ struct SampleGenerator::Impl {
       const std::size_t j = s.index * static_cast<std::size_t>(config.postproc_repeat) + k;
       const PostprocTransform transform = PlanTransform(detection, options, {s.seed, s.index, k});
       nlohmann::json r = {{"sample", j}, {"repeat", k}};
-      r["image_png"] = S2Path("img/" + IndexName(s.index) + ".png", j);
+      r["image_png"] = S2Path("img/" + SampleName(s.index) + ".png", j);
       TransformImage(image, transform, workspace, out);
       WritePng((dir / r["image_png"].get<std::string>()).string(), out);
       nlohmann::json labels = nlohmann::json::object();
@@ -260,7 +250,7 @@ struct SampleGenerator::Impl {
             (dir / r["l1_s2"].get<std::string>()).string(),
             PointLabelsToJson(PointLabelsS0ToS2(*points, transform)).dump(2) + "\n");
       }
-      r["transform"] = (fs::path("s2/transform") / (IndexName(j) + ".json")).generic_string();
+      r["transform"] = (fs::path("s2/transform") / (SampleName(j) + ".json")).generic_string();
       WriteTextAtomically((dir / r["transform"].get<std::string>()).string(),
                           TransformToJson(transform).dump(2) + "\n");
       repeats.push_back(std::move(r));
@@ -282,7 +272,7 @@ struct SampleGenerator::Impl {
     const SampleFiles files = SampleOutputFiles(job, "", index);
     const bool write_s0 = !config.postproc || config.keep_s0;
     nlohmann::json line = {{"sample", index}, {"seed", s.seed}};
-    const cv::Mat image = Image(s, frame, "noise/" + IndexName(index) + ".json", line, dir);
+    const cv::Mat image = Image(s, frame, "noise/" + SampleName(index) + ".json", line, dir);
     if (write_s0) {
       if (!files.image_png.empty()) {
         WritePng((dir / files.image_png).string(), image);
@@ -323,7 +313,7 @@ struct SampleGenerator::Impl {
 
 SampleGenerator::SampleGenerator(const DatasetConfig& config, int renderer_threads)
     : impl_(std::make_unique<Impl>(config, renderer_threads)) {
-  if (!config.mesh) throw std::logic_error("SampleGenerator: the config has no mesh");
+  if (!config.geometry.mesh) throw std::logic_error("SampleGenerator: the config has no mesh");
 }
 SampleGenerator::~SampleGenerator() = default;
 

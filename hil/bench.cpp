@@ -4,6 +4,8 @@
 
 #include <filesystem>
 
+#include "calibration/calibration_file.h"
+#include "calibration/prewarp.h"
 #include "core/config_io.h"
 #include "core/default_scene.h"
 #include "core/errors.h"
@@ -11,15 +13,9 @@
 #include "display/display_config.h"
 #include "hil/fake_gige_bench.h"
 #include "mocks/mock_camera.h"
-#ifdef CELESTIM_HAVE_CALIBRATION
-#include "calibration/calibration_file.h"
-#include "calibration/prewarp.h"
-#endif
 #include "mocks/synthetic_optics.h"
 
-#if __has_include("camera_drivers/camera_factory.h")
 #include "camera_drivers/camera_factory.h"
-#endif
 
 namespace celestim {
 namespace fs = std::filesystem;
@@ -146,7 +142,6 @@ void ReadCalibration(const JsonReader& root, const std::string& base_dir, BenchC
   node.CheckAllKeysRead();
 }
 
-#ifdef CELESTIM_HAVE_CALIBRATION
 // The calibration's pre-warp (one remap per frame), its screen → camera map for reading the
 // frame markers, and its photometric model to bring grabs back to rendered levels.
 class CalibrationWarp final : public ScreenWarp {
@@ -189,7 +184,6 @@ class CalibrationWarp final : public ScreenWarp {
   Calibration calibration_;
   PreWarp prewarp_;
 };
-#endif
 
 void ReadVerification(const JsonReader& node, RetryPolicy& retry) {
   retry.verify_markers = node.BoolOr("markers", retry.verify_markers);
@@ -219,11 +213,7 @@ std::unique_ptr<Camera> OpenBenchCamera(const BenchConfig& config,
       return std::make_unique<MockCamera>(*mock_display, *optics);
     case CameraKind::kAravis:
     case CameraKind::kV4l2:
-#if __has_include("camera_drivers/camera_factory.h")
       return OpenCamera(config.camera_id);
-#else
-      throw InputError("this build has no camera drivers");
-#endif
     case CameraKind::kFakeGige:  // built with its display: MakeFakeGigeBench
     case CameraKind::kNone:
       break;
@@ -401,7 +391,6 @@ Bench BuildBench(const BenchConfig& config, const RenderJob& job) {
   const cv::Size rendered_size(job.scene.camera.width(), job.scene.camera.height());
   std::unique_ptr<ScreenWarp> warp;
   if (config.calibration_folder) {
-#ifdef CELESTIM_HAVE_CALIBRATION
     const AppliedCameraSettings applied = camera->applied();
     BenchDevices devices;
     devices.display_id = display->Describe();
@@ -415,9 +404,6 @@ Bench BuildBench(const BenchConfig& config, const RenderJob& job) {
     presentation.markers = config.display_options.presentation.markers;
     display->SetPresentation(presentation);
     warp = std::move(calibrated);
-#else
-    throw InputError(config.source_file + ": /calibration: this build has no calibration module");
-#endif
   } else if (config.camera_from_screen) {
     warp = MakeHomographyWarp(display->size(), *config.camera_from_screen);
   } else {

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,16 +14,14 @@
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/json_reader.h"
+#include "core/sample_layout.h"
 
 namespace celestim {
 namespace fs = std::filesystem;
 namespace {
 
-std::string IndexName(std::size_t index) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06zu", index);
-  return name;
-}
+// Each sample folder's own manifest line, published with the sample.
+constexpr const char* kSampleRecord = "sample.json";
 
 // Plain writes inside the private staging folder: atomicity comes from the folder's rename.
 void WriteBytes(const fs::path& path, const std::vector<unsigned char>& bytes) {
@@ -55,15 +54,7 @@ nlohmann::json PoseJson(const Pose& pose) {
 std::string ScenesFingerprint(const GeometryDesc& scenes) {
   GeometryDesc copy = scenes;
   copy.source_file.clear();
-  const std::string text = GeometryToJson(copy).dump();
-  std::uint64_t hash = 1469598103934665603ull;
-  for (unsigned char c : text) {
-    hash ^= c;
-    hash *= 1099511628211ull;
-  }
-  char out[32];
-  std::snprintf(out, sizeof(out), "fnv1a64:%016llx", static_cast<unsigned long long>(hash));
-  return out;
+  return Fingerprint(GeometryToJson(copy).dump());
 }
 
 DatasetSink::DatasetSink(std::string output_dir,
@@ -96,23 +87,28 @@ DatasetSink::DatasetSink(std::string output_dir,
 }
 
 std::string DatasetSink::SampleDir(std::size_t index) const {
-  return (fs::path(output_dir_) / "samples" / IndexName(index)).string();
+  return (fs::path(output_dir_) / "samples" / SampleName(index)).string();
 }
 
 bool DatasetSink::Has(std::size_t index) const { return fs::is_directory(SampleDir(index)); }
 
 double DatasetSink::Write(const RenderedImage& rendered, const AcquiredImage& acquired) {
   const double start_s = SteadyNowS();
-  const std::string name = IndexName(rendered.index);
+  const std::string name = SampleName(rendered.index);
   const fs::path staging =
       fs::path(output_dir_) / ".partial" / (name + "." + std::to_string(::getpid()));
   fs::remove_all(staging);
   fs::create_directories(staging);
+  // The sample's files as they will be once published, for its manifest line.
+  const fs::path published = SampleDir(rendered.index);
+  SampleFiles files;
   WriteBytes(staging / "image.png", Png(acquired.image, png_compression_));
+  files.image_png = (published / "image.png").string();
   if (!rendered.l1.is_null()) {
     nlohmann::json l1 = rendered.l1;
     l1["sample"] = rendered.index;
     WriteText(staging / "l1.json", l1.dump(2) + "\n");
+    files.l1_json = (published / "l1.json").string();
   }
   if (!rendered.label_maps.empty()) {
     for (const auto& [key, map] : rendered.label_maps) {
@@ -122,11 +118,14 @@ double DatasetSink::Write(const RenderedImage& rendered, const AcquiredImage& ac
       }
       fs::create_directories(staging / "labels");
       const fs::path path = staging / "labels" / file;
-      if (map.depth() == CV_8U || map.depth() == CV_16U) {
-        WriteBytes(path.string() + ".png", Png(map, png_compression_));
+      const std::string extension =
+          map.depth() == CV_8U || map.depth() == CV_16U ? ".png" : ".tiff";
+      if (extension == ".png") {
+        WriteBytes(path.string() + extension, Png(map, png_compression_));
       } else {
-        WriteFloatTiff(path.string() + ".tiff", map);
+        WriteFloatTiff(path.string() + extension, map);
       }
+      files.labels[key] = (published / "labels" / (file + extension)).string();
     }
   }
   nlohmann::json transform = acquired.transform;
@@ -148,8 +147,11 @@ double DatasetSink::Write(const RenderedImage& rendered, const AcquiredImage& ac
     }
   }
   WriteText(staging / "transform.json", transform.dump(2) + "\n");
+  nlohmann::json line = ManifestLine(rendered.index, files, output_dir_);
+  line["transform"] = (fs::path("samples") / name / "transform.json").generic_string();
+  WriteText(staging / kSampleRecord, line.dump() + "\n");
   // Publish: one rename makes the whole sample appear at once.
-  const fs::path target = SampleDir(rendered.index);
+  const fs::path& target = published;
   std::error_code error;
   fs::rename(staging, target, error);
   if (error) {
@@ -157,6 +159,20 @@ double DatasetSink::Write(const RenderedImage& rendered, const AcquiredImage& ac
     throw InputError("cannot publish " + target.string() + ": " + error.message());
   }
   return SteadyNowS() - start_s;
+}
+
+void DatasetSink::WriteManifest() const {
+  std::vector<nlohmann::json> lines;
+  for (const auto& entry : fs::directory_iterator(fs::path(output_dir_) / "samples")) {
+    const fs::path record = entry.path() / kSampleRecord;
+    if (entry.is_directory() && fs::exists(record)) {
+      lines.push_back(ParseJsonFile(record.string()));
+    }
+  }
+  std::sort(lines.begin(), lines.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+    return a["sample"].get<std::size_t>() < b["sample"].get<std::size_t>();
+  });
+  celestim::WriteManifest(output_dir_, lines);
 }
 
 }  // namespace celestim

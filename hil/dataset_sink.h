@@ -8,6 +8,10 @@
 //   DATASET/samples/NNNNNN/labels/KEY.png|tiff   L2 maps the scene asks for
 //   DATASET/samples/NNNNNN/transform.json  rendered pixel → image pixel, pose set, frame id,
 //                                          per-stage timings
+//   DATASET/samples/NNNNNN/sample.json     the sample's manifest line
+//   DATASET/manifest.jsonl                 every published sample's line (core/sample_layout.h),
+//                                          rewritten by WriteManifest() when a run ends, so
+//                                          `celestim postproc` and `validate` read the dataset
 // A sample is written into DATASET/.partial/NNNNNN.<pid>/ and renamed into samples/ in one
 // rename(2), so a killed run leaves no partial sample under samples/; leftovers in .partial/ are
 // removed when a run (re)starts. DATASET/run.json fingerprints the scenes so that a resumed run
@@ -33,6 +37,8 @@ class DatasetSink {
   bool Has(std::size_t index) const;
   // Writes every file, then publishes the sample with one rename. Returns the seconds it took.
   double Write(const RenderedImage& rendered, const AcquiredImage& acquired);
+  // Rewrites manifest.jsonl from the published samples (also after an interrupted run).
+  void WriteManifest() const;
 
   const std::string& output_dir() const { return output_dir_; }
 

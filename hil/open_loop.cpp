@@ -333,6 +333,7 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
   save_thread.join();
   progress.Finish();
   timing.Stop();
+  sink.WriteManifest();  // what is complete, also when the run failed
   error.RethrowIfSet();
 
   result.written = timing.counters().frames;

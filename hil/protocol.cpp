@@ -109,6 +109,8 @@ std::string ReplyStatusName(ReplyStatus status) {
       return "internal_error";
     case ReplyStatus::kUnknownType:
       return "unknown_type";
+    case ReplyStatus::kBusy:
+      return "busy";
   }
   return "status_" + std::to_string(static_cast<int>(status));
 }
@@ -269,7 +271,8 @@ std::vector<std::uint8_t> EncodeReply(const RenderReply& reply) {
   }
   if (!reply.labels.is_null()) json["labels"] = reply.labels;
   if (!reply.timings.is_null()) json["timings_s"] = reply.timings;
-  const std::string text = json.dump();
+  // Replace, never throw: an error message may quote a request's bytes, valid UTF-8 or not.
+  const std::string text = json.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   ReplyHeader header;
   header.status = reply.status;
   header.request_id = reply.request_id;

@@ -52,6 +52,7 @@ enum class ReplyStatus : std::uint16_t {
   kRenderFailed = 6,        // a valid request the bench could not serve (e.g. camera inside body)
   kInternalError = 7,
   kUnknownType = 8,
+  kBusy = 9,  // the server has max_clients connections already
 };
 std::string ReplyStatusName(ReplyStatus status);
 

@@ -9,17 +9,13 @@
 #include "core/config_io.h"
 #include "core/errors.h"
 #include "core/image_io.h"
+#include "core/sample_layout.h"
 #include "display/frame_marker.h"
-#include "render/radiometry.h"
+#include "render/film.h"
+#include "render/scene_builder.h"
 
 namespace celestim {
 namespace {
-
-std::string IndexName(std::size_t index) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06zu", index);
-  return name;
-}
 
 nlohmann::json MatxJson(const cv::Matx33d& m) {
   nlohmann::json rows = nlohmann::json::array();
@@ -42,14 +38,8 @@ cv::Point2d Apply(const cv::Matx33d& h, const cv::Point2d& p) {
 
 class JobRenderStage final : public RenderStage {
  public:
-  JobRenderStage(const RenderJob& job, int num_threads) : job_(job), renderer_(num_threads) {
-    CheckRenderJob(job_);
-    std::map<std::string, std::shared_ptr<const TriangleMesh>> meshes_by_shape;
-    for (const BodyDesc& body : job_.bodies) {
-      auto& mesh = meshes_by_shape[BodyToJson(body)["shape"].dump()];
-      if (!mesh) mesh = BuildBodyMesh(body);
-      renderer_.AddBody(mesh, body);
-    }
+  JobRenderStage(const RenderJob& job, int num_threads)
+      : job_(job), renderer_(BuildRenderer(job_, num_threads)) {
     with_labels_ = job_.scene;
     with_labels_.outputs.labels.insert("l1");
     without_labels_ = job_.scene;
@@ -65,16 +55,11 @@ class JobRenderStage final : public RenderStage {
                        bool labels) override {
     const double start_s = SteadyNowS();
     const SceneDesc& scene = labels ? with_labels_ : without_labels_;
-    RenderedFrame frame = renderer_.Render(scene, sample);
+    RenderedFrame frame = renderer_->Render(scene, sample);
     RenderedImage out;
     out.index = index;
     out.sample = sample;
-    out.image =
-        scene.sensor
-            ? QuantizeRadiance(ElectronsFromRadiance(frame.radiance, scene.camera, *scene.sensor),
-                               scene.sensor->full_well_e,
-                               bit_depth)
-            : QuantizeRadiance(frame.radiance, scene.RadianceFullScale(), bit_depth);
+    out.image = Film(scene, bit_depth).Digital(frame.radiance);
     out.radiance = std::move(frame.radiance);
     out.l1 = std::move(frame.l1);
     out.label_maps = std::move(frame.labels);
@@ -84,7 +69,7 @@ class JobRenderStage final : public RenderStage {
 
  private:
   RenderJob job_;
-  Renderer renderer_;
+  std::unique_ptr<Renderer> renderer_;
   SceneDesc with_labels_, without_labels_;
 };
 
@@ -111,7 +96,7 @@ class NoiseOnlyPath final : public ImagePath {
       return out;
     }
     const double start_s = SteadyNowS();
-    const std::uint64_t seed = ImageSeed(run_seed_, IndexName(rendered.index));
+    const std::uint64_t seed = ImageSeed(run_seed_, SampleName(rendered.index));
     const SampledNoiseOptions sampled = SampleNoiseOptions(*noise_, seed);
     NoiseOutput noisy;
     if (sampled.options.sensor) {
@@ -120,8 +105,7 @@ class NoiseOnlyPath final : public ImagePath {
                          ": a \"sensor\" block needs electrons, so the scene needs a sensor (" +
                          scene_.source_file + ": /sensor)");
       }
-      const cv::Mat electrons =
-          ElectronsFromRadiance(rendered.radiance, scene_.camera, *scene_.sensor);
+      const cv::Mat electrons = Film(scene_, bit_depth).Electrons(rendered.radiance);
       noisy = ApplyNoise(electrons, sampled.options, seed);
       out.image = ToBitDepth(noisy.image, sampled.options.sensor->bit_depth, bit_depth);
     } else {

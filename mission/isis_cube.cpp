@@ -114,18 +114,27 @@ IsisTable ReadTable(std::ifstream& in,
     std::string name, type;
     int bytes, size;
   };
+  // Sizes are checked with overflow-safe arithmetic before anything is allocated: a hostile
+  // label must not make Records × record size wrap to the declared Bytes.
+  constexpr long long kMaxFieldElements = 1 << 16;  // ISIS fields hold a few values (Size 1–64)
   std::vector<Field> fields;
   long long record_bytes = 0;
   for (const PvlNode* field : table_label.Children("Field")) {
-    Field f{field->String("Name"),
-            field->String("Type"),
-            FieldBytes(*field),
-            static_cast<int>(PositiveInteger(*field, "Size"))};
-    record_bytes += static_cast<long long>(f.bytes) * f.size;
+    const long long size = PositiveInteger(*field, "Size");
+    if (size > kMaxFieldElements) {
+      throw InputError(field->Where() + ": keyword Size = " + std::to_string(size) +
+                       " is above the " + std::to_string(kMaxFieldElements) +
+                       " elements a table field may hold");
+    }
+    Field f{
+        field->String("Name"), field->String("Type"), FieldBytes(*field), static_cast<int>(size)};
+    record_bytes += static_cast<long long>(f.bytes) * f.size;  // ≤ 2¹⁶ · 8 per field
     fields.push_back(f);
   }
   if (fields.empty()) throw InputError(table_label.Where() + ": table has no Field groups");
-  if (records < 0 || record_bytes * records != bytes) {
+  long long product = 0;
+  if (records < 0 || bytes < 0 || __builtin_mul_overflow(record_bytes, records, &product) ||
+      product != bytes) {
     throw InputError(table_label.Where() + ": Bytes = " + std::to_string(bytes) +
                      " but Records × record size = " + std::to_string(records) + " × " +
                      std::to_string(record_bytes));

@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <regex>
 
 #include "core/errors.h"
 #include "mission/gdal_raster.h"
@@ -285,6 +284,40 @@ MissionImage ReadPds3Image(const std::string& path) {
   return image;
 }
 
+namespace {
+
+// The text of the first element <name …>text</…> (or <ns:name …> with `any_prefix`) in `xml`,
+// "" when there is none. A plain scan, not std::regex: libstdc++'s regex recurses per character
+// and overflows the stack on long values.
+std::string XmlElementText(const std::string& xml, const std::string& name, bool any_prefix) {
+  for (std::size_t at = xml.find('<'); at != std::string::npos; at = xml.find('<', at + 1)) {
+    std::size_t p = at + 1;
+    if (any_prefix) {
+      std::size_t q = p;
+      while (q < xml.size() &&
+             (std::isalnum(static_cast<unsigned char>(xml[q])) || xml[q] == '_')) {
+        ++q;
+      }
+      if (q < xml.size() && xml[q] == ':') p = q + 1;
+    }
+    if (xml.compare(p, name.size(), name) != 0) continue;
+    const std::size_t after = p + name.size();
+    // The name must end here: <name>, <name attr…>, not <name_other>.
+    if (after >= xml.size() ||
+        (xml[after] != '>' && !std::isspace(static_cast<unsigned char>(xml[after])))) {
+      continue;
+    }
+    const std::size_t open_end = xml.find('>', after);
+    if (open_end == std::string::npos) return "";
+    const std::size_t close = xml.find('<', open_end + 1);
+    if (close == std::string::npos || xml.compare(close, 2, "</") != 0) continue;
+    return xml.substr(open_end + 1, close - open_end - 1);
+  }
+  return "";
+}
+
+}  // namespace
+
 MissionImage ReadPds4Image(const std::string& path) {
   const GdalBand band = ReadGdalBand(path, "PDS4", 1);
   MissionImage image;
@@ -294,18 +327,11 @@ MissionImage ReadPds4Image(const std::string& path) {
   if (band.nodata)
     image.pixels.setTo(std::numeric_limits<float>::quiet_NaN(), band.values == *band.nodata);
   const std::string xml = ReadGdalMetadataDomain(path, "PDS4", "xml:PDS4");
-  auto tag = [&](const std::string& name) -> std::string {
-    const std::regex pattern("<(?:[a-zA-Z0-9_]+:)?" + name + "[^>]*>([^<]*)</");
-    std::smatch m;
-    return std::regex_search(xml, m, pattern) ? Trim(m[1].str()) : std::string();
-  };
+  auto tag = [&](const std::string& name) { return Trim(XmlElementText(xml, name, true)); };
   auto section_tag = [&](const std::string& section, const std::string& name) -> std::string {
     const auto at = xml.find("<" + section);
     if (at == std::string::npos) return "";
-    const std::string rest = xml.substr(at, 4000);
-    const std::regex pattern("<" + name + "[^>]*>([^<]*)</");
-    std::smatch m;
-    return std::regex_search(rest, m, pattern) ? Trim(m[1].str()) : std::string();
+    return Trim(XmlElementText(xml.substr(at, 4000), name, false));
   };
   MissionMetadata& meta = image.metadata;
   const std::string start = tag("start_date_time");

@@ -226,8 +226,14 @@ class PvlParser {
     return ReadScalar();
   }
 
-  // Reads statements into `node` until its End_Object / End_Group (or END at the top).
-  void ParseBody(PvlNode* node, bool top) {
+  // Reads statements into `node` until its End_Object / End_Group (or END at the top). `depth`
+  // counts the enclosing Objects and Groups: real labels nest a handful, and a bound keeps a
+  // hostile label from exhausting the stack.
+  void ParseBody(PvlNode* node, bool top, int depth = 0) {
+    constexpr int kMaxPvlDepth = 64;
+    if (depth > kMaxPvlDepth) {
+      Fail("Objects and Groups nested deeper than " + std::to_string(kMaxPvlDepth) + " levels");
+    }
     while (true) {
       SkipSpaceAndComments();
       if (AtEnd()) {
@@ -262,7 +268,7 @@ class PvlParser {
         child.name = value.elements.empty() ? "" : value.elements[0];
         child.path = node->path.empty() ? child.name : node->path + "/" + child.name;
         child.source = source_;
-        ParseBody(&child, false);
+        ParseBody(&child, false, depth + 1);
         node->children.push_back(std::move(child));
       } else {
         node->keywords.push_back({name, ReadValue()});

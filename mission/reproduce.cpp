@@ -15,6 +15,7 @@
 #include "core/image_io.h"
 #include "core/progress.h"
 #include "render/renderer.h"
+#include "render/scene_builder.h"
 
 namespace celestim {
 namespace {
@@ -175,7 +176,7 @@ SweepTemplates RenderSweep(const RenderJob& job,
   if (options.models.empty() || options.albedos.empty() || options.num_intensities < 1)
     throw InputError("reproduce: the sweep needs at least one model, albedo and intensity");
   CheckRenderJob(job);
-  const std::shared_ptr<const TriangleMesh> mesh = BuildBodyMesh(job.bodies[0]);
+  const BodyGeometry geometry = BodyGeometryCache().Get(job.bodies[0]);
   const double full_scale = job.scene.RadianceFullScale();
   const double nominal_irradiance = job.scene.NominalIrradiance();
   SweepTemplates sweep;
@@ -190,7 +191,7 @@ SweepTemplates RenderSweep(const RenderJob& job,
       Renderer one(options.num_threads);
       BodyDesc body = job.bodies[0];
       body.material = WithAlbedo(options.models[m], linear ? 1.0 : albedo);
-      one.AddBody(mesh, body);
+      AddBody(one, geometry, body);
       cv::Mat unit = Render(one, job, nominal_irradiance) / full_scale;
       it = unit_renders.emplace(key, unit).first;
       ++sweep.renders;
@@ -301,7 +302,7 @@ ReproduceResult Reproduce(const std::string& image_path,
     Renderer renderer(options.num_threads);
     BodyDesc body = job.bodies[0];
     body.material = WithAlbedo(material, row.albedo);
-    renderer.AddBody(BuildBodyMesh(body), body);
+    AddBody(renderer, BodyGeometryCache().Get(body), body);
     const cv::Mat synthetic =
         Clip01(Render(renderer, job, row.sun_intensity_W_m2) / job.scene.RadianceFullScale());
     WritePng((dir / "real.png").string(), ToSixteenBit(real_unit));

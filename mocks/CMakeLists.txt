@@ -1,9 +1,12 @@
 # Mock display, mock camera, synthetic optics of the bench, fake devices (GigE Vision camera,
-# V4L2 device): every *.cpp of this folder. Tools built on them live in mocks/tools/.
-file(GLOB mocks_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# V4L2 device). Tools built on them live in mocks/tools/.
 celestim_add_library(
   NAME mocks
-  SRCS ${mocks_sources}
+  SRCS fake_gige_camera.cpp
+       fake_v4l2_device.cpp
+       mock_camera.cpp
+       mock_display.cpp
+       synthetic_optics.cpp
   PUBLIC_LINK_LIBS celestim::display celestim::camera_drivers celestim::noise celestim::core
                    opencv_core opencv_imgproc
   PRIVATE_LINK_LIBS PkgConfig::ARAVIS)

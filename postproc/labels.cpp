@@ -6,6 +6,7 @@
 
 #include "core/errors.h"
 #include "core/json_reader.h"
+#include "core/label_catalog.h"
 #include "postproc/resample.h"
 
 namespace celestim {
@@ -183,8 +184,12 @@ MapPolicy MapPolicyFor(const std::string& key,
                        Interpolation float_interpolation) {
   if (map.depth() != CV_32F) return {Interpolation::kNearest, false, ValueKind::kScalar};
   MapPolicy policy{float_interpolation, true, ValueKind::kScalar};
-  if (key == "longitude" && map.channels() == 1) policy.kind = ValueKind::kAngle;
-  if ((key == "normal_camera" || key == "normal_body") && map.channels() == 3) {
+  // How a float map resamples is the label catalogue's (core/label_catalog.h).
+  const LabelMapSpec* spec = FindLabelMap(key);
+  if (spec && spec->value_kind == LabelValueKind::kAngle && map.channels() == 1) {
+    policy.kind = ValueKind::kAngle;
+  }
+  if (spec && spec->value_kind == LabelValueKind::kUnitVector && map.channels() == 3) {
     policy.kind = ValueKind::kUnitVector;
   }
   return policy;

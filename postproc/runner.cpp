@@ -15,6 +15,7 @@
 #include "core/image_io.h"
 #include "core/json_reader.h"
 #include "core/progress.h"
+#include "core/sample_layout.h"
 #include "postproc/labels.h"
 
 namespace celestim {
@@ -34,12 +35,6 @@ struct InputSample {
   std::map<std::string, std::pair<std::string, std::string>> labels;
 };
 
-std::string IndexName(std::size_t index) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06zu", index);
-  return name;
-}
-
 // The last `depth` components of a path.
 fs::path Tail(const fs::path& path, std::size_t depth) {
   std::vector<fs::path> parts(path.begin(), path.end());
@@ -50,11 +45,13 @@ fs::path Tail(const fs::path& path, std::size_t depth) {
   return tail;
 }
 
-// A manifest path: relative to the dataset by its layout (so a moved dataset still reads),
-// else the path as recorded.
+// A manifest path: relative paths (core/sample_layout.h) are relative to the dataset; an absolute
+// path (older manifests) is taken by its last `depth` components in the dataset (so a moved
+// dataset still reads), else as recorded.
 std::string ResolveInDataset(const fs::path& dataset,
                              const std::string& recorded,
                              std::size_t depth) {
+  if (fs::path(recorded).is_relative()) return (dataset / recorded).string();
   const fs::path candidate = dataset / Tail(recorded, depth);
   if (fs::exists(candidate) || !fs::exists(recorded)) return candidate.string();
   return recorded;
@@ -68,9 +65,9 @@ std::string FindImageIn(const fs::path& dir, const std::string& stem) {
   throw InputError(dir.string() + ": no image " + stem + ".png, .tiff or .tif");
 }
 
+// The output mirrors the input's label key as its folder: labels/KEY/NNNNNN.*.
 void AddLabel(InputSample& sample, const std::string& key, const fs::path& path) {
-  const std::size_t depth = 2 + static_cast<std::size_t>(std::count(key.begin(), key.end(), '/'));
-  sample.labels[key] = {path.string(), Tail(path, depth).parent_path().string()};
+  sample.labels[key] = {path.string(), LabelFolder(key)};
 }
 
 InputSample ParseManifestLine(const nlohmann::json& line,
@@ -181,7 +178,7 @@ cv::Mat ReadSizedMap(const std::string& path, const cv::Size& size) {
 
 // The outputs of sample j (the map extensions follow the input files').
 PostprocSampleFiles OutputFiles(const fs::path& out, const InputSample& input, std::size_t index) {
-  const std::string name = IndexName(index);
+  const std::string name = SampleName(index);
   PostprocSampleFiles files;
   files.image = (out / "img" / (name + OutputExtension(input.image))).string();
   files.transform_json = (out / "transform" / (name + ".json")).string();

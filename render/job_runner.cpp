@@ -4,59 +4,39 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include "core/config_io.h"
 #include "core/errors.h"
 #include "core/image_io.h"
+#include "core/json_reader.h"
+#include "core/label_catalog.h"
 #include "core/model_generator.h"
 #include "core/progress.h"
-#include "render/radiometry.h"
+#include "render/film.h"
+#include "render/scene_builder.h"
 
 namespace celestim {
 namespace {
 
-std::string IndexName(std::size_t index) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06zu", index);
-  return name;
-}
-
-// A body name made safe as a directory name.
-std::string PathSafe(const std::string& name) {
-  std::string safe = name;
-  for (char& c : safe) {
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
-  }
-  return safe.empty() ? "body" : safe;
-}
-
 bool IsIntegerLabel(const std::string& key) {
-  return key.starts_with("mask_") || key == "instance" || key == "class_texture" ||
-         key == "class_group" || key == "terminator" || key == "boulder_instance" ||
-         key == "crater_rim" || key == "class_hierarchy";
+  const LabelMapSpec* map = FindLabelMap(key);
+  return map && map->IsInteger();
 }
 
 }  // namespace
 
 std::vector<std::string> LabelOutputKeys(const RenderJob& job) {
-  std::vector<std::string> keys;
-  for (const std::string& label : job.scene.outputs.labels) {
-    if (label == "l1") continue;
-    if (label == "mask_lit" || label == "mask_silhouette") {
-      for (const BodyDesc& body : job.bodies) keys.push_back(label + "/" + body.name);
-    } else if (label == "longitude_latitude") {
-      keys.push_back("longitude");
-      keys.push_back("latitude");
-    } else {
-      keys.push_back(label);
-    }
-  }
-  return keys;
+  std::vector<std::string> body_names;
+  for (const BodyDesc& body : job.bodies) body_names.push_back(body.name);
+  const std::set<std::string>& labels = job.scene.outputs.labels;
+  return LabelOutputKeys(std::vector<std::string>(labels.begin(), labels.end()), body_names);
 }
 
 SampleFiles SampleOutputFiles(const RenderJob& job,
@@ -64,7 +44,7 @@ SampleFiles SampleOutputFiles(const RenderJob& job,
                               std::size_t index) {
   namespace fs = std::filesystem;
   const fs::path dir(output_dir);
-  const std::string name = IndexName(index);
+  const std::string name = SampleName(index);
   const SceneDesc& scene = job.scene;
   SampleFiles files;
   if (scene.outputs.image_png) files.image_png = (dir / "img" / (name + ".png")).string();
@@ -74,24 +54,12 @@ SampleFiles SampleOutputFiles(const RenderJob& job,
     files.electrons_tiff = (dir / "electrons" / (name + ".tiff")).string();
   }
   for (const std::string& key : LabelOutputKeys(job)) {
-    std::string folder = key;
-    const auto slash = key.find('/');
-    if (slash != std::string::npos)
-      folder = key.substr(0, slash) + "/" + PathSafe(key.substr(slash + 1));
     files.labels[key] =
-        (dir / "labels" / folder / (name + (IsIntegerLabel(key) ? ".png" : ".tiff"))).string();
+        (dir / "labels" / LabelFolder(key) / (name + (IsIntegerLabel(key) ? ".png" : ".tiff")))
+            .string();
   }
   if (scene.outputs.labels.count("l1")) files.l1_json = (dir / "l1" / (name + ".json")).string();
   return files;
-}
-
-std::vector<std::string> SampleFiles::All() const {
-  std::vector<std::string> all;
-  for (const std::string* f : {&image_png, &radiance_tiff, &electrons_tiff, &l1_json}) {
-    if (!f->empty()) all.push_back(*f);
-  }
-  for (const auto& [key, path] : labels) all.push_back(path);
-  return all;
 }
 
 namespace {
@@ -100,15 +68,9 @@ void WriteSampleOutputs(const SceneDesc& scene,
                         const RenderedFrame& frame,
                         std::size_t index,
                         const SampleFiles& files) {
-  cv::Mat electrons;
-  if (scene.sensor) electrons = ElectronsFromRadiance(frame.radiance, scene.camera, *scene.sensor);
-  if (!files.image_png.empty()) {
-    const cv::Mat dn =
-        scene.sensor
-            ? QuantizeRadiance(electrons, scene.sensor->full_well_e, scene.image.bit_depth)
-            : QuantizeRadiance(frame.radiance, scene.RadianceFullScale(), scene.image.bit_depth);
-    WritePng(files.image_png, dn);
-  }
+  const Film film(scene);
+  const cv::Mat electrons = film.Electrons(frame.radiance);
+  if (!files.image_png.empty()) WritePng(files.image_png, film.Digital(frame.radiance, electrons));
   if (!files.radiance_tiff.empty()) WriteFloatTiff(files.radiance_tiff, frame.radiance);
   if (!files.electrons_tiff.empty()) WriteFloatTiff(files.electrons_tiff, electrons);
   for (const auto& [key, path] : files.labels) {
@@ -126,19 +88,51 @@ void WriteSampleOutputs(const SceneDesc& scene,
   }
 }
 
-// One JSON line per sample: its index and every file written for it.
-void WriteManifest(const std::string& output_dir, const std::vector<SampleResult>& samples) {
-  std::string text;
-  for (const SampleResult& s : samples) {
-    nlohmann::json line = {{"sample", s.index}};
-    if (!s.files.image_png.empty()) line["image_png"] = s.files.image_png;
-    if (!s.files.radiance_tiff.empty()) line["radiance_tiff"] = s.files.radiance_tiff;
-    if (!s.files.electrons_tiff.empty()) line["electrons_tiff"] = s.files.electrons_tiff;
-    if (!s.files.l1_json.empty()) line["l1"] = s.files.l1_json;
-    if (!s.files.labels.empty()) line["labels"] = s.files.labels;
-    text += line.dump() + "\n";
+// One JSON line per complete sample of the folder (of this run or an earlier one).
+void WriteJobManifest(const RenderJob& job, const std::string& output_dir) {
+  std::vector<nlohmann::json> lines;
+  for (std::size_t i = 0; i < job.geometry.samples.size(); ++i) {
+    const SampleFiles files = SampleOutputFiles(job, output_dir, i);
+    const std::vector<std::string> all = files.All();
+    if (!all.empty() && std::all_of(all.begin(), all.end(), [](const std::string& f) {
+          return std::filesystem::exists(f);
+        })) {
+      lines.push_back(ManifestLine(i, files, output_dir));
+    }
   }
-  WriteTextAtomically((std::filesystem::path(output_dir) / "manifest.jsonl").string(), text);
+  WriteManifest(output_dir, lines);
+}
+
+// What the images depend on: the scene (outputs aside: a resumed run may ask for more), the
+// geometry and the bodies.
+std::string JobFingerprint(const RenderJob& job) {
+  SceneDesc scene = job.scene;
+  scene.outputs = OutputsDesc{};
+  scene.source_file.clear();
+  GeometryDesc geometry = job.geometry;
+  geometry.source_file.clear();
+  nlohmann::json bodies = nlohmann::json::array();
+  for (const BodyDesc& body : job.bodies) bodies.push_back(BodyToJson(body));
+  const nlohmann::json all = {
+      {"scene", SceneToJson(scene)}, {"geometry", GeometryToJson(geometry)}, {"bodies", bodies}};
+  return Fingerprint(all.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
+// A resumed run must continue the same job; a new run records which job the folder holds.
+void CheckOrRecordJob(const RenderJob& job, const JobRunOptions& options) {
+  const std::string path = (std::filesystem::path(options.output_dir) / "render_run.json").string();
+  const std::string fingerprint = JobFingerprint(job);
+  if (options.resume && std::filesystem::exists(path)) {
+    const nlohmann::json recorded = ParseJsonFile(path);
+    if (!recorded.is_object() || recorded.value("job", "") != fingerprint) {
+      throw InputError(path + ": --resume over the output of another scene, geometry or body " +
+                       "(recorded " + (recorded.is_object() ? recorded.value("job", "?") : "?") +
+                       ", this run " + fingerprint +
+                       "); use a new output folder or leave out --resume");
+    }
+    return;
+  }
+  WriteTextAtomically(path, nlohmann::json({{"job", fingerprint}}).dump(2) + "\n");
 }
 
 }  // namespace
@@ -147,58 +141,39 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
   CheckRenderJob(job);
   JobRunResult result;
   const auto build_start = std::chrono::steady_clock::now();
-  Renderer renderer(options.num_threads);
-  // Bodies with the same shape share one mesh and so one BVH (e.g. a swarm of boulders).
-  std::map<std::string, std::shared_ptr<const TriangleMesh>> meshes_by_shape;
-  std::map<std::string, std::shared_ptr<const GeneratedBody>> generated_by_shape;
-  for (const BodyDesc& body : job.bodies) {
-    const std::string shape_key = BodyToJson(body)["shape"].dump();
-    auto& mesh = meshes_by_shape[shape_key];
-    if (body.shape.kind == ShapeDesc::Kind::kGenerated && body.shape.model) {
-      // A generated body brings its boulders and craters (core/model_generator.h).
-      auto& generated = generated_by_shape[shape_key];
-      if (!generated) {
-        generated = std::make_shared<const GeneratedBody>(GenerateBody(*body.shape.model));
-        mesh = std::shared_ptr<const TriangleMesh>(generated, &generated->surface);
-        result.total_faces += mesh->NumFaces();
-        const ModelReport& r = generated->report;
-        spdlog::info("body '{}': generated, {} craters, {} boulders, volume change {:.3g} %{}",
-                     body.name,
-                     r.craters_placed,
-                     r.boulders_placed,
-                     100.0 * r.volume_change,
-                     r.volume_restored ? " (restored)" : "");
-      }
-      const int id = renderer.AddBody(mesh, body);
-      renderer.AddSurfaceFeatures(id, generated->boulders, generated->craters);
-      continue;
-    }
-    if (!mesh) {
-      MeshCleanReport report;
-      mesh = BuildBodyMesh(body, &report);
-      if (report.degenerate_faces_dropped > 0) {
-        spdlog::warn(
-            "{}: dropped {} degenerate triangles", body.name, report.degenerate_faces_dropped);
-      }
-      if (report.winding_flipped) {
-        spdlog::warn("{}: faces wind clockwise seen from outside (negative volume); turned around",
-                     body.name);
-      }
-      result.total_faces += mesh->NumFaces();
-    }
-    spdlog::info("body '{}': {} faces, {} vertices, bounding radius {:.6g} m",
-                 body.name,
-                 mesh->NumFaces(),
-                 mesh->NumVertices(),
-                 mesh->BoundingRadius());
-    renderer.AddBody(mesh, body);
-  }
+  BodyGeometryCache meshes;
+  const std::unique_ptr<Renderer> renderer = BuildRenderer(job, options.num_threads, &meshes);
+  result.total_faces = meshes.TotalFaces();
   result.build_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
 
+  CheckOrRecordJob(job, options);
+  RemoveStaleTemporaries(options.output_dir);
   const std::size_t n = job.geometry.samples.size();
-  ProgressBar progress("render", n, options.progress && n > 1);
-  for (std::size_t i = 0; i < n; ++i) {
+  const std::size_t end = std::min(options.end_sample, n);
+  if (options.first_sample >= end) {
+    throw InputError("samples " + std::to_string(options.first_sample) + ":" +
+                     std::to_string(options.end_sample) + " select none of the " +
+                     std::to_string(n) + " samples of " + job.geometry.source_file);
+  }
+  const std::size_t count = end - options.first_sample;
+  ProgressBar progress("render",
+                       options.max_samples > 0 ? std::min(count, options.max_samples) : count,
+                       options.progress && count > 1);
+  std::size_t rendered = 0;
+  // The manifest lists what is complete however the loop ends (also on an error).
+  struct ManifestOnExit {
+    const RenderJob& job;
+    const std::string& dir;
+    ~ManifestOnExit() {
+      try {
+        WriteJobManifest(job, dir);
+      } catch (const std::exception& e) {
+        spdlog::error("{}: cannot write the manifest: {}", dir, e.what());
+      }
+    }
+  } manifest_on_exit{job, options.output_dir};
+  for (std::size_t i = options.first_sample; i < end; ++i) {
     SampleResult sample;
     sample.index = i;
     sample.files = SampleOutputFiles(job, options.output_dir, i);
@@ -208,13 +183,17 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
       if (all_present) {
         sample.skipped = true;
         result.samples.push_back(std::move(sample));
-        progress.Advance();
         continue;
       }
     }
+    if ((options.stop && *options.stop) ||
+        (options.max_samples > 0 && rendered == options.max_samples)) {
+      result.stopped = true;
+      break;
+    }
     RenderedFrame frame;
     try {
-      frame = renderer.Render(job.scene, job.geometry.samples[i]);
+      frame = renderer->Render(job.scene, job.geometry.samples[i]);
     } catch (const InputError& e) {
       throw InputError(job.geometry.source_file + ": sample " + std::to_string(i) + ": " +
                        e.what());
@@ -229,10 +208,10 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
                   1e3 * frame.stats.seconds,
                   frame.stats.hit_pixels);
     result.samples.push_back(std::move(sample));
+    ++rendered;
     progress.Advance();
   }
   progress.Finish();
-  WriteManifest(options.output_dir, result.samples);
   return result;
 }
 

@@ -8,15 +8,22 @@
 //   DIR/electrons/NNNNNN.tiff float32 electrons (when outputs.electrons_tiff)
 //   DIR/labels/KEY/NNNNNN.png|tiff  each label map asked for (integer maps PNG, float TIFF)
 //   DIR/l1/NNNNNN.json        the L1 record (when "l1" is asked)
-//   DIR/manifest.jsonl        one line per sample with every file, rewritten at the end
-// NNNNNN is the 0-based sample index. Every file is written atomically. With `resume`, a sample
-// whose outputs all exist is skipped, so an interrupted run continues where it stopped.
+//   DIR/manifest.jsonl        one line per complete sample of the folder with every file
+//                             (core/sample_layout.h), rewritten at the end, also when the run
+//                             stops early (interrupt, --max-samples, an error)
+//   DIR/render_run.json       the fingerprint of the scene, geometry and bodies
+// NNNNNN is the 0-based sample index (SampleName). Every file is written atomically. With
+// `resume`, a sample whose outputs all exist is skipped, so an interrupted run continues where it
+// stopped; resuming over the output of another scene is refused, and temporaries left by a
+// killed run are removed.
 
+#include <atomic>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "core/render_job.h"
+#include "core/sample_layout.h"
 #include "render/renderer.h"
 
 namespace celestim {
@@ -26,13 +33,12 @@ struct JobRunOptions {
   bool resume = false;   // skip samples whose outputs already exist
   int num_threads = 0;   // 0: every core
   bool progress = true;  // progress bar on standard error
-};
-
-// The files of one sample ("" for outputs not asked for).
-struct SampleFiles {
-  std::string image_png, radiance_tiff, electrons_tiff, l1_json;
-  std::map<std::string, std::string> labels;  // label output key → path
-  std::vector<std::string> All() const;
+  // Samples [first_sample, end_sample) of the geometry (end clipped to its size).
+  std::size_t first_sample = 0;
+  std::size_t end_sample = static_cast<std::size_t>(-1);
+  std::size_t max_samples = 0;  // render at most this many (0: no limit); present ones not counted
+  // Checked between samples: when it becomes true the run stops, with the manifest written.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct SampleResult {
@@ -44,8 +50,9 @@ struct SampleResult {
 };
 
 struct JobRunResult {
-  std::vector<SampleResult> samples;
-  double build_seconds = 0;  // meshes and BVHs
+  std::vector<SampleResult> samples;  // those of the range that were rendered or present
+  bool stopped = false;               // by `stop` or max_samples before the range's end
+  double build_seconds = 0;           // meshes and BVHs
   std::size_t total_faces = 0;
 };
 

@@ -47,10 +47,7 @@ celestim_add_test(
   MODULE apps
   SRCS ${apps_test_sources}
   LINK_LIBS opencv_imgcodecs opencv_imgproc)
-add_dependencies(celestim_apps_tests celestim)
-if(TARGET celestim-fake-gige)
-  add_dependencies(celestim_apps_tests celestim-fake-gige)
-endif()
+add_dependencies(celestim_apps_tests celestim celestim-fake-gige)
 
 # Modules whose tests are listed in their own folder.
 foreach(module camera_drivers calibration mission dataset hil)

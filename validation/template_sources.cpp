@@ -8,13 +8,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <mutex>
 
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/json_reader.h"
 #include "core/reflectance_catalog.h"
 #include "render/renderer.h"
+#include "render/scene_builder.h"
 
 namespace celestim {
 namespace {
@@ -101,8 +101,7 @@ std::vector<TemplateSource> TemplatesFromSweep(const RenderJob& job, const Templ
   CheckRenderJob(job);
   // One mesh for every template, built on first use; renders are serialised on one renderer
   // per template because materials differ (the BVH is shared through the mesh).
-  auto mesh = std::make_shared<std::shared_ptr<const TriangleMesh>>();
-  auto mesh_mutex = std::make_shared<std::mutex>();
+  auto meshes = std::make_shared<BodyGeometryCache>();
   std::vector<TemplateSource> templates;
   for (const ReflectanceDesc& base : sweep.models) {
     for (double albedo : sweep.albedos) {
@@ -116,18 +115,14 @@ std::vector<TemplateSource> TemplatesFromSweep(const RenderJob& job, const Templ
         char id[160];
         std::snprintf(
             id, sizeof(id), "%s_albedo%g_E%g", material.model.c_str(), albedo, irradiance);
-        templates.push_back({id, [job, material, irradiance, mesh, mesh_mutex] {
-                               {
-                                 std::lock_guard lock(*mesh_mutex);
-                                 if (!*mesh) *mesh = BuildBodyMesh(job.bodies[0]);
-                               }
+        templates.push_back({id, [job, material, irradiance, meshes] {
                                BodyDesc body = job.bodies[0];
                                body.material = material;
                                SceneDesc scene = job.scene;
                                scene.sun.irradiance_W_m2 = irradiance;
                                scene.outputs.labels.clear();
                                Renderer renderer(1);  // the pipeline runs templates in parallel
-                               renderer.AddBody(*mesh, body);
+                               AddBody(renderer, meshes->Get(job.bodies[0]), body);
                                cv::Mat radiance =
                                    renderer.Render(scene, job.geometry.samples[0]).radiance;
                                cv::Mat unit = radiance / job.scene.RadianceFullScale();

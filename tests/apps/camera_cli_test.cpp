@@ -65,7 +65,7 @@ class CameraCli : public ::testing::Test {
                           << FakeCamera().string() << " --address 127.0.0.61 > "
                           << (dir_ / "fake.log").string() << " 2>&1 &\n"
                           << "fake=$!\n"
-                          << "for i in $(seq 50); do grep -q ready " << (dir_ / "fake.log").string()
+                          << "for i in $(seq 200); do grep -q ready " << (dir_ / "fake.log").string()
                           << " && break; sleep 0.1; done\n"
                           << CELESTIM_BINARY << " --no-progress " << arguments << "\n"
                           << "code=$?\nkill $fake\nwait $fake 2>/dev/null\nexit $code\n";
@@ -150,6 +150,16 @@ TEST_F(CameraCli, BadValuesAreExitCodeTwoWithTheLimits) {
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_NE(run.output.find("usb:0"), std::string::npos) << run.output;
   EXPECT_FALSE(fs::exists(dir_ / "bad" / "frames.csv"));
+}
+
+TEST_F(CameraCli, GrabWithEveryFrameLostIsACameraFault) {
+  // A zero timeout: no frame can arrive, so nothing is saved.
+  const RunResult run =
+      RunWithCamera("camera grab --id aravis:127.0.0.61 -n 3 --timeout 0 -o " + Path("lost"));
+  EXPECT_EQ(run.exit_code, 4) << run.output;
+  EXPECT_NE(run.output.find("camera fault: no frame arrived in 3 grabs"), std::string::npos)
+      << run.output;
+  EXPECT_TRUE(fs::exists(dir_ / "lost" / "frames.csv"));
 }
 
 }  // namespace

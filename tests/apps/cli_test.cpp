@@ -300,3 +300,70 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& info) { return info.param.name; });
 
 }  // namespace
+
+namespace {
+
+TEST_F(CelestimCli, SampleRangeMaxSamplesAndCommonFlagsAfterTheSubcommand) {
+  Write("scene.json", kScene);
+  Write("geometry.json", kGeometry);
+  Write("body.json", kBody);
+  Write("mesh.obj", kTetrahedron);
+  const std::string args = "render --scene " + Path("scene.json") + " --geometry " +
+                           Path("geometry.json") + " --body " + Path("body.json") + " -o " +
+                           Path("out");
+  // -q and -j after the subcommand: quiet (no summary on standard output).
+  const RunResult one = Run(args + " --samples 1: -q -j 1");
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  EXPECT_EQ(one.output.find("samples rendered"), std::string::npos) << one.output;
+  EXPECT_FALSE(fs::exists(Path("out/img/000000.png")));
+  EXPECT_TRUE(fs::exists(Path("out/img/000001.png")));
+  const RunResult limited = Run(args + " --resume --max-samples 1");
+  ASSERT_EQ(limited.exit_code, 0) << limited.output;
+  EXPECT_TRUE(fs::exists(Path("out/img/000000.png")));
+  std::ifstream manifest(Path("out/manifest.jsonl"));
+  std::string line;
+  int lines = 0;
+  while (std::getline(manifest, line)) ++lines;
+  EXPECT_EQ(lines, 2);
+  for (const char* bad : {" --samples 5", " --samples 3:1", " --samples a:b"}) {
+    const RunResult refused = Run(args + bad);
+    EXPECT_EQ(refused.exit_code, 2) << bad << ": " << refused.output;
+    EXPECT_NE(refused.output.find("--samples"), std::string::npos) << refused.output;
+  }
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(CelestimCli, AFileSizeLimitIsAnErrorNamingTheFileNotASignal) {
+  // 64 KiB: the demo's 16-bit 1024² image does not fit.
+  const RunResult run = Run("demo -o " + Path("demo"), "ulimit -f 64; ");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("File too large"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find(Path("demo")), std::string::npos) << run.output;
+  for (const auto& entry : fs::recursive_directory_iterator(Path("demo"))) {
+    EXPECT_EQ(entry.path().string().find(".tmp-"), std::string::npos) << entry.path();
+  }
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(CelestimCli, AShapeFileGivenAsTheBodyRendersWithADefaultMaterialAndANote) {
+  Write("scene.json", kScene);
+  Write("geometry.json", kGeometry);
+  Write("mesh.obj", kTetrahedron);
+  const RunResult run =
+      Run("render --scene " + Path("scene.json") + " --geometry " + Path("geometry.json") +
+          " --body " + Path("mesh.obj") + " -o " + Path("out"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("a shape file given as a body: Lambert albedo 0.1"), std::string::npos)
+      << run.output;
+  double peak = 0;
+  cv::minMaxLoc(cv::imread(Path("out/img/000000.png"), cv::IMREAD_UNCHANGED), nullptr, &peak);
+  EXPECT_GT(peak, 0);
+}
+
+}  // namespace

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/errors.h"
 
@@ -67,6 +70,40 @@ TEST(ImageIo, WriteFailureLeavesNothing) {
     ++files;
   }
   EXPECT_EQ(files, 1u);
+  std::filesystem::remove_all(dir);
+}
+
+// CRC-32 of PNG chunks (ISO 3309), bit by bit.
+std::uint32_t Crc32(const unsigned char* data, std::size_t n) {
+  std::uint32_t crc = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < n; ++i) {
+    crc ^= data[i];
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return crc ^ 0xFFFFFFFFu;
+}
+
+TEST(ImageIo, APngDeclaringHugeDimensionsIsInputError) {
+  std::vector<unsigned char> png;
+  ASSERT_TRUE(cv::imencode(".png", cv::Mat(1, 1, CV_8UC1, cv::Scalar(7)), png));
+  // IHDR follows the 8-byte signature: length (4), "IHDR" (4), width (4), height (4), ...
+  ASSERT_EQ(std::string(png.begin() + 12, png.begin() + 16), "IHDR");
+  for (const std::size_t at : {std::size_t{16}, std::size_t{20}}) {  // 100 000 × 100 000 px
+    png[at] = 0x00, png[at + 1] = 0x01, png[at + 2] = 0x86, png[at + 3] = 0xA0;
+  }
+  const std::uint32_t crc = Crc32(png.data() + 12, 17);  // type + 13 data bytes
+  for (int i = 0; i < 4; ++i) png[29 + i] = static_cast<unsigned char>(crc >> (24 - 8 * i));
+  const auto dir = TempDir("huge_png");
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "huge.png").string();
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  try {
+    ReadImage(path);
+    FAIL() << "decoded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
   std::filesystem::remove_all(dir);
 }
 

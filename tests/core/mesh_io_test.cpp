@@ -112,6 +112,28 @@ TEST(LoadObj, RejectsARelativeIndexBeforeTheFirstVertex) {
   ExpectLoadError(path, {"face 0", "before the first vertex"});
 }
 
+TEST(LoadObj, RejectsANonIntegerFaceIndex) {
+  TempDir dir;
+  for (const char* face : {"f 1.5 2 3", "f 1 2x 3", "f 1/ 2 3", "f 1//2.0 2 3", "f 1 2 3/1/1/1"}) {
+    const std::string path = dir.File("non_integer.obj");
+    WriteFile(path, std::string("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n") + face + "\n");
+    ExpectLoadError(path, {"line 6", "face corner", "integer indices"});
+  }
+  // The legal corner forms still read.
+  const std::string path = dir.File("forms.obj");
+  WriteFile(path,
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1 2/1 3/1\nf 1//1 2//1 3//1\n"
+            "f 1/1/1 2/1/1 -1/1/1\nf 1 2 3\n");
+  EXPECT_EQ(LoadObj(path).mesh.faces.size(), 4u);
+}
+
+TEST(LoadObj, RejectsAFileCutInsideAStatement) {
+  TempDir dir;
+  const std::string path = dir.File("cut.obj");
+  WriteFile(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3");
+  ExpectLoadError(path, {"line 6", "truncated"});
+}
+
 TEST(LoadObj, RejectsAZeroIndex) {
   TempDir dir;
   const std::string path = dir.File("zero_index.obj");
@@ -423,6 +445,20 @@ TEST(LoadPly, RejectsTruncatedAsciiData) {
   const std::string path = dir.File("truncated_ascii.ply");
   WriteFile(path, full.substr(0, full.find("0 3 2 3 4 0")));
   ExpectLoadError(path, {"truncated", "element 'face' 3 of 5", "property 'texcoord'"});
+}
+
+TEST(LoadPly, RejectsDataAfterTheDeclaredElements) {
+  TempDir dir;
+  const std::string ascii = dir.File("trailing_ascii.ply");
+  WriteFile(ascii, PyramidAsciiPly() + "3 0 1 2\n");
+  ExpectLoadError(ascii, {"bytes follow the last element"});
+  const std::string binary = dir.File("trailing_binary.ply");
+  WriteFile(binary, PyramidBinaryPly(false) + std::string(12, '\0'));
+  ExpectLoadError(binary, {"12 bytes follow the last element"});
+  // Trailing white space in ASCII is fine.
+  const std::string spaced = dir.File("spaced.ply");
+  WriteFile(spaced, PyramidAsciiPly() + "\n\n  \n");
+  ExpectPyramid(LoadPly(spaced));
 }
 
 TEST(LoadPly, RejectsAMalformedAsciiValue) {

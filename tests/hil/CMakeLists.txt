@@ -4,18 +4,13 @@ file(GLOB hil_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.
 # before any test starts (tests/camera_drivers/private_network.h), which the server tests and
 # the CLI runs of the other program do not need.
 list(FILTER hil_test_sources EXCLUDE REGEX "fake_gige_bench_test\\.cpp$")
-if(hil_test_sources)
-  celestim_add_test(
-    MODULE hil
-    SRCS ${hil_test_sources}
-    LINK_LIBS celestim::hil celestim::validation celestim::calibration opencv_imgproc
-              opencv_imgcodecs)
-  target_compile_definitions(celestim_hil_tests PRIVATE
-    CELESTIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
-if(TARGET celestim_hil_tests)
-  add_dependencies(celestim_hil_tests celestim)
-endif()
+celestim_add_test(
+  MODULE hil
+  SRCS ${hil_test_sources}
+  LINK_LIBS celestim::hil celestim::validation celestim::calibration opencv_imgproc
+            opencv_imgcodecs)
+target_compile_definitions(celestim_hil_tests PRIVATE CELESTIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(celestim_hil_tests celestim)
 
 add_executable(celestim_hil_gige_tests fake_gige_bench_test.cpp
                                        ../camera_drivers/private_network.cpp)

@@ -24,17 +24,12 @@
 #include "core/image_io.h"
 #include "core/json_reader.h"
 #include "core/render_job.h"
+#include "core/sample_layout.h"
 #include "hil/open_loop.h"
 #include "render/job_runner.h"
 #include "validation/metrics.h"
 
 namespace celestim::testing {
-
-inline std::string SampleName(std::size_t i) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06zu", i);
-  return name;
-}
 
 inline std::size_t CountSamples(const std::filesystem::path& dataset) {
   std::size_t n = 0;

@@ -21,6 +21,7 @@
 #include "killed_run.h"
 #include "postproc/runner.h"
 #include "render/job_runner.h"
+#include "tests/support/generated_body.h"
 
 namespace celestim {
 namespace {
@@ -35,12 +36,6 @@ std::string RenderReference(const RenderJob& job, const TempDir& dir) {
   options.progress = false;
   RunRenderJob(job, options);
   return options.output_dir;
-}
-
-std::string Name(std::size_t i) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06zu", i);
-  return name;
 }
 
 std::size_t CountSamples(const std::string& dataset) {
@@ -76,13 +71,13 @@ TEST(OpenLoop, NoiseOnlyBenchMatchesDirectRendersAndResumes) {
   EXPECT_EQ(second.written, 7u);
   EXPECT_EQ(CountSamples(options.output_dir), 12u);
   for (std::size_t i = 0; i < job.geometry.samples.size(); ++i) {
-    const std::string sample = options.output_dir + "/samples/" + Name(i);
+    const std::string sample = options.output_dir + "/samples/" + SampleName(i);
     ExpectComplete(sample);
     const cv::Mat image = ReadImage(sample + "/image.png");
-    const cv::Mat expected = ReadImage(reference + "/img/" + Name(i) + ".png");
+    const cv::Mat expected = ReadImage(reference + "/img/" + SampleName(i) + ".png");
     EXPECT_EQ(cv::norm(image, expected, cv::NORM_INF), 0.0) << "sample " << i;
     EXPECT_EQ(ParseJsonFile(sample + "/l1.json"),
-              ParseJsonFile(reference + "/l1/" + Name(i) + ".json"))
+              ParseJsonFile(reference + "/l1/" + SampleName(i) + ".json"))
         << "sample " << i;
     const nlohmann::json transform = ParseJsonFile(sample + "/transform.json");
     EXPECT_EQ(transform["image_from_rendered"], nlohmann::json({{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}));
@@ -118,9 +113,9 @@ TEST(OpenLoop, NoiseModelIsAppliedAndReproducible) {
   }
   const std::string reference = RenderReference(job, dir);
   for (std::size_t i = 0; i < 3; ++i) {
-    const cv::Mat a = ReadImage((dir / "a").string() + "/samples/" + Name(i) + "/image.png");
-    const cv::Mat b = ReadImage((dir / "b").string() + "/samples/" + Name(i) + "/image.png");
-    const cv::Mat clean = ReadImage(reference + "/img/" + Name(i) + ".png");
+    const cv::Mat a = ReadImage((dir / "a").string() + "/samples/" + SampleName(i) + "/image.png");
+    const cv::Mat b = ReadImage((dir / "b").string() + "/samples/" + SampleName(i) + "/image.png");
+    const cv::Mat clean = ReadImage(reference + "/img/" + SampleName(i) + ".png");
     EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);  // same seed, same noise
     cv::Mat difference;
     cv::absdiff(a, clean, difference);
@@ -156,14 +151,14 @@ TEST(OpenLoop, MockDisplayThroughScreenCameraIsVerifiedFrameByFrame) {
   EXPECT_EQ(result.dropped, 0u);
   EXPECT_EQ(result.timing["mismatched"], 0);
   for (std::size_t i = 0; i < 6; ++i) {
-    const std::string sample = options.output_dir + "/samples/" + Name(i);
+    const std::string sample = options.output_dir + "/samples/" + SampleName(i);
     const nlohmann::json transform = ParseJsonFile(sample + "/transform.json");
     EXPECT_EQ(transform["bench"]["marker"]["frame_id"], i);
     // Rendered pixel (c, r) lands at screen (c + 16, r + 16).
     EXPECT_EQ(transform["image_from_rendered"][0][2], 16.0);
     const cv::Mat image = ReadImage(sample + "/image.png");
     ASSERT_EQ(image.size(), cv::Size(160, 160));
-    const cv::Mat expected = ReadImage(reference + "/img/" + Name(i) + ".png");
+    const cv::Mat expected = ReadImage(reference + "/img/" + SampleName(i) + ".png");
     cv::Mat shown = image(cv::Rect(16, 16, 128, 128)).clone();
     cv::Mat expected_outside_marker = expected.clone();
     shown(cv::Rect(0, 0, 26, 14)).setTo(0);
@@ -342,7 +337,7 @@ TEST(OpenLoop, PostprocStageEqualsTheOfflinePostprocRunner) {
   EXPECT_EQ(result.written, 6u);
   EXPECT_TRUE(result.timing["stages"].contains("postproc"));
   for (std::size_t i = 0; i < 6; ++i) {
-    const std::string name = testing::SampleName(i);
+    const std::string name = SampleName(i);
     const std::string sample = options.output_dir + "/samples/" + name;
     const cv::Mat image = ReadImage(sample + "/image.png");
     ASSERT_EQ(image.size(), cv::Size(64, 64));
@@ -384,6 +379,79 @@ TEST(OpenLoop, PostprocBlockErrorsNameTheField) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("calibration folder"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace celestim
+
+namespace celestim {
+namespace {
+
+TEST(OpenLoop, GeneratedBodyKeepsItsBouldersAndCraterRims) {
+  testing::TempDir dir("generated");
+  const RenderJob job = testing::GeneratedBodyJob(96, {"l1", "boulder_instance", "crater_rim"});
+  Bench bench = BuildBench(BenchConfig{}, job);
+  OpenLoopOptions options;
+  options.output_dir = (dir / "dataset").string();
+  options.progress = false;
+  EXPECT_EQ(RunOpenLoop(bench, job, options).written, 1u);
+  const fs::path sample = fs::path(options.output_dir) / "samples" / SampleName(0);
+  EXPECT_GT(cv::countNonZero(ReadImage((sample / "labels/boulder_instance.png").string())), 50);
+  EXPECT_GT(cv::countNonZero(ReadImage((sample / "labels/crater_rim.png").string())), 50);
+  // The image is the body with its boulders (8-bit, so compared in DN).
+  const double full_scale = job.scene.RadianceFullScale();
+  const cv::Mat with = QuantizeRadiance(testing::DirectRadiance(job, true), full_scale, 8);
+  const cv::Mat bare = QuantizeRadiance(testing::DirectRadiance(job, false), full_scale, 8);
+  const cv::Mat image = ReadImage((sample / "image.png").string());
+  EXPECT_EQ(cv::norm(image, with, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::countNonZero(cv::abs(image - bare) > 4), 50);
+}
+
+TEST(OpenLoop, PostprocReadsAHilDatasetAsItReadsTheRenderDataset) {
+  testing::TempDir dir("postproc-hil");
+  RenderJob job = testing::ApproachJob(120, 4);
+  job.scene.outputs.labels = {"l1", "depth_range", "mask_lit"};
+  JobRunOptions render_options;
+  render_options.output_dir = (dir / "render").string();
+  render_options.progress = false;
+  RunRenderJob(job, render_options);
+  Bench bench = BuildBench(BenchConfig{}, job);
+  OpenLoopOptions hil_options;
+  hil_options.output_dir = (dir / "hil").string();
+  hil_options.progress = false;
+  RunOpenLoop(bench, job, hil_options);
+  ASSERT_TRUE(fs::exists(fs::path(hil_options.output_dir) / "manifest.jsonl"));
+  std::map<std::string, std::string> outputs;
+  for (const char* input : {"render", "hil"}) {
+    PostprocOptions options;
+    options.input_dir = (dir / input).string();
+    options.output_dir = (dir / (std::string(input) + "_s2")).string();
+    options.pipeline.output_width_px = options.pipeline.output_height_px = 48;
+    options.seed = 3;
+    options.progress = false;
+    RunPostproc(options);
+    outputs[input] = options.output_dir;
+  }
+  std::size_t files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(outputs["render"])) {
+    const std::string relative = fs::relative(entry.path(), outputs["render"]).string();
+    if (!entry.is_regular_file() || relative == "manifest.jsonl" ||
+        relative == "postproc_run.json") {
+      continue;
+    }
+    ++files;
+    const fs::path other = fs::path(outputs["hil"]) / relative;
+    ASSERT_TRUE(fs::exists(other)) << relative;
+    if (relative.ends_with(".json")) {
+      EXPECT_EQ(ParseJsonFile(entry.path().string()), ParseJsonFile(other.string())) << relative;
+    } else {
+      EXPECT_EQ(cv::norm(ReadImage(entry.path().string()), ReadImage(other.string()), cv::NORM_INF),
+                0.0)
+          << relative;
+    }
+  }
+  // Per sample: the image, the transform, the S2 point labels and two maps.
+  EXPECT_EQ(files, 4u * 5);
 }
 
 }  // namespace

@@ -3,8 +3,9 @@
 //
 // The closed-loop servers on loopback with a handler whose answer is known (an image filled
 // with the request id): well-formed requests, every kind of bad request (each answered, the
-// server serving on), a client gone mid-reply, the one-client-at-a-time queue, the rate limit,
-// and CORTO's UDP/TCP protocol.
+// server serving on), 1000 mutated frames, a client gone mid-reply, concurrent clients (silent,
+// trickling and never-reading ones delay nobody), the client limit, the rate limit, and CORTO's
+// UDP/TCP protocol.
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -12,8 +13,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
+#include <random>
 #include <thread>
 
 #include "core/errors.h"
@@ -27,8 +32,13 @@ constexpr double kHugeImageMarker = 999.0;
 
 // An image of the requested depth filled with the request id; 64 MB when the camera's x is
 // kHugeImageMarker (to fill the socket buffers).
+// A camera y > 0 makes the render take y milliseconds (at most 50).
 RenderReply FakeHandler(const RenderRequest& request) {
   if (request.sample.camera.position_m.x() < 0) throw InputError("camera inside the body");
+  const double render_ms = std::min(request.sample.camera.position_m.y(), 50.0);
+  if (render_ms > 0) {
+    std::this_thread::sleep_for(std::chrono::microseconds(std::lround(1e3 * render_ms)));
+  }
   RenderReply reply;
   const bool huge = request.sample.camera.position_m.x() == kHugeImageMarker;
   const int type = request.options.bit_depth == 16 ? CV_16UC1 : CV_8UC1;
@@ -40,9 +50,9 @@ RenderReply FakeHandler(const RenderRequest& request) {
   return reply;
 }
 
-GeometrySample Sample(double x = 0) {
+GeometrySample Sample(double x = 0, double render_ms = 0) {
   GeometrySample s;
-  s.camera.position_m = {x, 0, 10};
+  s.camera.position_m = {x, render_ms, 10};
   s.bodies.emplace_back();
   s.sun.direction = Eigen::Vector3d::UnitX();
   return s;
@@ -203,7 +213,57 @@ TEST_F(ServerTest, ClientGoneMidReplyDoesNotStopTheServer) {
   EXPECT_EQ(server_->stats().write_failures, 1u);
 }
 
-TEST_F(ServerTest, OneClientAtATimeOthersQueue) {
+// Median seconds of `n` renders of `render_ms` each on `client`.
+double MedianLatencyS(HilClient& client, int n, double render_ms) {
+  std::vector<double> seconds;
+  for (int i = 0; i < n; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_EQ(client.Render(Sample(0, render_ms)).status, ReplyStatus::kOk);
+    seconds.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::nth_element(seconds.begin(), seconds.begin() + n / 2, seconds.end());
+  return seconds[n / 2];
+}
+
+TEST_F(ServerTest, SilentTricklingAndNonReadingClientsDoNotDelayAnother) {
+  ServerOptions options;
+  options.idle_timeout_s = 30;
+  Start(options);
+  HilClient measured(Address(), 10);
+  const double alone_s = MedianLatencyS(measured, 15, 10.0);
+  // A client that connects and says nothing.
+  HilClient silent(Address(), 10);
+  // One that asks for 64 MB replies and never reads them.
+  HilClient never_reads(Address(), 10);
+  RenderRequest huge;
+  huge.sample = Sample(kHugeImageMarker);
+  for (int i = 0; i < 3; ++i) never_reads.SendRaw(EncodeRenderRequest(huge));
+  // One that trickles a request a byte at a time, under the read timeout per byte but not per
+  // message: it is dropped at the read timeout, and never holds the others up.
+  HilClient trickling(Address(), 10);
+  RenderRequest slow;
+  slow.sample = Sample();
+  const std::vector<std::uint8_t> slow_bytes = EncodeRenderRequest(slow);
+  std::atomic<bool> trickle_done{false};
+  std::thread trickle([&] {
+    for (std::size_t i = 0; i < slow_bytes.size() && !trickle_done; ++i) {
+      if (::send(trickling.fd(), &slow_bytes[i], 1, MSG_NOSIGNAL) != 1) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  const double with_others_s = MedianLatencyS(measured, 15, 10.0);
+  trickle_done = true;
+  trickle.join();
+  EXPECT_LT(with_others_s, 2.0 * alone_s) << "alone " << alone_s << " s";
+  EXPECT_GE(server_->stats().clients, 4u);
+  // The trickling client was answered "truncated" when its message stalled past 0.5 s.
+  const RenderReply cut = trickling.ReadReply();
+  EXPECT_EQ(cut.status, ReplyStatus::kTruncated);
+  ExpectServing();
+}
+
+TEST_F(ServerTest, ClientsAreServedConcurrentlyInTurn) {
   Start();
   auto first = std::make_unique<HilClient>(Address(), 10);
   EXPECT_EQ(first->Render(Sample()).status, ReplyStatus::kOk);
@@ -212,14 +272,90 @@ TEST_F(ServerTest, OneClientAtATimeOthersQueue) {
   request.request_id = 5;
   request.sample = Sample();
   second.SendRaw(EncodeRenderRequest(request));
-  // Not served while the first client is connected…
-  EXPECT_FALSE(WaitReadable(second.fd(), 0.5));
-  EXPECT_EQ(first->Render(Sample()).status, ReplyStatus::kOk);
-  first.reset();
-  // …and served in turn once it leaves.
+  // Served while the first client is still connected.
   const RenderReply reply = second.ReadReply();
   EXPECT_EQ(reply.status, ReplyStatus::kOk);
   EXPECT_EQ(reply.request_id, 5u);
+  EXPECT_EQ(first->Render(Sample()).status, ReplyStatus::kOk);
+}
+
+TEST_F(ServerTest, ConnectionsBeyondTheLimitAreRefusedAsBusy) {
+  ServerOptions options;
+  options.max_clients = 2;
+  Start(options);
+  HilClient a(Address(), 10), b(Address(), 10);
+  EXPECT_EQ(a.Render(Sample()).status, ReplyStatus::kOk);
+  EXPECT_EQ(b.Render(Sample()).status, ReplyStatus::kOk);
+  HilClient c(Address(), 10);
+  EXPECT_EQ(c.ReadReply().status, ReplyStatus::kBusy);
+  EXPECT_EQ(server_->stats().clients_refused, 1u);
+  EXPECT_EQ(a.Render(Sample()).status, ReplyStatus::kOk);
+}
+
+TEST_F(ServerTest, InvalidUtf8InARequestIsAnsweredNotFatal) {
+  Start();
+  HilClient client(Address(), 10);
+  for (const std::string& json : {std::string("{\"camera\": \"\xff\xfe\"}"),
+                                  std::string("{\"\xc3\x28\": 1}"),
+                                  std::string("{\"camera\": 1, \"camera\": 2}"),
+                                  std::string("{\"camera\": 1e400}")}) {
+    RequestHeader header;
+    header.json_bytes = static_cast<std::uint32_t>(json.size());
+    std::vector<std::uint8_t> bytes = EncodeRequestHeader(header);
+    bytes.insert(bytes.end(), json.begin(), json.end());
+    client.SendRaw(bytes);
+    const RenderReply reply = client.ReadReply();
+    EXPECT_EQ(reply.status, ReplyStatus::kMalformed) << reply.error;
+    EXPECT_EQ(client.Render(Sample()).status, ReplyStatus::kOk);
+  }
+}
+
+TEST_F(ServerTest, ThousandRandomMalformedFramesLeaveItServing) {
+  ServerOptions options;
+  options.max_requests_per_s = 1e6;  // the good client's 1000 requests are not rate limited
+  options.burst_requests = 1e6;
+  Start(options);
+  HilClient good(Address(), 10);
+  RenderRequest request;
+  request.sample = Sample();
+  const std::vector<std::uint8_t> valid = EncodeRenderRequest(request);
+  std::mt19937_64 random(20261221);
+  int alive = 0;
+  for (int i = 0; i < 1000; ++i) {
+    std::vector<std::uint8_t> frame = valid;
+    // Flip, insert or cut bytes anywhere (header included), sometimes many.
+    const int edits = 1 + static_cast<int>(random() % 8);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t at = random() % frame.size();
+      switch (random() % 4) {
+        case 0:
+          frame[at] = static_cast<std::uint8_t>(random());
+          break;
+        case 1:
+          frame.insert(frame.begin() + at, static_cast<std::uint8_t>(random()));
+          break;
+        case 2:
+          frame.erase(frame.begin() + at);
+          break;
+        default:
+          frame[at] ^= 0x80;
+          break;
+      }
+      if (frame.empty()) frame.push_back(0);
+    }
+    {
+      HilClient bad(Address(), 10);
+      bad.SendRaw(frame);
+      ::shutdown(bad.fd(), SHUT_WR);  // the end of the frame, as a crashed client leaves it
+      try {
+        while (true) bad.ReadReply();  // every reply the frame earns, until the server closes
+      } catch (const ProtocolError&) {
+      }
+    }
+    alive += good.Render(Sample()).status == ReplyStatus::kOk;
+  }
+  EXPECT_EQ(alive, 1000);
+  EXPECT_GE(server_->stats().errors, 500u);  // most mutations are caught, not rendered
 }
 
 TEST_F(ServerTest, RateLimitAnswersThenRecovers) {
@@ -305,6 +441,35 @@ TEST(CortoServerTest, UdpPoseInLengthAndPngOut) {
   ASSERT_EQ(seen_z.size(), 2u);
   EXPECT_DOUBLE_EQ(seen_z[0], 7000.0);
   EXPECT_EQ(server.stats().errors, 1u);
+}
+
+TEST(CortoServerTest, ASecondImageClientIsRefusedNotSwitchedTo) {
+  CortoServerOptions options;
+  options.udp.port = 0;
+  options.tcp.port = 0;
+  CortoServer server(options, FakeHandler);
+  std::atomic<bool> stop{false};
+  std::thread thread([&] { server.Serve(stop); });
+  Fd first = ConnectTcp({"127.0.0.1", server.tcp_port()}, 5);
+  SendUdp(server.udp_port(), EncodeCortoPosePacket(Sample(), 1));
+  EXPECT_FALSE(ReadCortoReply(first.get()).empty());
+  Fd second = ConnectTcp({"127.0.0.1", server.tcp_port()}, 5);
+  // The server closes the newcomer: it reads end of stream, and the first keeps the images.
+  std::uint8_t byte = 0;
+  std::size_t done = 0;
+  EXPECT_EQ(ReadExact(second.get(), &byte, 1, 5, &done), IoStatus::kEof);
+  SendUdp(server.udp_port(), EncodeCortoPosePacket(Sample(), 1));
+  EXPECT_FALSE(ReadCortoReply(first.get()).empty());
+  // Once the first has gone, a new connection receives the stream.
+  first.Reset();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  Fd third = ConnectTcp({"127.0.0.1", server.tcp_port()}, 5);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  SendUdp(server.udp_port(), EncodeCortoPosePacket(Sample(), 1));
+  EXPECT_FALSE(ReadCortoReply(third.get()).empty());
+  stop = true;
+  thread.join();
+  EXPECT_EQ(server.stats().clients_refused, 1u);
 }
 
 }  // namespace

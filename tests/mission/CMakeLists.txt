@@ -5,5 +5,6 @@ celestim_add_test(
   SRCS pvl_test.cpp
        readers_test.cpp
        observation_test.cpp
+       reproduce_test.cpp
   LINK_LIBS celestim::mission celestim::render PkgConfig::CFITSIO GDAL::GDAL opencv_imgcodecs
             opencv_imgproc)

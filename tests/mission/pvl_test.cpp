@@ -92,5 +92,19 @@ TEST(ParsePvl, RejectsMalformedLabels) {
             std::string::npos);
 }
 
+TEST(ParsePvl, DeepNestingIsAnErrorNotAStackOverflow) {
+  std::string text;
+  for (int i = 0; i < 20000; ++i) text += "Object = o\n";
+  for (int i = 0; i < 20000; ++i) text += "End_Object\n";
+  text += "End\n";
+  const std::string message = ErrorOf([&] { ParsePvl(text, "deep.lbl"); });
+  EXPECT_NE(message.find("deep.lbl"), std::string::npos) << message;
+  EXPECT_NE(message.find("nested deeper than 64"), std::string::npos) << message;
+  std::string shallow;
+  for (int i = 0; i < 10; ++i) shallow += "Object = o\n";
+  for (int i = 0; i < 10; ++i) shallow += "End_Object\n";
+  EXPECT_NO_THROW(ParsePvl(shallow + "End\n", "ok.lbl"));
+}
+
 }  // namespace
 }  // namespace celestim

@@ -117,6 +117,11 @@ TEST(ReadIsisCube, RejectsTruncatedCubesAndBadLabels) {
       << message;
   message = with_label("Lines = 3", "Lines = 0");
   EXPECT_NE(message.find("keyword Lines = 0 must be at least 1"), std::string::npos) << message;
+  // Records × record size wraps to Bytes = 0 in 64 bits: refused before any allocation.
+  message = with_label("Bytes = 48\n  Records = 2", "Bytes = 0\n  Records = 2147483648");
+  EXPECT_NE(message.find("Bytes = 0 but Records"), std::string::npos) << message;
+  message = with_label("    Size = 2\n", "    Size = 1073741824\n");
+  EXPECT_NE(message.find("Size = 1073741824 is above"), std::string::npos) << message;
 }
 
 // ---- FITS ------------------------------------------------------------------------------------
@@ -263,18 +268,21 @@ TEST(ReadPds3Image, RejectsTruncatedDataAndMissingKeywords) {
 
 // ---- PDS4 (written by GDAL's own PDS4 driver) -------------------------------------------------
 
+// "" when GDAL has no PDS4 driver (the tests then skip); a driver that fails to write is a
+// test failure, never a skip.
 std::string WritePds4(const ScratchDir& dir) {
   GDALAllRegister();
   GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("PDS4");
   if (!driver) return "";
   const std::string path = dir.File("frame.xml");
   GDALDataset* dataset = driver->Create(path.c_str(), 6, 4, 1, GDT_UInt16, nullptr);
+  if (!dataset) throw std::runtime_error("GDAL's PDS4 driver cannot create " + path);
   std::vector<std::uint16_t> pixels(24);
   for (int i = 0; i < 24; ++i) pixels[i] = static_cast<std::uint16_t>(100 * i);
-  if (dataset->GetRasterBand(1)->RasterIO(
-          GF_Write, 0, 0, 6, 4, pixels.data(), 6, 4, GDT_UInt16, 0, 0) != CE_None)
-    return "";
+  const CPLErr written = dataset->GetRasterBand(1)->RasterIO(
+      GF_Write, 0, 0, 6, 4, pixels.data(), 6, 4, GDT_UInt16, 0, 0);
   GDALClose(dataset);
+  if (written != CE_None) throw std::runtime_error("GDAL's PDS4 driver cannot write " + path);
   return path;
 }
 
@@ -298,6 +306,33 @@ TEST(ReadPds4Image, RejectsATruncatedDataFile) {
   }
   const std::string message = ErrorOf([&] { ReadMissionImage(path); });
   EXPECT_EQ(message.rfind(path + ": GDAL", 0), 0u) << message;
+}
+
+TEST(ReadPds4Image, AHugeStartTimeIsReadWithoutRecursion) {
+  ScratchDir dir;
+  const std::string path = WritePds4(dir);
+  if (path.empty()) GTEST_SKIP() << "GDAL has no PDS4 driver";
+  std::string xml = ReadBytes(path);
+  const std::string huge = "2020-" + std::string(100000, '1');
+  const auto open = xml.find("<start_date_time");
+  if (open != std::string::npos) {
+    const auto text = xml.find('>', open) + 1;
+    xml.replace(text, xml.find('<', text) - text, huge);
+  } else {
+    const auto area = xml.find("<Observation_Area>");
+    ASSERT_NE(area, std::string::npos) << xml.substr(0, 400);
+    xml.insert(
+        area + 18,
+        "<Time_Coordinates><start_date_time>" + huge + "</start_date_time></Time_Coordinates>");
+  }
+  WriteBytes(path, xml);
+  // std::regex recursed once per character here and overflowed the stack.
+  std::string utc;
+  try {
+    utc = ReadMissionImage(path).metadata.utc.value_or("");
+  } catch (const InputError&) {
+  }
+  EXPECT_TRUE(utc.empty() || utc == huge) << utc.substr(0, 40);
 }
 
 // ---- TIFF / PNG and dispatch ---------------------------------------------------------------

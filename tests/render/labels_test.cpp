@@ -342,7 +342,8 @@ TEST(Labels, RequestingASubsetWritesExactlyThatSubset) {
                                              "labels/depth_range/000001.tiff",
                                              "labels/mask_lit/rock_one/000000.png",
                                              "labels/mask_lit/rock_one/000001.png",
-                                             "manifest.jsonl"};
+                                             "manifest.jsonl",
+                                             "render_run.json"};
   EXPECT_EQ(written, expected);
   std::ifstream manifest(dir / "manifest.jsonl");
   std::string line;

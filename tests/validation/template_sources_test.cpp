@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/errors.h"
+#include "tests/support/generated_body.h"
 
 namespace celestim {
 namespace {
@@ -47,6 +48,28 @@ TEST(TemplateSources, SweepRendersEveryCombinationOnDemand) {
   EXPECT_THROW(ReadTemplateSweep((dir / "bad.json").string()), ConfigError);
   EXPECT_THROW(TemplatesFromFiles((dir / "*.nothing").string()), InputError);
   std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace celestim
+
+namespace celestim {
+namespace {
+
+TEST(TemplateSources, SweepOfAGeneratedBodyKeepsItsBoulders) {
+  const RenderJob job = testing::GeneratedBodyJob(96, {});
+  TemplateSweep sweep;
+  sweep.models = {ReflectanceDesc{}};
+  sweep.albedos = {0.2};
+  sweep.irradiances_W_m2 = {1361.0};
+  const auto templates = TemplatesFromSweep(job, sweep);
+  ASSERT_EQ(templates.size(), 1u);
+  const double full_scale = job.scene.RadianceFullScale();
+  const cv::Mat expected = cv::min(testing::DirectRadiance(job, true) / full_scale, 1.0);
+  const cv::Mat bare = cv::min(testing::DirectRadiance(job, false) / full_scale, 1.0);
+  const cv::Mat got = templates[0].load();
+  EXPECT_LT(cv::norm(got, expected, cv::NORM_INF), 1e-6);
+  EXPECT_GT(testing::DifferingPixels(got, bare, 0.02), 50);
 }
 
 }  // namespace

@@ -1,0 +1,99 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+// `celestim validate`: rank synthetic templates against a real image (NCC, NRMSE, the noise grid,
+// SSIM). docs/validation.md.
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "apps/command_registry.h"
+#include "core/errors.h"
+#include "core/image_io.h"
+#include "core/render_job.h"
+#include "validation/pipeline.h"
+#include "validation/template_sources.h"
+
+namespace celestim {
+namespace {
+
+struct ValidateArgs {
+  std::string real;
+  std::string templates;  // folder or glob
+  std::string sweep;      // or a sweep file with a scene
+  RenderJobFiles job_files;
+  std::string report_dir;
+  ValidationOptions options;
+};
+
+int RunValidate(const ValidateArgs& args, const CommonOptions& common) {
+  const cv::Mat real = ReadImage(args.real);
+  std::vector<TemplateSource> templates;
+  if (!args.templates.empty() == !args.sweep.empty()) {
+    throw InputError(
+        "validate: give either --templates or --sweep (with --scene, --geometry, --body)");
+  }
+  if (!args.templates.empty()) {
+    templates = TemplatesFromFiles(args.templates);
+  } else {
+    if (args.job_files.scene.empty() || args.job_files.geometry.empty() ||
+        args.job_files.bodies.empty()) {
+      throw InputError("validate: --sweep needs --scene, --geometry and --body");
+    }
+    templates = TemplatesFromSweep(LoadRenderJob(args.job_files), ReadTemplateSweep(args.sweep));
+  }
+  spdlog::info("validating {} against {} templates ({} noise combinations each for the best {})",
+               args.real,
+               templates.size(),
+               NoiseGrid(args.options).size(),
+               args.options.top_m);
+  const ValidationReport report = RunValidation(real, templates, args.options);
+  WriteValidationReport(report, real, templates, args.options, args.report_dir);
+  if (!common.quiet) {
+    std::printf("celestim: validation report in %s\n", args.report_dir.c_str());
+    for (std::size_t r = 0; r < report.best.size(); ++r) {
+      const CandidateScore& c = report.best[r];
+      std::printf("  %zu. %s  mean %g var %g blur %g brightness %g  SSIM %.4f  NRMSE %.3e\n",
+                  r + 1,
+                  c.id.c_str(),
+                  c.noise.gaussian_mean,
+                  c.noise.gaussian_variance,
+                  c.noise.blur_sigma_px,
+                  c.noise.brightness_gain,
+                  c.ssim,
+                  c.nrmse);
+    }
+  }
+  return kExitOk;
+}
+
+void AddValidateCommands(CLI::App& app, const CommonOptions& common, CommandTable& table) {
+  auto args = std::make_shared<ValidateArgs>();
+  CLI::App* validate = app.add_subcommand(
+      "validate", "Rank synthetic templates against a real image (NCC, NRMSE, noise grid, SSIM)");
+  validate->add_option("--real", args->real, "The real image")->required();
+  validate->add_option("--templates", args->templates, "Folder or glob of template images");
+  validate->add_option(
+      "--sweep", args->sweep, "Sweep JSON (models × albedo × irradiance) rendered on the fly");
+  validate->add_option("--scene", args->job_files.scene, "Scene for --sweep");
+  validate->add_option(
+      "--geometry", args->job_files.geometry, "Geometry for --sweep (first sample)");
+  validate->add_option("--body", args->job_files.bodies, "Body for --sweep");
+  validate->add_option("--top-m", args->options.top_m, "Templates kept after NRMSE")
+      ->capture_default_str();
+  validate->add_option("--top-l", args->options.top_l, "Candidates kept after SSIM")
+      ->capture_default_str();
+  validate->add_option("--seed", args->options.seed, "Noise seed")->capture_default_str();
+  validate->add_flag("!--ssim-only",
+                     args->options.match_noise_level,
+                     "Rank by SSIM alone, as the paper (default: the Gaussian variance is chosen "
+                     "by the noise level, which SSIM cannot tell)");
+  validate->add_option("-o,--output", args->report_dir, "Report directory")->required();
+  table.Add(validate, [args, &common] { return RunValidate(*args, common); });
+}
+CELESTIM_REGISTER_COMMANDS(AddValidateCommands);
+
+}  // namespace
+}  // namespace celestim
