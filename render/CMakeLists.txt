@@ -1,13 +1,20 @@
+set(render_sources
+    film.cpp
+    frame_tracer.cpp
+    job_runner.cpp
+    label_writers.cpp
+    lunar_reference.cpp
+    photometric_models.cpp
+    photometry.cpp
+    radiometry.cpp
+    renderer.cpp
+    scene_builder.cpp
+    texture.cpp)
+# The AddressSanitizer build of the concurrency test compiles these sources again.
+list(TRANSFORM render_sources PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE render_paths)
+set(CELESTIM_RENDER_SOURCES ${render_paths} PARENT_SCOPE)
 celestim_add_library(
   NAME render
-  SRCS film.cpp
-       job_runner.cpp
-       lunar_reference.cpp
-       photometric_models.cpp
-       photometry.cpp
-       radiometry.cpp
-       renderer.cpp
-       scene_builder.cpp
-       texture.cpp
+  SRCS ${render_sources}
   PUBLIC_LINK_LIBS celestim::core opencv_core
   PRIVATE_LINK_LIBS embree TBB::tbb spdlog::spdlog opencv_imgproc)

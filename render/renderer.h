@@ -18,8 +18,11 @@
 // min_resolved_diameter_px are not traced: their disk-integrated flux is deposited at their
 // sub-pixel position.
 //
-// Thread safety: Render() parallelises internally over image tiles (TBB); calls to AddBody() and
-// Render() on one Renderer must not overlap.
+// Thread safety: Render() parallelises internally over image tiles (TBB) and is const: calls
+// from several threads on one Renderer run concurrently, each with a frame context of its own
+// (instances placed in the camera frame, label records) from a pool, and give the images each
+// gives alone. AddBody() and AddSurfaceFeatures() change the scene and must not overlap any
+// other call. Embree handles are owned (render/embree_handles.h), never released by hand.
 
 #include <map>
 #include <memory>
@@ -94,7 +97,7 @@ class Renderer {
 
   // Renders one sample. Throws InputError when the sample has the wrong number of body poses or
   // the camera is inside a body.
-  RenderedFrame Render(const SceneDesc& scene, const GeometrySample& sample);
+  RenderedFrame Render(const SceneDesc& scene, const GeometrySample& sample) const;
 
  private:
   struct Impl;

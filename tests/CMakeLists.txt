@@ -18,6 +18,17 @@ celestim_add_test(
   SRCS ${render_test_sources}
   LINK_LIBS celestim::render opencv_imgproc opencv_imgcodecs)
 
+# Concurrent Render calls again, with the renderer compiled under AddressSanitizer: two threads
+# on one Renderer must not touch each other's frame state.
+add_executable(celestim_render_asan_tests ${CELESTIM_RENDER_SOURCES}
+                                          ${CMAKE_CURRENT_SOURCE_DIR}/render/concurrent_render_test.cpp)
+target_compile_options(celestim_render_asan_tests PRIVATE -fsanitize=address -fno-omit-frame-pointer)
+target_link_options(celestim_render_asan_tests PRIVATE -fsanitize=address)
+target_link_libraries(celestim_render_asan_tests PRIVATE celestim::core embree TBB::tbb spdlog::spdlog
+                      opencv_imgproc GTest::gtest_main celestim_flags)
+gtest_discover_tests(celestim_render_asan_tests TEST_PREFIX "render/asan." DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS render)
+
 celestim_add_test(
   MODULE noise
   SRCS ${noise_test_sources}

@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "core/image_io.h"
+#include "core/label_catalog.h"
 #include "core/mesh_io.h"
 #include "core/procedural_body.h"
 #include "render/job_runner.h"
@@ -388,6 +389,38 @@ TEST(Labels, SameLabelsWhetherTheImageRaysAreReusedOrNot) {
   // The same tiles are traced both times: 16 samples and an extra centre ray per pixel of them.
   EXPECT_EQ(traced.stats.primary_rays, 17u * reused.stats.primary_rays);
   EXPECT_LT(reused.stats.primary_rays, 96u * 96);  // the sky tiles in the corners are skipped
+}
+
+}  // namespace
+}  // namespace celestim
+
+namespace celestim {
+namespace {
+
+TEST(Labels, EveryCatalogueLabelIsWrittenWithItsCatalogueType) {
+  Renderer renderer(1);
+  BodyDesc body;
+  body.name = "ball";
+  renderer.AddBody(std::make_shared<const TriangleMesh>(MakeGeodesicSphere(8, 1.0)), body);
+  SceneDesc scene;
+  scene.camera = CameraModel(24, 24, 60, 60, 12, 12);
+  std::vector<std::string> names;
+  for (const LabelSpec& spec : LabelCatalog()) {
+    scene.outputs.labels.insert(spec.name);
+    names.push_back(spec.name);
+  }
+  GeometrySample sample;
+  sample.bodies = {Pose{}};
+  sample.camera.position_m = {0, 0, -5};
+  sample.sun.direction = Eigen::Vector3d(0.3, 0, -1).normalized();
+  const RenderedFrame frame = renderer.Render(scene, sample);
+  const std::vector<std::string> keys = LabelOutputKeys(names, {"ball"});
+  EXPECT_EQ(frame.labels.size(), keys.size());
+  for (const std::string& key : keys) {
+    ASSERT_TRUE(frame.labels.count(key)) << key;
+    EXPECT_EQ(frame.labels.at(key).type(), FindLabelMap(key)->cv_type) << key;
+  }
+  EXPECT_GT(cv::countNonZero(frame.labels.at("mask_silhouette/ball")), 100);
 }
 
 }  // namespace

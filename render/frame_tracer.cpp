@@ -1,0 +1,570 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+//
+// One Render call: bodies placed in the camera frame, empty tiles culled, camera / shadow /
+// bounce rays traced, point sources deposited (render/render_scene.h).
+
+#include <tbb/blocked_range.h>
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "core/errors.h"
+#include "core/label_catalog.h"
+#include "render/radiometry.h"
+#include "render/render_scene.h"
+
+namespace celestim::render_detail {
+
+RTCRayHit MakeRayHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) {
+  RTCRayHit ray_hit{};
+  ray_hit.ray.org_x = static_cast<float>(origin.x());
+  ray_hit.ray.org_y = static_cast<float>(origin.y());
+  ray_hit.ray.org_z = static_cast<float>(origin.z());
+  ray_hit.ray.dir_x = static_cast<float>(dir.x());
+  ray_hit.ray.dir_y = static_cast<float>(dir.y());
+  ray_hit.ray.dir_z = static_cast<float>(dir.z());
+  ray_hit.ray.tnear = 0.0f;
+  ray_hit.ray.tfar = std::numeric_limits<float>::infinity();
+  ray_hit.ray.mask = 0xFFFFFFFFu;
+  ray_hit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  ray_hit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  return ray_hit;
+}
+
+FrameTracer::FrameTracer(const SceneData& data, FrameContext& context)
+    : data_(data),
+      context_(context),
+      meshes(data.meshes),
+      bodies(data.bodies),
+      instances(data.instances),
+      arena(data.arena),
+      top(context.top.get()),
+      record_buffer(context.record_buffer) {}
+
+RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& sample) {
+  const auto start = std::chrono::steady_clock::now();
+  if (sample.bodies.size() != bodies.size()) {
+    throw InputError("geometry sample has " + std::to_string(sample.bodies.size()) +
+                     " body poses for " + std::to_string(bodies.size()) + " bodies");
+  }
+  PlaceBodies(scene, sample);
+
+  const CameraModel& camera = scene.camera;
+  const RenderSettings& settings = scene.render;
+  RenderedFrame frame;
+  frame.radiance = cv::Mat::zeros(camera.height(), camera.width(), CV_32FC1);
+  const int side = static_cast<int>(std::lround(std::sqrt(settings.samples_per_pixel)));
+  const bool centre_only = side == 1 && !settings.gaussian_filter;
+  const double footprint_px = settings.gaussian_filter ? 6.0 * settings.filter_sigma_px : 1.0;
+  const double inv_two_sigma2 = 0.5 / (settings.filter_sigma_px * settings.filter_sigma_px);
+  // How far beyond its pixel a sample may land (the Gaussian footprint is ±footprint/2).
+  const double sample_reach_px = settings.gaussian_filter ? 0.5 * footprint_px : 0.0;
+  std::atomic<std::size_t> primary{0}, shadow{0}, bounce{0}, hit_pixels{0};
+  // Labels reuse the image's rays when those are exactly the pixel-centre rays with a shadow ray
+  // to the Sun's centre; otherwise they trace their own (TraceLabelRays).
+  const std::set<std::string>& wanted = scene.outputs.labels;
+  bool point_sun = true;
+  for (const BodyInCamera& p : placed) point_sun &= p.sun_angular_radius == 0;
+  const bool reuse_rays = !wanted.empty() && centre_only && point_sun && settings.shadows;
+  std::vector<PixelRecord>& records = record_buffer;
+  if (!wanted.empty()) SizeRecords(static_cast<std::size_t>(camera.width()) * camera.height());
+
+  arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range2d<int>(0, camera.height(), kTilePx, 0, camera.width(), kTilePx),
+        [&](const tbb::blocked_range2d<int>& tile) {
+          if (reuse_rays) ResetRecords(tile, camera.width(), records);
+          if (!TileMayHit(tile.cols().begin(),
+                          tile.rows().begin(),
+                          tile.cols().end(),
+                          tile.rows().end(),
+                          sample_reach_px)) {
+            return;
+          }
+          RTCIntersectContext primary_context, context;
+          rtcInitIntersectContext(&primary_context);
+          primary_context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+          rtcInitIntersectContext(&context);
+          RayCounts counts;
+          std::size_t tile_hits = 0;
+          for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
+            float* out = frame.radiance.ptr<float>(row);
+            for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
+              const std::uint64_t pixel_index =
+                  static_cast<std::uint64_t>(row) * camera.width() + col;
+              double sum = 0, weight_sum = 0;
+              bool hit_any = false;
+              for (int s = 0; s < side * side; ++s) {
+                SampleStream stream(settings.seed, pixel_index, s);
+                // Stratum (s mod k, s div k), jittered; one sample is the pixel centre.
+                double ox = 0.5, oy = 0.5;
+                if (!centre_only) {
+                  ox = ((s % side) + stream.Next()) / side;
+                  oy = ((s / side) + stream.Next()) / side;
+                }
+                const double dx = (ox - 0.5) * footprint_px, dy = (oy - 0.5) * footprint_px;
+                const double weight = settings.gaussian_filter
+                                          ? std::exp(-(dx * dx + dy * dy) * inv_two_sigma2)
+                                          : 1.0;
+                const Eigen::Vector3d dir = camera.Unproject({col + 0.5 + dx, row + 0.5 + dy});
+                sum += weight * TraceCameraRay(dir,
+                                               SampleIndex{s, side},
+                                               stream,
+                                               primary_context,
+                                               context,
+                                               counts,
+                                               hit_any,
+                                               reuse_rays ? &records[pixel_index] : nullptr);
+                weight_sum += weight;
+              }
+              out[col] = static_cast<float>(sum / weight_sum);
+              tile_hits += hit_any;
+            }
+          }
+          primary += counts.primary;
+          shadow += counts.shadow;
+          bounce += counts.bounce;
+          hit_pixels += tile_hits;
+        });
+  });
+
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    if (placed[b].resolved) continue;
+    DepositPointSource(b, frame.radiance);
+    ++frame.stats.point_bodies;
+  }
+  // Labels: only the maps asked for, from the pixel-centre rays.
+  if (!wanted.empty()) {
+    if (!reuse_rays) {
+      RayCounts label_counts;
+      bool need_lit = wanted.count("l1") > 0;
+      for (const std::string& name : wanted) {
+        const LabelSpec* spec = FindLabel(name);
+        need_lit |= spec && spec->needs_lit;
+      }
+      TraceLabelRays(need_lit, label_counts, records);
+      primary += label_counts.primary;
+      shadow += label_counts.shadow;
+    }
+    ComputeLabelMaps(wanted, records, frame);
+    if (wanted.count("l1")) frame.l1 = ComputeL1(sample, frame.radiance, records);
+  }
+  frame.stats.primary_rays = primary;
+  frame.stats.shadow_rays = shadow;
+  frame.stats.bounce_rays = bounce;
+  frame.stats.hit_pixels = hit_pixels;
+  frame.stats.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return frame;
+}
+
+void FrameTracer::PlaceBodies(const SceneDesc& frame_scene, const GeometrySample& sample) {
+  scene = &frame_scene;
+  const Eigen::Matrix3d camera_from_inertial =
+      sample.camera.orientation.toRotationMatrix().transpose();
+  placed.assign(bodies.size(), BodyInCamera{});
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    BodyInCamera& p = placed[b];
+    const MeshEntry& mesh = meshes[bodies[b].mesh_index];
+    p.camera_from_body = CameraFromBody(sample.camera, sample.bodies[b]);
+    p.sun_dir = camera_from_inertial * sample.sun.DirectionFrom(sample.bodies[b].position_m);
+    const double sun_distance_m =
+        sample.sun.position_m ? (*sample.sun.position_m - sample.bodies[b].position_m).norm()
+                              : frame_scene.sun.distance_au.value_or(1.0) * kAstronomicalUnit_m;
+    p.irradiance_W_m2 = frame_scene.sun.irradiance_W_m2.value_or(SolarIrradianceAt(sun_distance_m));
+    p.sun_angular_radius = frame_scene.sun.extended_disk ? SolarAngularRadius(sun_distance_m) : 0.0;
+    const double range_m = p.camera_from_body.translation.norm();
+    p.offset_scale_m = range_m + mesh.bounding_radius_m;
+    p.resolved = ProjectedDiameterPx(frame_scene.camera, range_m, mesh.bounding_radius_m) >=
+                 frame_scene.render.min_resolved_diameter_px;
+    if (p.resolved && range_m <= mesh.bounding_radius_m) CheckCameraOutside(b);
+    SetInstance(b, p);
+    SetBoulderInstances(b, p);
+  }
+  arena.execute([&] { rtcCommitScene(top); });
+  data_.Check("rtcCommitScene (instances)");
+  cull_tiles = data_.skip_empty_tiles && ResolvedBodyCones(body_cones);
+}
+
+// Whether the rays of pixels [col0, col1) × [row0, row1), with samples reaching `reach_px`
+// beyond the pixel, may meet a body.
+bool FrameTracer::TileMayHit(int col0, int row0, int col1, int row1, double reach_px) const {
+  return !cull_tiles || RectMayHit(scene->camera,
+                                   body_cones,
+                                   col0 - reach_px,
+                                   row0 - reach_px,
+                                   col1 + reach_px,
+                                   row1 + reach_px);
+}
+
+// Most pixels of a far body's image see only sky; a tile whose rays cannot meet any body's
+// bounding sphere is left black without tracing a ray (its label records stay background).
+// The directions of the rays that can hit each resolved body: the cone around its centre
+// whose half-angle is asin(R / d). Empty when some body's sphere holds the camera (every
+// direction may then hit), which ResolvedBodyCones reports by returning false.
+bool FrameTracer::ResolvedBodyCones(std::vector<DirectionCone>& cones) const {
+  cones.clear();
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    if (!placed[b].resolved) continue;
+    const Eigen::Vector3d& centre = placed[b].camera_from_body.translation;
+    const double range_m = centre.norm();
+    // The BVH holds float32 vertices placed by a float32 transform: 1e-5 of the radius and
+    // 1e-6 of the range cover their rounding with a wide margin.
+    const double radius_m = bodies[b].extent_radius_m * (1.0 + 1e-5) + 1e-6 * range_m;
+    if (range_m <= radius_m) return false;
+    cones.push_back({centre / range_m, std::asin(radius_m / range_m)});
+  }
+  return true;
+}
+
+// Whether a ray through the pixel rectangle [x0, x1] × [y0, y1] can meet a body of `cones`.
+// The rectangle's directions lie within the largest angle, from the direction of its centre,
+// of its boundary (the camera map is continuous and one-to-one), sampled every pixel; two
+// pixels' angle more covers the boundary between samples.
+bool FrameTracer::RectMayHit(const CameraModel& camera,
+                             const std::vector<DirectionCone>& cones,
+                             double x0,
+                             double y0,
+                             double x1,
+                             double y1) {
+  const Eigen::Vector2d centre(0.5 * (x0 + x1), 0.5 * (y0 + y1));
+  const Eigen::Vector3d axis = camera.Unproject(centre);
+  double half_angle = 2.0 * AngleBetween(axis, camera.Unproject(centre + Eigen::Vector2d(1, 0)));
+  const int steps_x = std::max(1, static_cast<int>(std::ceil(x1 - x0)));
+  const int steps_y = std::max(1, static_cast<int>(std::ceil(y1 - y0)));
+  double boundary_angle = 0;
+  for (int i = 0; i <= steps_x; ++i) {
+    const double x = x0 + (x1 - x0) * i / steps_x;
+    boundary_angle = std::max({boundary_angle,
+                               AngleBetween(axis, camera.Unproject({x, y0})),
+                               AngleBetween(axis, camera.Unproject({x, y1}))});
+  }
+  for (int j = 1; j < steps_y; ++j) {
+    const double y = y0 + (y1 - y0) * j / steps_y;
+    boundary_angle = std::max({boundary_angle,
+                               AngleBetween(axis, camera.Unproject({x0, y})),
+                               AngleBetween(axis, camera.Unproject({x1, y}))});
+  }
+  half_angle += boundary_angle;
+  for (const DirectionCone& cone : cones) {
+    // Written so that a NaN (a direction the lens model cannot give) keeps the tile.
+    if (!(AngleBetween(axis, cone.axis) > half_angle + cone.half_angle)) return true;
+  }
+  return false;
+}
+
+double FrameTracer::AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+double FrameTracer::ProjectedDiameterPx(const CameraModel& camera,
+                                        double range_m,
+                                        double radius_m) {
+  if (range_m <= radius_m) return std::numeric_limits<double>::infinity();
+  const double f_px = std::max(camera.fx(), camera.fy());
+  return 2.0 * f_px * radius_m / std::sqrt(range_m * range_m - radius_m * radius_m);
+}
+
+void FrameTracer::SetInstance(std::size_t b, const BodyInCamera& p) {
+  RTCGeometry instance = context_.instances[bodies[b].instance_id].get();
+  if (!p.resolved) {
+    rtcDisableGeometry(instance);
+    return;
+  }
+  rtcEnableGeometry(instance);
+  SetTransform(instance, p.camera_from_body.rotation, p.camera_from_body.translation);
+}
+
+void FrameTracer::SetTransform(RTCGeometry instance,
+                               const Eigen::Matrix3d& rotation,
+                               const Eigen::Vector3d& translation) {
+  float xfm[12];  // column-major 3×4: three rotation columns, then the translation
+  for (int col = 0; col < 3; ++col) {
+    for (int row = 0; row < 3; ++row) xfm[3 * col + row] = static_cast<float>(rotation(row, col));
+  }
+  for (int row = 0; row < 3; ++row) xfm[9 + row] = static_cast<float>(translation[row]);
+  rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
+  rtcCommitGeometry(instance);
+}
+
+// Each boulder: camera_from_body ∘ (position, diameter · orientation), formed in double.
+void FrameTracer::SetBoulderInstances(std::size_t b, const BodyInCamera& p) {
+  const BodyEntry& body = bodies[b];
+  for (std::size_t k = 0; k < body.boulders.size(); ++k) {
+    RTCGeometry instance = context_.instances[body.boulder_instance_ids[k]].get();
+    if (!p.resolved) {
+      rtcDisableGeometry(instance);
+      continue;
+    }
+    rtcEnableGeometry(instance);
+    const Boulder& boulder = body.boulders[k];
+    SetTransform(
+        instance,
+        p.camera_from_body.rotation * (boulder.diameter_m * boulder.orientation.toRotationMatrix()),
+        p.camera_from_body * boulder.position_m);
+  }
+}
+
+// Rotation from an instance's mesh frame to the body frame (identity for a surface).
+Eigen::Matrix3d FrameTracer::BodyFromMeshRotation(const SurfaceHit& hit) const {
+  const InstanceRef& ref = instances[hit.instance];
+  if (ref.boulder < 0) return Eigen::Matrix3d::Identity();
+  return bodies[hit.body]
+      .boulders[static_cast<std::size_t>(ref.boulder)]
+      .orientation.toRotationMatrix();
+}
+
+const TriangleMesh& FrameTracer::HitMesh(const SurfaceHit& hit) const {
+  return *meshes[instances[hit.instance].mesh_index].mesh;
+}
+
+// Geometric and shading normals of a hit in the camera frame.
+void FrameTracer::SetHitNormals(SurfaceHit& hit) const {
+  const Eigen::Matrix3d camera_from_mesh =
+      placed[hit.body].camera_from_body.rotation * BodyFromMeshRotation(hit);
+  hit.geometric_normal = camera_from_mesh * FaceNormalInBody(HitMesh(hit), hit.face);
+  hit.normal = bodies[hit.body].smooth_normals
+                   ? Eigen::Vector3d((camera_from_mesh * ShadingNormalInMesh(hit)).normalized())
+                   : hit.geometric_normal;
+}
+
+// The camera is inside a closed body when rays from it leave through the inside of the
+// surface; three directions vote so that a ray grazing an edge cannot decide alone.
+void FrameTracer::CheckCameraOutside(std::size_t b) {
+  const MeshEntry& mesh = meshes[bodies[b].mesh_index];
+  const RigidTransform body_from_camera = placed[b].camera_from_body.Inverse();
+  const Eigen::Vector3d origin = body_from_camera.translation;
+  int inside_votes = 0;
+  for (const Eigen::Vector3d& dir : {Eigen::Vector3d(0.267, 0.535, 0.802),
+                                     Eigen::Vector3d(-0.707, 0.1, -0.7),
+                                     Eigen::Vector3d(0.3, -0.9, 0.316)}) {
+    const Eigen::Vector3d d = dir.normalized();
+    RTCRayHit ray_hit = MakeRayHit(origin, d);
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    rtcIntersect1(mesh.scene.get(), &context, &ray_hit);
+    if (ray_hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+    inside_votes += FaceNormalInBody(*mesh.mesh, ray_hit.hit.primID).dot(d) > 0;
+  }
+  if (inside_votes >= 2) {
+    throw InputError("camera is inside body '" + bodies[b].name + "' (" +
+                     std::to_string(origin.norm()) + " m from its centre)");
+  }
+}
+
+Eigen::Vector3d FrameTracer::FaceNormalInBody(const TriangleMesh& mesh, unsigned face_index) {
+  const Eigen::Vector3i& face = mesh.faces[face_index];
+  const Eigen::Vector3d v0 = mesh.vertices_m[face[0]].cast<double>();
+  return (mesh.vertices_m[face[1]].cast<double>() - v0)
+      .cross(mesh.vertices_m[face[2]].cast<double>() - v0)
+      .normalized();
+}
+
+bool FrameTracer::Intersect(const Eigen::Vector3d& origin,
+                            const Eigen::Vector3d& dir,
+                            RTCIntersectContext& context,
+                            SurfaceHit& hit) const {
+  RTCRayHit ray_hit = MakeRayHit(origin, dir);
+  rtcIntersect1(top, &context, &ray_hit);
+  if (ray_hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  hit.instance = ray_hit.hit.instID[0];
+  hit.body = static_cast<unsigned>(instances[hit.instance].body);
+  hit.face = ray_hit.hit.primID;
+  hit.bu = ray_hit.hit.u;
+  hit.bv = ray_hit.hit.v;
+  // Normals from the mesh, in double, rotated to the camera frame.
+  SetHitNormals(hit);
+  hit.t = static_cast<double>(ray_hit.ray.tfar);
+  hit.point = origin + hit.t * dir;
+  return true;
+}
+
+bool FrameTracer::Occluded(const Eigen::Vector3d& origin,
+                           const Eigen::Vector3d& dir,
+                           RTCIntersectContext& context) const {
+  RTCRayHit ray_hit = MakeRayHit(origin, dir);
+  rtcOccluded1(top, &context, &ray_hit.ray);
+  return ray_hit.ray.tfar < 0;  // Embree sets tfar = −inf when occluded
+}
+
+// The albedo map's factor on I/F at a hit (1 without a map).
+double FrameTracer::TextureFactor(const SurfaceHit& hit) const {
+  const BodyEntry& body = bodies[hit.body];
+  if (!body.texture) return 1.0;
+  const TriangleMesh& mesh = HitMesh(hit);
+  const double w0 = 1.0 - hit.bu - hit.bv;
+  double texel = 0;
+  if (body.texture_desc.mapping == TextureDesc::Mapping::kUv) {
+    // Boulders have no texture coordinates: they take the map's mean.
+    if (instances[hit.instance].boulder >= 0) return body.mean_texture_factor;
+    const Eigen::Vector3i& c = mesh.face_texcoords[hit.face];
+    const Eigen::Vector2d uv = w0 * mesh.texcoords[c[0]].cast<double>() +
+                               hit.bu * mesh.texcoords[c[1]].cast<double>() +
+                               hit.bv * mesh.texcoords[c[2]].cast<double>();
+    texel = body.texture->SampleUv(uv.x(), uv.y());
+  } else {
+    const Eigen::Vector3d point_in_body = PointInBody(hit);
+    texel =
+        body.texture->SampleEquirectangular(point_in_body, body.texture_desc.longitude_from_zero);
+  }
+  return body.texture_desc.scale * texel;
+}
+
+// The one place where secondary rays leave a surface.
+Eigen::Vector3d FrameTracer::OffsetOrigin(const SurfaceHit& hit) const {
+  const double offset_m = kRelativeRayOffset * (placed[hit.body].offset_scale_m + hit.point.norm());
+  return hit.point + offset_m * hit.geometric_normal;
+}
+
+// Vertex normals interpolated at the hit (bodies with smooth_normals), in the mesh's frame.
+Eigen::Vector3d FrameTracer::ShadingNormalInMesh(const SurfaceHit& hit) const {
+  const MeshEntry& mesh = meshes[instances[hit.instance].mesh_index];
+  const Eigen::Vector3i& f = mesh.mesh->faces[hit.face];
+  const double w0 = 1.0 - hit.bu - hit.bv;
+  return (w0 * mesh.vertex_normals[f[0]].cast<double>() +
+          hit.bu * mesh.vertex_normals[f[1]].cast<double>() +
+          hit.bv * mesh.vertex_normals[f[2]].cast<double>())
+      .normalized();
+}
+
+// The hit point in the body frame, from the barycentric coordinates (exact, double).
+Eigen::Vector3d FrameTracer::PointInBody(const SurfaceHit& hit) const {
+  const TriangleMesh& mesh = HitMesh(hit);
+  const Eigen::Vector3i& f = mesh.faces[hit.face];
+  const double w0 = 1.0 - hit.bu - hit.bv;
+  const Eigen::Vector3d point = w0 * mesh.vertices_m[f[0]].cast<double>() +
+                                hit.bu * mesh.vertices_m[f[1]].cast<double>() +
+                                hit.bv * mesh.vertices_m[f[2]].cast<double>();
+  const InstanceRef& ref = instances[hit.instance];
+  if (ref.boulder < 0) return point;
+  const Boulder& boulder = bodies[hit.body].boulders[static_cast<std::size_t>(ref.boulder)];
+  return boulder.position_m + boulder.diameter_m * (boulder.orientation * point);
+}
+
+// Radiance scattered by `hit` towards unit `to_viewer` under direct sunlight.
+// `depth` numbers the path vertex (0: the camera ray's hit), so each gets its own strata.
+double FrameTracer::DirectRadiance(const SurfaceHit& hit,
+                                   const Eigen::Vector3d& to_viewer,
+                                   const SampleIndex& index,
+                                   int depth,
+                                   SampleStream& stream,
+                                   RTCIntersectContext& shadow_context,
+                                   RayCounts& counts,
+                                   bool* sun_visible) const {
+  const BodyInCamera& p = placed[hit.body];
+  Eigen::Vector3d sun = p.sun_dir;
+  if (p.sun_angular_radius > 0) {
+    const Eigen::Vector2d u = StratifiedPair(index.sample, index.side, 2 * depth + 1, stream);
+    sun = UniformCone(p.sun_dir, p.sun_angular_radius, u.x(), u.y());
+  }
+  const double mu0 = hit.normal.dot(sun);
+  const double mu = hit.normal.dot(to_viewer);
+  if (mu0 <= 0 || mu <= 0) return 0.0;  // unlit, or seen from inside the surface
+  if (scene->render.shadows) {
+    ++counts.shadow;
+    if (Occluded(OffsetOrigin(hit), sun, shadow_context)) return 0.0;
+  }
+  if (sun_visible) *sun_visible = true;
+  const double radiance_factor =
+      bodies[hit.body].model->RadianceFactor(mu0, mu, sun.dot(to_viewer)) * TextureFactor(hit);
+  return radiance_factor / std::numbers::pi * p.irradiance_W_m2;
+}
+
+// Radiance along one camera ray (direct light plus `bounces` diffuse inter-reflections).
+double FrameTracer::TraceCameraRay(const Eigen::Vector3d& dir,
+                                   const SampleIndex& index,
+                                   SampleStream& stream,
+                                   RTCIntersectContext& primary_context,
+                                   RTCIntersectContext& context,
+                                   RayCounts& counts,
+                                   bool& hit_any,
+                                   PixelRecord* record) const {
+  ++counts.primary;
+  SurfaceHit hit;
+  if (!Intersect(Eigen::Vector3d::Zero(), dir, primary_context, hit)) return 0.0;
+  hit_any = true;
+  Eigen::Vector3d to_viewer = -dir;
+  bool* sun_visible = nullptr;
+  if (record) {  // the labels reuse this ray (one centre sample, point Sun, shadows on)
+    record->body = static_cast<int>(hit.body);
+    record->instance = hit.instance;
+    record->face = hit.face;
+    record->bu = static_cast<float>(hit.bu);
+    record->bv = static_cast<float>(hit.bv);
+    record->t = static_cast<float>(hit.t);
+    sun_visible = &record->lit;
+  }
+  double radiance = DirectRadiance(hit, to_viewer, index, 0, stream, context, counts, sun_visible);
+  double throughput = 1.0;
+  for (int bounce = 0; bounce < scene->render.bounces; ++bounce) {
+    // Cosine-weighted incoming direction: the estimator weight is BRDF·cos/pdf = (I/F)/μᵢ.
+    Eigen::Vector3d t1, t2;
+    OrthonormalBasis(hit.normal, t1, t2);
+    const Eigen::Vector2d u = StratifiedPair(index.sample, index.side, 2 * bounce + 2, stream);
+    const Eigen::Vector3d local = CosineHemisphere(u.x(), u.y());
+    const Eigen::Vector3d incoming = local.x() * t1 + local.y() * t2 + local.z() * hit.normal;
+    const double mu_i = local.z();
+    const double mu_v = hit.normal.dot(to_viewer);
+    if (mu_i <= 1e-9 || mu_v <= 0) break;
+    throughput *= bodies[hit.body].model->RadianceFactor(mu_i, mu_v, incoming.dot(to_viewer)) *
+                  TextureFactor(hit) / mu_i;
+    if (!(throughput > 0)) break;
+    ++counts.bounce;
+    SurfaceHit next;
+    if (!Intersect(OffsetOrigin(hit), incoming, context, next)) break;
+    to_viewer = -incoming;
+    hit = next;
+    radiance +=
+        throughput * DirectRadiance(hit, to_viewer, index, bounce + 1, stream, context, counts);
+  }
+  return radiance;
+}
+
+// Deposits an unresolved body's flux at its projected centre, split bilinearly over the four
+// nearest pixel centres; a resolved body in front of it hides it.
+void FrameTracer::DepositPointSource(std::size_t b, cv::Mat& radiance) {
+  const BodyInCamera& p = placed[b];
+  const CameraModel& camera = scene->camera;
+  const Eigen::Vector3d centre = p.camera_from_body.translation;
+  const auto pixel = camera.Project(centre);
+  if (!pixel) return;
+  const double range_m = centre.norm();
+  const Eigen::Vector3d to_camera = -centre / range_m;
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  SurfaceHit blocker;
+  if (Intersect(Eigen::Vector3d::Zero(), centre / range_m, context, blocker) &&
+      blocker.point.norm() < range_m) {
+    return;
+  }
+  const BodyEntry& body = bodies[b];
+  BodyEntry::LazySphereIntensity& intensity = *body.sphere_intensity;
+  std::call_once(intensity.once,
+                 [&] { intensity.table = std::make_unique<SphereIntensityTable>(*body.model); });
+  const double phase_rad = std::acos(std::clamp(p.sun_dir.dot(to_camera), -1.0, 1.0));
+  const double radius_m = meshes[body.mesh_index].equivalent_radius_m;
+  // Irradiance at the aperture: E · R² · I(g) / d², with I the intensity of a unit sphere.
+  const double irradiance_at_camera =
+      p.irradiance_W_m2 * radius_m * radius_m * (*intensity.table)(phase_rad) / (range_m * range_m);
+  const double x = pixel->x() - 0.5, y = pixel->y() - 0.5;  // pixel-centre coordinates
+  const int col0 = static_cast<int>(std::floor(x)), row0 = static_cast<int>(std::floor(y));
+  const double fx = x - col0, fy = y - row0;
+  for (int dr = 0; dr <= 1; ++dr) {
+    for (int dc = 0; dc <= 1; ++dc) {
+      const int row = row0 + dr, col = col0 + dc;
+      if (row < 0 || col < 0 || row >= radiance.rows || col >= radiance.cols) continue;
+      const double weight = (dc ? fx : 1 - fx) * (dr ? fy : 1 - fy);
+      const double solid_angle = PixelSolidAngle(camera, {col + 0.5, row + 0.5});
+      radiance.at<float>(row, col) +=
+          static_cast<float>(weight * irradiance_at_camera / solid_angle);
+    }
+  }
+}
+
+}  // namespace celestim::render_detail

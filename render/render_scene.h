@@ -1,0 +1,314 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Internal to render/ (not a public header): the parts of the renderer and how they share work.
+//
+//   SceneData     what AddBody / AddSurfaceFeatures build: one BVH per mesh, the bodies, the
+//                 table of instances. Read-only while rendering.
+//   FrameContext  what one Render call writes: the top-level scene of camera-frame instances
+//                 and the per-pixel label records. The renderer keeps a pool of them, so calls
+//                 from several threads each trace their own (renderer.cpp).
+//   FrameTracer   one Render call: places the bodies for the sample, culls empty tiles, traces
+//                 camera, shadow and bounce rays, deposits point sources (frame_tracer.cpp), and
+//                 resolves the label maps and the L1 record (label_writers.cpp).
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range2d.h>
+#include <tbb/task_arena.h>
+
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/frames.h"
+#include "core/mesh.h"
+#include "core/model_features.h"
+#include "core/model_spatial.h"
+#include "core/scene_description.h"
+#include "render/embree_handles.h"
+#include "render/photometry.h"
+#include "render/renderer.h"
+#include "render/sampling.h"
+#include "render/texture.h"
+
+namespace celestim::render_detail {
+
+// Embree reports errors through a callback; keep the last message so that the failing call can
+// be turned into an exception at this boundary.
+struct EmbreeErrorSink {
+  std::mutex mutex;
+  std::string last_message;
+};
+
+// Secondary-ray origins are offset along the normal by this fraction of the largest coordinate
+// magnitude involved: float32 rounding of the hit point and of the instance transform is about
+// 6e-8 of those magnitudes, so 2^-18 ≈ 3.8e-6 clears it with a wide margin.
+constexpr double kRelativeRayOffset = 1.0 / (1 << 18);
+
+struct MeshEntry {
+  std::shared_ptr<const TriangleMesh> mesh;
+  EmbreeScene scene;  // the mesh's BVH, shared by every instance of it
+  double bounding_radius_m = 0;
+  double equivalent_radius_m = 0;               // radius of the sphere of the same volume
+  std::vector<Eigen::Vector3f> vertex_normals;  // built when a body shades smoothly
+};
+
+// Area-weighted sum of the faces' normals at each vertex, normalised.
+std::vector<Eigen::Vector3f> VertexNormals(const TriangleMesh& mesh);
+
+struct BodyEntry {
+  std::string name;
+  std::size_t mesh_index = 0;
+  std::unique_ptr<ReflectanceModel> model;
+  // Disk-integrated intensity for point sources: built when first needed, once, by whichever
+  // render call needs it first (renders may run concurrently).
+  struct LazySphereIntensity {
+    std::once_flag once;
+    std::unique_ptr<SphereIntensityTable> table;
+  };
+  std::unique_ptr<LazySphereIntensity> sphere_intensity = std::make_unique<LazySphereIntensity>();
+  int pass_index = 0;
+  unsigned instance_id = 0;  // the surface's instance id in every frame context
+  bool smooth_normals = false;
+  std::optional<Texture> texture;  // albedo map, when the body has one
+  cv::Mat label_map;               // class_texture label source (CV_32SC1), when given
+  bool label_map_longitude_from_zero = true;
+  std::vector<int> group_classes;  // class value per mesh group, for the class_group label
+  TextureDesc texture_desc;
+  double mean_texture_factor = 1.0;  // what a point source uses in place of the map
+  // Generated bodies: boulders (one Embree instance each, of a shared rock mesh) and craters.
+  std::vector<Boulder> boulders;
+  std::vector<unsigned> boulder_instance_ids;  // per boulder, its instance id
+  std::vector<Crater> craters;
+  SphereIndex crater_index;  // craters by rim radius, for the crater_rim label
+  // Radius about the body origin of a sphere holding its surface and every boulder: camera rays
+  // outside the cone it subtends cannot hit the body.
+  double extent_radius_m = 0;
+};
+
+// What an instance of the top-level scene is: a body's surface (boulder −1) or one boulder.
+// Instance ids of the top scene index this table.
+struct InstanceRef {
+  int body = 0;
+  int boulder = -1;
+  std::size_t mesh_index = 0;
+};
+
+// Rim pixels: within this fraction of the rim radius of the rim crest.
+constexpr double kRimHalfWidth = 0.1;
+
+// Per-frame, per-body quantities in the camera frame.
+struct BodyInCamera {
+  RigidTransform camera_from_body;
+  Eigen::Vector3d sun_dir;        // unit vector towards the Sun's centre
+  double irradiance_W_m2 = 0;     // solar irradiance at the body
+  double sun_angular_radius = 0;  // > 0: sample the solar disk
+  double offset_scale_m = 0;      // magnitude used to scale ray offsets
+  bool resolved = true;           // ray traced (else a point source)
+};
+
+struct SurfaceHit {
+  unsigned body = 0;
+  unsigned instance = 0;  // top-scene instance id (InstanceRef)
+  unsigned face = 0;
+  double bu = 0, bv = 0;   // barycentric coordinates of the hit in the face (Embree's u, v)
+  double t = 0;            // distance along the (unit) ray, metres
+  Eigen::Vector3d point;   // camera frame, metres
+  Eigen::Vector3d normal;  // camera frame, unit, outward: the shading normal
+  Eigen::Vector3d geometric_normal;  // camera frame, unit, outward: the facet's normal
+};
+
+// What the centre ray of a pixel met.
+struct PixelRecord {
+  int body = -1;  // −1: background
+  unsigned instance = 0;
+  unsigned face = 0;
+  float bu = 0, bv = 0, t = 0;
+  bool lit = false;  // the point sees the Sun's centre (μ₀ > 0 and no shadow)
+};
+
+// Which sample of a pixel is being traced: sample in [0, side²).
+struct SampleIndex {
+  int sample = 0;
+  int side = 1;
+};
+
+// Image tiles of the parallel loops, in pixels a side; also the unit of empty-tile culling.
+constexpr int kTilePx = 16;
+
+// Directions within half_angle of the unit axis.
+struct DirectionCone {
+  Eigen::Vector3d axis;
+  double half_angle = 0;
+};
+
+struct RayCounts {
+  std::size_t primary = 0, shadow = 0, bounce = 0;
+};
+
+RTCRayHit MakeRayHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir);
+
+// What AddBody / AddSurfaceFeatures build; read-only while rendering.
+struct SceneData {
+  explicit SceneData(int num_threads);
+  SceneData(const SceneData&) = delete;
+  SceneData& operator=(const SceneData&) = delete;
+
+  // Throws with Embree's last message when the previous call failed.
+  void Check(const char* call) const;
+
+  mutable EmbreeErrorSink errors;  // written by Embree's callback from any thread
+  EmbreeDevice device;
+  std::vector<MeshEntry> meshes;
+  std::vector<BodyEntry> bodies;
+  std::vector<InstanceRef> instances;  // by instance id, the same in every frame context
+  mutable tbb::task_arena arena;       // Render's parallel loops; shared by concurrent calls
+  bool skip_empty_tiles = true;
+};
+
+// What one Render call writes: a top-level scene with one instance per InstanceRef (ids as in
+// SceneData::instances) and the per-pixel label records, kept between the calls that reuse it.
+struct FrameContext {
+  explicit FrameContext(const SceneData& data);
+  EmbreeScene top;
+  std::vector<EmbreeGeometry> instances;
+  std::vector<PixelRecord> record_buffer;
+};
+
+// One Render call (see the file comment).
+class FrameTracer {
+ public:
+  FrameTracer(const SceneData& data, FrameContext& context);
+  RenderedFrame Render(const SceneDesc& scene, const GeometrySample& sample);
+
+ private:
+  // ---- Frame set-up --------------------------------------------------------------------------
+  void PlaceBodies(const SceneDesc& frame_scene, const GeometrySample& sample);
+  // Whether the rays of pixels [col0, col1) × [row0, row1), with samples reaching `reach_px`
+  // beyond the pixel, may meet a body.
+  bool TileMayHit(int col0, int row0, int col1, int row1, double reach_px) const;
+
+  // ---- Empty tiles ---------------------------------------------------------------------------
+  // Most pixels of a far body's image see only sky; a tile whose rays cannot meet any body's
+  // bounding sphere is left black without tracing a ray (its label records stay background).
+  // The directions of the rays that can hit each resolved body: the cone around its centre
+  // whose half-angle is asin(R / d). Empty when some body's sphere holds the camera (every
+  // direction may then hit), which ResolvedBodyCones reports by returning false.
+  bool ResolvedBodyCones(std::vector<DirectionCone>& cones) const;
+  // Whether a ray through the pixel rectangle [x0, x1] × [y0, y1] can meet a body of `cones`.
+  // The rectangle's directions lie within the largest angle, from the direction of its centre,
+  // of its boundary (the camera map is continuous and one-to-one), sampled every pixel; two
+  // pixels' angle more covers the boundary between samples.
+  static bool RectMayHit(const CameraModel& camera,
+                         const std::vector<DirectionCone>& cones,
+                         double x0,
+                         double y0,
+                         double x1,
+                         double y1);
+  static double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+  static double ProjectedDiameterPx(const CameraModel& camera, double range_m, double radius_m);
+  void SetInstance(std::size_t b, const BodyInCamera& p);
+  static void SetTransform(RTCGeometry instance,
+                           const Eigen::Matrix3d& rotation,
+                           const Eigen::Vector3d& translation);
+  // Each boulder: camera_from_body ∘ (position, diameter · orientation), formed in double.
+  void SetBoulderInstances(std::size_t b, const BodyInCamera& p);
+  // Rotation from an instance's mesh frame to the body frame (identity for a surface).
+  Eigen::Matrix3d BodyFromMeshRotation(const SurfaceHit& hit) const;
+  const TriangleMesh& HitMesh(const SurfaceHit& hit) const;
+  // Geometric and shading normals of a hit in the camera frame.
+  void SetHitNormals(SurfaceHit& hit) const;
+  // The camera is inside a closed body when rays from it leave through the inside of the
+  // surface; three directions vote so that a ray grazing an edge cannot decide alone.
+  void CheckCameraOutside(std::size_t b);
+  static Eigen::Vector3d FaceNormalInBody(const TriangleMesh& mesh, unsigned face_index);
+
+  // ---- Tracing -------------------------------------------------------------------------------
+  bool Intersect(const Eigen::Vector3d& origin,
+                 const Eigen::Vector3d& dir,
+                 RTCIntersectContext& context,
+                 SurfaceHit& hit) const;
+  bool Occluded(const Eigen::Vector3d& origin,
+                const Eigen::Vector3d& dir,
+                RTCIntersectContext& context) const;
+  // The albedo map's factor on I/F at a hit (1 without a map).
+  double TextureFactor(const SurfaceHit& hit) const;
+  // The one place where secondary rays leave a surface.
+  Eigen::Vector3d OffsetOrigin(const SurfaceHit& hit) const;
+  // Vertex normals interpolated at the hit (bodies with smooth_normals), in the mesh's frame.
+  Eigen::Vector3d ShadingNormalInMesh(const SurfaceHit& hit) const;
+  // The hit point in the body frame, from the barycentric coordinates (exact, double).
+  Eigen::Vector3d PointInBody(const SurfaceHit& hit) const;
+  // Radiance scattered by `hit` towards unit `to_viewer` under direct sunlight.
+  // `depth` numbers the path vertex (0: the camera ray's hit), so each gets its own strata.
+  double DirectRadiance(const SurfaceHit& hit,
+                        const Eigen::Vector3d& to_viewer,
+                        const SampleIndex& index,
+                        int depth,
+                        SampleStream& stream,
+                        RTCIntersectContext& shadow_context,
+                        RayCounts& counts,
+                        bool* sun_visible = nullptr) const;
+  // Radiance along one camera ray (direct light plus `bounces` diffuse inter-reflections).
+  double TraceCameraRay(const Eigen::Vector3d& dir,
+                        const SampleIndex& index,
+                        SampleStream& stream,
+                        RTCIntersectContext& primary_context,
+                        RTCIntersectContext& context,
+                        RayCounts& counts,
+                        bool& hit_any,
+                        PixelRecord* record = nullptr) const;
+
+  // ---- Labels --------------------------------------------------------------------------------
+  SurfaceHit HitFromRecord(const PixelRecord& r, const Eigen::Vector3d& dir) const;
+  // One centre ray per pixel (and a shadow ray where `need_lit`), in parallel.
+  void TraceLabelRays(bool need_lit, RayCounts& counts, std::vector<PixelRecord>& records);
+  // Sizes the per-pixel record buffer, kept from frame to frame: allocating 28 bytes a pixel
+  // anew would page-fault tens of megabytes per frame. Each tile resets its own part.
+  void SizeRecords(std::size_t pixels);
+  static void ResetRecords(const tbb::blocked_range2d<int>& tile,
+                           int width,
+                           std::vector<PixelRecord>& records);
+  void ComputeLabelMaps(const std::set<std::string>& wanted,
+                        const std::vector<PixelRecord>& records,
+                        RenderedFrame& frame);
+  static nlohmann::json Vec(const Eigen::Vector3d& v);
+  static nlohmann::json Quat(const Eigen::Quaterniond& q);
+  static nlohmann::json Angle(double rad);
+  nlohmann::json CameraJson(const Pose& camera_pose) const;
+  // Per-body L1 record; `records` gives the bounding boxes and pixel counts.
+  nlohmann::json BodyL1(std::size_t b,
+                        const Pose& body_pose,
+                        const std::vector<PixelRecord>& records);
+  nlohmann::json ComputeL1(const GeometrySample& sample,
+                           const cv::Mat& radiance,
+                           const std::vector<PixelRecord>& records);
+
+  // ---- Point sources -------------------------------------------------------------------------
+  // Deposits an unresolved body's flux at its projected centre, split bilinearly over the four
+  // nearest pixel centres; a resolved body in front of it hides it.
+  void DepositPointSource(std::size_t b, cv::Mat& radiance);
+
+  const SceneData& data_;
+  FrameContext& context_;
+  // The scene data under the names the tracing code reads.
+  const std::vector<MeshEntry>& meshes;
+  const std::vector<BodyEntry>& bodies;
+  const std::vector<InstanceRef>& instances;
+  tbb::task_arena& arena;
+  RTCScene top;
+  std::vector<PixelRecord>& record_buffer;  // what each pixel's centre ray met (labels)
+
+  // This call's frame.
+  const SceneDesc* scene = nullptr;
+  std::vector<BodyInCamera> placed;
+  std::vector<DirectionCone> body_cones;
+  bool cull_tiles = false;  // body_cones bound every body this frame
+};
+
+}  // namespace celestim::render_detail
