@@ -350,6 +350,7 @@ void FrameTracer::ComputeLabelMaps(const std::set<std::string>& wanted,
     need_geometry |= spec.needs_geometry;
     active.push_back(std::move(label));
   }
+  if (active.empty()) return;  // only the L1 record was asked for
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
       for (int row = rows.begin(); row < rows.end(); ++row) {
