@@ -30,6 +30,8 @@ function(celestim_add_test)
   cmake_parse_arguments(ARG "" "MODULE" "SRCS;LINK_LIBS" ${ARGN})
   set(target celestim_${ARG_MODULE}_tests)
   add_executable(${target} ${ARG_SRCS})
+  # Shared test helpers are included as "tests/support/<file>.h".
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${target} PRIVATE ${ARG_LINK_LIBS} GTest::gmock GTest::gtest_main
                                           celestim_flags)
   target_compile_definitions(

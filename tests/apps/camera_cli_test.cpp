@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/require.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -42,11 +44,17 @@ std::string Read(const fs::path& path) {
 class CameraCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (::geteuid() != 0) GTEST_SKIP() << "needs root for a private network namespace";
-    if (std::system("unshare -n ip link set lo up >/dev/null 2>&1") != 0) {
-      GTEST_SKIP() << "needs unshare (util-linux) and ip (iproute2)";
+    if (::geteuid() != 0) {
+      CELESTIM_SKIP_UNLESS_REQUIRED("CELESTIM_REQUIRE_GIGE",
+                                    "needs root for a private network namespace");
     }
-    if (!fs::exists(FakeCamera())) GTEST_SKIP() << "not built: " << FakeCamera();
+    if (std::system("unshare -n ip link set lo up >/dev/null 2>&1") != 0) {
+      CELESTIM_SKIP_UNLESS_REQUIRED("CELESTIM_REQUIRE_GIGE",
+                                    "needs unshare (util-linux) and ip (iproute2)");
+    }
+    if (!fs::exists(FakeCamera())) {
+      CELESTIM_SKIP_UNLESS_REQUIRED("CELESTIM_REQUIRE_GIGE", "not built: " << FakeCamera());
+    }
     dir_ = fs::temp_directory_path() /
            ("celestim_camera_cli_" +
             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
@@ -65,8 +73,8 @@ class CameraCli : public ::testing::Test {
                           << FakeCamera().string() << " --address 127.0.0.61 > "
                           << (dir_ / "fake.log").string() << " 2>&1 &\n"
                           << "fake=$!\n"
-                          << "for i in $(seq 200); do grep -q ready " << (dir_ / "fake.log").string()
-                          << " && break; sleep 0.1; done\n"
+                          << "for i in $(seq 200); do grep -q ready "
+                          << (dir_ / "fake.log").string() << " && break; sleep 0.1; done\n"
                           << CELESTIM_BINARY << " --no-progress " << arguments << "\n"
                           << "code=$?\nkill $fake\nwait $fake 2>/dev/null\nexit $code\n";
     const fs::path log = dir_ / "log.txt";

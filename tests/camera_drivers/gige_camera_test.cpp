@@ -358,7 +358,9 @@ TEST(CameraFactory, RejectsMalformedIdsAndSilentAddresses) {
   EXPECT_THROW(OpenCamera("nonsense"), InputError);
   EXPECT_THROW(OpenCamera("aravis:"), InputError);
   EXPECT_THROW(OpenCamera("v4l2:"), InputError);
-  if (!testing::PrivateNetworkProblem().empty()) GTEST_SKIP() << testing::PrivateNetworkProblem();
+  if (!testing::PrivateNetworkProblem().empty()) {
+    CELESTIM_SKIP_UNLESS_REQUIRED("CELESTIM_REQUIRE_GIGE", testing::PrivateNetworkProblem());
+  }
   const auto start = Clock::now();
   try {
     OpenCamera("aravis:127.0.0.99");

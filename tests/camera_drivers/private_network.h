@@ -4,8 +4,11 @@
 // The network the GigE Vision tests run in: a private network namespace holding only the
 // loopback interface, entered once before any test starts (unshare(CLONE_NEWNET), as root), so
 // that nothing a test does can reach another host and fakes get 127.0.0.x addresses of their
-// own. Without the privilege the GigE Vision tests skip with the reason.
+// own. Without the privilege the GigE Vision tests skip with the reason (fail when
+// CELESTIM_REQUIRE_GIGE is set).
 #include <string>
+
+#include "tests/support/require.h"
 
 namespace celestim::testing {
 
@@ -21,8 +24,9 @@ std::string AddLoopbackAddress(const std::string& ipv4);
 #define CELESTIM_REQUIRE_LOOPBACK_ADDRESS(address)                                                 \
   do {                                                                                             \
     if (!::celestim::testing::PrivateNetworkProblem().empty()) {                                   \
-      GTEST_SKIP() << "GigE Vision tests need a private network namespace: "                       \
-                   << ::celestim::testing::PrivateNetworkProblem();                                \
+      CELESTIM_SKIP_UNLESS_REQUIRED("CELESTIM_REQUIRE_GIGE",                                       \
+                                    "GigE Vision tests need a private network namespace: "         \
+                                        << ::celestim::testing::PrivateNetworkProblem());          \
     }                                                                                              \
     const std::string celestim_address_problem = ::celestim::testing::AddLoopbackAddress(address); \
     ASSERT_TRUE(celestim_address_problem.empty()) << celestim_address_problem;                     \

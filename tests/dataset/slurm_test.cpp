@@ -25,6 +25,7 @@
 #include "dataset/assemble.h"
 #include "dataset/generator.h"
 #include "dataset_test_names.h"
+#include "tests/support/require.h"
 
 namespace celestim {
 namespace {
@@ -273,7 +274,9 @@ class SlurmCluster {
 
 TEST_F(DatasetSlurm, FourShardArrayOnALoopbackClusterMergesAndVerifies) {
   const std::string unavailable = SlurmCluster::Unavailable();
-  if (!unavailable.empty()) GTEST_SKIP() << "Slurm cluster: " << unavailable;
+  if (!unavailable.empty()) {
+    CELESTIM_SKIP_UNLESS_REQUIRED("CELESTIM_REQUIRE_SLURM", "Slurm cluster: " << unavailable);
+  }
   const SlurmOptions o = Options();
   // A short directory: munged's socket path must fit in 108 bytes.
   std::string cluster_dir = (fs::temp_directory_path() / "celestim-slurm-XXXXXX").string();
@@ -282,7 +285,9 @@ TEST_F(DatasetSlurm, FourShardArrayOnALoopbackClusterMergesAndVerifies) {
   const std::string failure = cluster.Start(cluster_dir);
   // slurmd 22.05 cannot run at all without a cgroup file system: a machine that has none and
   // cannot give this process one (a chroot whose /sys cannot be made private) cannot host it.
-  if (failure.rfind(SlurmCluster::kNoCgroupTree, 0) == 0) GTEST_SKIP() << failure;
+  if (failure.rfind(SlurmCluster::kNoCgroupTree, 0) == 0) {
+    CELESTIM_SKIP_UNLESS_REQUIRED("CELESTIM_REQUIRE_SLURM", failure);
+  }
   ASSERT_TRUE(failure.empty()) << failure;
 
   const std::string command = std::string(CELESTIM_BINARY) + " dataset slurm " + o.dataset_file +
