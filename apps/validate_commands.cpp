@@ -29,6 +29,8 @@ struct ValidateArgs {
 };
 
 int RunValidate(const ValidateArgs& args, const CommonOptions& common) {
+  ValidationOptions options = args.options;
+  options.progress = !common.no_progress && !common.quiet;
   const cv::Mat real = ReadImage(args.real);
   std::vector<TemplateSource> templates;
   if (!args.templates.empty() == !args.sweep.empty()) {
@@ -49,8 +51,8 @@ int RunValidate(const ValidateArgs& args, const CommonOptions& common) {
                templates.size(),
                NoiseGrid(args.options).size(),
                args.options.top_m);
-  const ValidationReport report = RunValidation(real, templates, args.options);
-  WriteValidationReport(report, real, templates, args.options, args.report_dir);
+  const ValidationReport report = RunValidation(real, templates, options);
+  WriteValidationReport(report, real, templates, options, args.report_dir);
   if (!common.quiet) {
     std::printf("celestim: validation report in %s\n", args.report_dir.c_str());
     for (std::size_t r = 0; r < report.best.size(); ++r) {

@@ -8,12 +8,17 @@
 
 namespace celestim {
 
-ProgressBar::ProgressBar(std::string label, std::size_t total, bool enabled)
+ProgressBar::ProgressBar(std::string label,
+                         std::size_t total,
+                         bool enabled,
+                         std::chrono::duration<double> quiet_period)
     : label_(std::move(label)),
       total_(total),
       enabled_(enabled && total > 0),
       is_terminal_(::isatty(STDERR_FILENO) == 1),
-      start_(std::chrono::steady_clock::now()) {}
+      start_(std::chrono::steady_clock::now()),
+      quiet_period_(quiet_period),
+      last_line_(start_) {}
 
 ProgressBar::~ProgressBar() { Finish(); }
 
@@ -22,8 +27,11 @@ void ProgressBar::Advance(std::size_t steps) {
   if (!enabled_) return;
   std::lock_guard lock(mutex_);
   const std::size_t decile = done * 10 / total_;
-  if (is_terminal_ || decile > last_decile_) {
+  const auto now = std::chrono::steady_clock::now();
+  const bool first = done == steps;  // the first Advance: the run has started
+  if (is_terminal_ || first || decile > last_decile_ || now - last_line_ >= quiet_period_) {
     last_decile_ = decile;
+    last_line_ = now;
     Draw(done, false);
   }
 }

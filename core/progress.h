@@ -2,8 +2,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-// A progress bar for long runs on standard error: redrawn in place on a terminal, one line per
-// 10 % otherwise (logs and CI), with rate and time left. Thread-safe Advance().
+// A progress bar for long runs on standard error: redrawn in place on a terminal; otherwise (logs,
+// CI, output redirected) one line for the first step, then one per 10 % and at least one every
+// `quiet_period`, with rate and time left, so a long run is never silent. Thread-safe Advance().
 
 #include <atomic>
 #include <chrono>
@@ -15,7 +16,10 @@ namespace celestim {
 
 class ProgressBar {
  public:
-  ProgressBar(std::string label, std::size_t total, bool enabled = true);
+  ProgressBar(std::string label,
+              std::size_t total,
+              bool enabled = true,
+              std::chrono::duration<double> quiet_period = std::chrono::seconds(30));
   ~ProgressBar();
   void Advance(std::size_t steps = 1);
   void Finish();
@@ -32,6 +36,8 @@ class ProgressBar {
   bool finished_ = false;
   std::mutex mutex_;
   std::chrono::steady_clock::time_point start_;
+  std::chrono::duration<double> quiet_period_;
+  std::chrono::steady_clock::time_point last_line_;
 };
 
 }  // namespace celestim

@@ -390,7 +390,12 @@ GenerateResult GenerateDataset(const DatasetConfig& config, const GenerateOption
     throw InputError("dataset generate: --shard: K must be in [1, N]");
   const auto start = std::chrono::steady_clock::now();
   const fs::path dir(options.output_dir);
-  fs::create_directories(dir);
+  std::error_code created;
+  fs::create_directories(dir, created);
+  if (created || !fs::is_directory(dir)) {
+    throw InputError(options.output_dir + ": cannot use as the output folder: " +
+                     (created ? created.message() : std::string("it is not a directory")));
+  }
   WriteOrCheckRecord(config, dir);
 
   GenerateResult result;

@@ -271,8 +271,15 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
       for (std::size_t index : todo) {
         InFlight item;
         item.start_s = SteadyNowS();
-        item.rendered =
-            bench.render->Render(samples[index], index, config.bit_depth, options.labels);
+        try {
+          item.rendered =
+              bench.render->Render(samples[index], index, config.bit_depth, options.labels);
+        } catch (const InputError& e) {
+          // Name the pose set: the trajectory file and the sample.
+          const std::string& file = job.geometry.source_file;
+          throw InputError((file.empty() ? std::string("trajectory") : file) + ": sample " +
+                           std::to_string(index) + ": " + e.what());
+        }
         timing.Record("render", item.rendered.render_s);
         if (!rendered_queue.Push(std::move(item))) break;
       }

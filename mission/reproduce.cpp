@@ -258,7 +258,9 @@ ReproduceResult Reproduce(const std::string& image_path,
                      " (expected 1 … 1/8 of the frame's smaller side)");
   const cv::Mat compared = Binned(real_unit, options.bin_factor);
   start = std::chrono::steady_clock::now();
-  result.report = RunValidation(compared, sweep.sources, options.validation);
+  ValidationOptions validation = options.validation;
+  validation.progress = options.progress;
+  result.report = RunValidation(compared, sweep.sources, validation);
   result.validate_seconds = SecondsSince(start);
   if (result.report.best.empty())
     throw InputError(image_path +

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 
@@ -173,10 +174,18 @@ void FrameTracer::PlaceBodies(const SceneDesc& frame_scene, const GeometrySample
     BodyInCamera& p = placed[b];
     const MeshEntry& mesh = meshes[bodies[b].mesh_index];
     p.camera_from_body = CameraFromBody(sample.camera, sample.bodies[b]);
-    p.sun_dir = camera_from_inertial * sample.sun.DirectionFrom(sample.bodies[b].position_m);
     const double sun_distance_m =
         sample.sun.position_m ? (*sample.sun.position_m - sample.bodies[b].position_m).norm()
                               : frame_scene.sun.distance_au.value_or(1.0) * kAstronomicalUnit_m;
+    // A body at (or inside) the Sun has no direction to it and no finite solar disk.
+    if (!(sun_distance_m > kSolarRadius_m)) {
+      char distance[64];
+      std::snprintf(distance, sizeof(distance), "%.6g m", sun_distance_m);
+      throw InputError("body '" + bodies[b].name + "' is " + distance +
+                       " from the Sun's centre, inside the Sun (radius 6.957e8 m): check the "
+                       "Sun position and its unit");
+    }
+    p.sun_dir = camera_from_inertial * sample.sun.DirectionFrom(sample.bodies[b].position_m);
     p.irradiance_W_m2 = frame_scene.sun.irradiance_W_m2.value_or(SolarIrradianceAt(sun_distance_m));
     p.sun_angular_radius = frame_scene.sun.extended_disk ? SolarAngularRadius(sun_distance_m) : 0.0;
     const double range_m = p.camera_from_body.translation.norm();
@@ -353,8 +362,20 @@ void FrameTracer::CheckCameraOutside(std::size_t b) {
     inside_votes += FaceNormalInBody(*mesh.mesh, ray_hit.hit.primID).dot(d) > 0;
   }
   if (inside_votes >= 2) {
-    throw InputError("camera is inside body '" + bodies[b].name + "' (" +
-                     std::to_string(origin.norm()) + " m from its centre)");
+    char where[160];
+    std::snprintf(where,
+                  sizeof(where),
+                  " (%.6g m from its centre; the body reaches %.6g m from it)",
+                  origin.norm(),
+                  mesh.bounding_radius_m);
+    // A camera far inside a large body is most often a unit mix-up (kilometres or Blender units
+    // read as metres, or the other way round).
+    const bool looks_like_units = origin.norm() < 0.1 * mesh.bounding_radius_m;
+    throw InputError("camera is inside body '" + bodies[b].name + "'" + where +
+                     (looks_like_units
+                          ? ": are the positions and the shape in the same unit? (the shape's "
+                            "scale_to_m, or --corto-unit-m for CORTO files)"
+                          : ""));
   }
 }
 

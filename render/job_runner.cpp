@@ -157,9 +157,7 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
                      std::to_string(n) + " samples of " + job.geometry.source_file);
   }
   const std::size_t count = end - options.first_sample;
-  ProgressBar progress("render",
-                       options.max_samples > 0 ? std::min(count, options.max_samples) : count,
-                       options.progress && count > 1);
+  ProgressBar progress("render", count, options.progress && count > 1);
   std::size_t rendered = 0;
   // The manifest lists what is complete however the loop ends (also on an error).
   struct ManifestOnExit {
@@ -183,6 +181,7 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
       if (all_present) {
         sample.skipped = true;
         result.samples.push_back(std::move(sample));
+        progress.Advance();
         continue;
       }
     }

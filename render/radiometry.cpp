@@ -12,7 +12,11 @@ double SolarIrradianceAt(double distance_m) {
   return kSolarConstant_W_m2 / (distance_au * distance_au);
 }
 
-double SolarAngularRadius(double distance_m) { return std::asin(kSolarRadius_m / distance_m); }
+double SolarAngularRadius(double distance_m) {
+  // Inside the Sun the disk fills the half space: π/2, not the NaN of asin(> 1).
+  return distance_m > kSolarRadius_m ? std::asin(kSolarRadius_m / distance_m)
+                                     : std::numbers::pi / 2;
+}
 
 double PixelSolidAngle(const CameraModel& camera, const Eigen::Vector2d& pixel) {
   const double x = (pixel.x() - camera.cx()) / camera.fx();

@@ -13,6 +13,7 @@
 
 #include "core/errors.h"
 #include "core/image_io.h"
+#include "core/progress.h"
 #include "core/random.h"
 #include "noise/noise_steps.h"
 #include "validation/metrics.h"
@@ -169,9 +170,13 @@ ValidationReport RunValidation(const cv::Mat& real,
   const cv::Mat real_unit = ToUnitRange(real);
   ValidationReport report;
   report.templates.resize(templates.size());
-  tbb::parallel_for(std::size_t{0}, templates.size(), [&](std::size_t i) {
-    report.templates[i] = ScoreTemplate(real_unit, templates[i], options);
-  });
+  {
+    ProgressBar progress("templates (NCC, NRMSE)", templates.size(), options.progress);
+    tbb::parallel_for(std::size_t{0}, templates.size(), [&](std::size_t i) {
+      report.templates[i] = ScoreTemplate(real_unit, templates[i], options);
+      progress.Advance();
+    });
+  }
 
   // Stage 2: the M lowest NRMSE, each with every noise combination, ranked by SSIM.
   std::vector<std::size_t> order;
@@ -185,6 +190,7 @@ ValidationReport RunValidation(const cv::Mat& real,
   const std::vector<NoiseCombination> grid = NoiseGrid(options);
   report.candidates.resize(order.size() * grid.size());
   report.real_noise_sigma.resize(order.size());
+  ProgressBar grid_progress("noise grid (SSIM)", order.size(), options.progress);
   tbb::parallel_for(std::size_t{0}, order.size(), [&](std::size_t k) {
     const TemplateScore& score = report.templates[order[k]];
     const cv::Mat crop = ToUnitRange(templates[order[k]].load())(score.template_crop).clone();
@@ -203,7 +209,9 @@ ValidationReport RunValidation(const cv::Mat& real,
       MarkNoiseLevelMatches(
           report.real_noise_sigma[k], &report.candidates[k * grid.size()], grid.size());
     }
+    grid_progress.Advance();
   });
+  grid_progress.Finish();
   for (const CandidateScore& candidate : report.candidates) {
     if (candidate.noise_level_match) report.best.push_back(candidate);
   }

@@ -39,6 +39,7 @@ struct ValidationOptions {
   // closest to the real crop's — in ratio — is kept, and SSIM ranks the rest. Off: the paper's
   // SSIM-only ranking.
   bool match_noise_level = true;
+  bool progress = false;  // progress bars on standard error (templates, then the noise grid)
   // Throws InputError naming the field.
   void Check() const;
 };

@@ -69,6 +69,11 @@ TEST_F(DatasetCli, BadInputIsExitCodeTwoWithTheReason) {
   r = Run("dataset merge " + Path("out"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("4 of 6 samples missing (samples 2, 3, 4, 5)"));
+  // An output "folder" that is a file: exit 2 naming it, not a filesystem exception.
+  std::ofstream(dir_ / "a_file") << "x";
+  r = Run("dataset generate " + Path("ds.json") + " -o " + Path("a_file"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(Path("a_file") + ": cannot use as the output folder"));
 }
 
 TEST_F(DatasetCli, SlurmDryRunWritesTheScriptsAndSubmitsNothing) {

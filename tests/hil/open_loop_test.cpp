@@ -456,3 +456,33 @@ TEST(OpenLoop, PostprocReadsAHilDatasetAsItReadsTheRenderDataset) {
 
 }  // namespace
 }  // namespace celestim
+
+namespace celestim {
+namespace {
+
+TEST(OpenLoop, ACameraInsideTheBodyNamesTheSampleAndSuggestsTheUnit) {
+  testing::TempDir dir("inside");
+  RenderJob job = testing::ApproachJob(48, 3);
+  job.geometry.source_file = "trajectory.csv";
+  job.geometry.samples[1].camera.position_m = {-10.2, 0, 0};  // 10.2 m into a 500 m sphere
+  Bench bench = BuildBench(BenchConfig{}, job);
+  OpenLoopOptions options;
+  options.output_dir = (dir / "dataset").string();
+  options.progress = false;
+  try {
+    RunOpenLoop(bench, job, options);
+    FAIL() << "a camera inside the body was rendered";
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("trajectory.csv: sample 1: camera is inside body 'sphere'"),
+              std::string::npos)
+        << message;
+    EXPECT_NE(message.find("10.2 m from its centre"), std::string::npos) << message;
+    EXPECT_NE(message.find("--corto-unit-m"), std::string::npos) << message;
+  }
+  // What completed before the error is in the manifest.
+  EXPECT_TRUE(fs::exists(dir / "dataset" / "manifest.jsonl"));
+}
+
+}  // namespace
+}  // namespace celestim
