@@ -29,6 +29,7 @@ constexpr int kExitOk = 0;
 constexpr int kExitInternalError = 1;
 constexpr int kExitBadInput = 2;
 constexpr int kExitDeviceFault = 4;    // a camera failed or vanished (CameraError)
+constexpr int kExitBenchStopped = 5;   // hil run: frames dropped one after another, run stopped
 constexpr int kExitInterrupted = 130;  // stopped by SIGINT/SIGTERM, output left consistent
 
 // A flag that SIGINT and SIGTERM set (handlers installed on the first call; SIGPIPE ignored), for

@@ -69,9 +69,15 @@ int RunHilRun(const HilRunArgs& args, const CommonOptions& common) {
                 result.dropped,
                 args.output_dir.c_str());
   }
+  if (!result.stopped_because.empty()) return kExitBenchStopped;  // said by RunOpenLoop
   if (result.dropped > 0) {
-    spdlog::error("{} samples dropped after every retry; run again to complete them",
-                  result.dropped);
+    std::string kinds;
+    for (const auto& [kind, count] : result.drops) {
+      kinds += (kinds.empty() ? "" : ", ") + std::to_string(count) + " " + kind;
+    }
+    spdlog::error("{} samples dropped after every retry ({}); run again to complete them",
+                  result.dropped,
+                  kinds);
     return kExitInternalError;
   }
   return kExitOk;

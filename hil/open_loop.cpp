@@ -238,6 +238,42 @@ RenderJob LoadScenes(const std::string& path, const RenderJob& bench_job) {
   return job;
 }
 
+namespace {
+
+// Why a frame was dropped, from the grabs it took: its marker never read, only other frames'
+// markers, or the camera failing.
+std::string DropKind(const FrameCounters& grabs) {
+  if (grabs.camera_faults > 0 && grabs.unreadable == 0 && grabs.mismatched == 0) {
+    return "camera_fault";
+  }
+  if (grabs.mismatched > 0 && grabs.unreadable == 0) return "other_frame";
+  return "no_marker";
+}
+
+std::string ConsecutiveDropsAdvice(std::size_t count,
+                                   const std::string& kind,
+                                   const std::string& last) {
+  const std::string seen = std::to_string(count) + " frames in a row dropped (" + last + ")";
+  if (kind == "no_marker") {
+    return seen +
+           ": no frame marker could be read. The bench may have moved or the marker is outside "
+           "the camera's view: run `celestim calibrate check`, or move the marker "
+           "(display.presentation.markers corner / margin_px); the run stopped and resumes "
+           "where it stopped";
+  }
+  if (kind == "other_frame") {
+    return seen +
+           ": the camera keeps seeing other frames' markers (a free-running camera, or a "
+           "latency longer than the retry policy allows): raise verification.grabs_per_show or "
+           "use a software-triggered camera; the run stopped and resumes where it stopped";
+  }
+  return seen +
+         ": the camera fails (timeouts, incomplete frames): check it with `celestim camera grab`; "
+         "the run stopped and resumes where it stopped";
+}
+
+}  // namespace
+
 OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOptions& options) {
   const BenchConfig& config = bench.config;
   const std::vector<GeometrySample>& samples = job.geometry.samples;
@@ -308,24 +344,44 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
   });
 
   // The bench stage on this thread.
+  std::size_t consecutive_drops = 0;
+  std::string last_drop;
   try {
     while (std::optional<InFlight> item = rendered_queue.Pop()) {
-      try {
-        FrameCounters counters;
-        item->acquired = bench.path->Acquire(item->rendered,
-                                             static_cast<std::uint32_t>(item->rendered.index),
-                                             config.bit_depth,
-                                             counters);
-        if (bench.postproc) bench.postproc->Apply(item->rendered, item->acquired);
+      FrameCounters counters;
+      const auto add_counters = [&] {
         std::lock_guard lock(timing.mutex());
         FrameCounters& total = timing.counters();
         total.mismatched += counters.mismatched;
         total.unreadable += counters.unreadable;
         total.camera_faults += counters.camera_faults;
+      };
+      try {
+        item->acquired = bench.path->Acquire(item->rendered,
+                                             static_cast<std::uint32_t>(item->rendered.index),
+                                             config.bit_depth,
+                                             counters);
+        if (bench.postproc) bench.postproc->Apply(item->rendered, item->acquired);
+        add_counters();
+        consecutive_drops = 0;
       } catch (const FrameDropped& dropped) {
-        spdlog::warn("sample {}: {}", item->rendered.index, dropped.what());
-        std::lock_guard lock(timing.mutex());
-        ++timing.counters().dropped;
+        // The grabs of a dropped frame count too: they say why it was dropped.
+        add_counters();
+        const std::string kind = DropKind(counters);
+        spdlog::warn("sample {}: {} ({})", item->rendered.index, dropped.what(), kind);
+        {
+          std::lock_guard lock(timing.mutex());
+          ++timing.counters().dropped;
+        }
+        ++result.drops[kind];
+        last_drop = dropped.what();
+        if (options.max_consecutive_drops > 0 &&
+            ++consecutive_drops == options.max_consecutive_drops) {
+          result.stopped_because = ConsecutiveDropsAdvice(consecutive_drops, kind, last_drop);
+          spdlog::error("{}", result.stopped_because);
+          rendered_queue.Close();
+          break;
+        }
         continue;
       }
       for (const auto& [stage, seconds] : item->acquired.timings_s) timing.Record(stage, seconds);
@@ -346,6 +402,8 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
   result.written = timing.counters().frames;
   result.dropped = timing.counters().dropped;
   result.timing = timing.ToJson();
+  result.timing["drops"] = result.drops;
+  if (!result.stopped_because.empty()) result.timing["stopped_because"] = result.stopped_because;
   result.timing["bench"] = bench.Describe();
   result.timing["samples_total"] = samples.size();
   result.table = timing.Table();

@@ -10,6 +10,7 @@
 // dataset are skipped.
 
 #include <cstddef>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -37,14 +38,22 @@ struct OpenLoopOptions {
   bool labels = true;  // L1 (and the scene's L2 maps) with each sample
   // Stop after this many new samples (0: all); for tests of resumption and for bounded runs.
   std::size_t max_new_samples = 0;
+  // Stop when this many frames in a row are dropped (0: never): a bench that drops every frame
+  // has moved or is set up wrong, and retrying each pose only hides it.
+  std::size_t max_consecutive_drops = 10;
 };
 
 struct OpenLoopResult {
   std::size_t written = 0;
   std::size_t skipped = 0;  // present from an earlier run
   std::size_t dropped = 0;  // given up by the retry policy (absent: a rerun retries them)
-  nlohmann::json timing;    // RunTiming::ToJson(), also written to DATASET/timing.json
-  std::string table;        // RunTiming::Table()
+  // Why each drop happened, by kind ("no_marker", "other_frame", "camera_fault"); also in
+  // timing.json as "drops".
+  std::map<std::string, std::size_t> drops;
+  // Non-empty when the run stopped at max_consecutive_drops: what it saw and what to do.
+  std::string stopped_because;
+  nlohmann::json timing;  // RunTiming::ToJson(), also written to DATASET/timing.json
+  std::string table;      // RunTiming::Table()
 };
 
 OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOptions& options);

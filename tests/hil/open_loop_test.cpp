@@ -486,3 +486,65 @@ TEST(OpenLoop, ACameraInsideTheBodyNamesTheSampleAndSuggestsTheUnit) {
 
 }  // namespace
 }  // namespace celestim
+
+namespace celestim {
+namespace {
+
+// A camera that sees nothing (a bench that moved off the screen): every grab is black.
+class BlindCamera final : public Camera {
+ public:
+  explicit BlindCamera(std::unique_ptr<Camera> inner) : inner_(std::move(inner)) {}
+  CameraInfo info() const override { return inner_->info(); }
+  AppliedCameraSettings Configure(const CameraSettings& s) override { return inner_->Configure(s); }
+  AppliedCameraSettings applied() const override { return inner_->applied(); }
+  std::vector<CameraFeature> Features() const override { return {}; }
+  void Start() override { inner_->Start(); }
+  void Stop() override { inner_->Stop(); }
+  bool streaming() const override { return inner_->streaming(); }
+  void SoftwareTrigger() override {}
+  Frame Grab(double timeout_s) override {
+    Frame frame = inner_->Grab(timeout_s);
+    frame.image.setTo(0);
+    return frame;
+  }
+  StreamStatistics statistics() const override { return {}; }
+
+ private:
+  std::unique_ptr<Camera> inner_;
+};
+
+TEST(OpenLoop, ABenchThatDropsEveryFrameStopsAfterTenAndSaysWhy) {
+  testing::TempDir dir("blind");
+  const RenderJob job = testing::ApproachJob(96, 30);
+  Bench bench = BuildBench(BenchConfig{}, job);
+  MockDisplayOptions screen;
+  screen.width_px = screen.height_px = 96;
+  screen.presentation.markers.enabled = true;
+  screen.presentation.markers.cell_px = 3;
+  auto display = std::make_unique<MockDisplay>(screen);
+  auto camera = std::make_unique<BlindCamera>(MakeScreenCamera(*display));
+  auto warp = MakePlacementWarp({96, 96}, *display, cv::Matx33d::eye());
+  RetryPolicy policy;
+  policy.grabs_per_show = 2;
+  policy.shows = 1;
+  bench.path =
+      MakeDisplayCameraPath(std::move(display), std::move(camera), std::move(warp), policy, false);
+  OpenLoopOptions options;
+  options.output_dir = (dir / "dataset").string();
+  options.progress = false;
+  const OpenLoopResult result = RunOpenLoop(bench, job, options);
+  EXPECT_EQ(result.written, 0u);
+  EXPECT_EQ(result.dropped, 10u);  // not 30: the run stopped at the tenth drop in a row
+  EXPECT_EQ(result.drops.at("no_marker"), 10u);
+  EXPECT_NE(result.stopped_because.find("10 frames in a row dropped"), std::string::npos)
+      << result.stopped_because;
+  EXPECT_NE(result.stopped_because.find("celestim calibrate check"), std::string::npos)
+      << result.stopped_because;
+  const nlohmann::json timing = ParseJsonFile(options.output_dir + "/timing.json");
+  EXPECT_EQ(timing["drops"]["no_marker"], 10);
+  EXPECT_EQ(timing["unreadable"], 20);  // two grabs per dropped frame, none readable
+  EXPECT_TRUE(timing.contains("stopped_because"));
+}
+
+}  // namespace
+}  // namespace celestim
