@@ -80,7 +80,9 @@ void PoissonRow(float* row, int cols, SampleStream& stream, double counts_per_va
 
 double PoissonCountsAtFullScale(const WorkingImage& image, const GenericNoiseOptions& options) {
   if (options.counts_at_full_scale > 0) return options.counts_at_full_scale;
-  return image.IsInteger() ? image.full_scale : 1e12;
+  // MATLAB's imnoise scales a floating-point image to counts before drawing: 1e12 for double,
+  // 1e6 for single. celestim's float images are single precision (CV_32F).
+  return image.IsInteger() ? image.full_scale : 1e6;
 }
 
 // ---- Gamma ------------------------------------------------------------------------------

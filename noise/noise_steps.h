@@ -90,8 +90,8 @@ struct GenericNoiseOptions {
   double density = 0.05;       // salt_pepper: d, fraction of pixels affected
   double salt_fraction = 0.5;  // salt_pepper: share of the affected pixels set to 1 (MATLAB 0.5)
   // poisson: counts standing for intensity 1; 0 is MATLAB's rule: the DN themselves for integer
-  // images (2^bits − 1), 1e12 for float images (nearly noiseless: scale to counts yourself, or
-  // use the sensor model, noise/sensor_model.h).
+  // images (2^bits − 1), 1e6 for float images (MATLAB's single-precision rule; scale to counts
+  // yourself, or use the sensor model, noise/sensor_model.h).
   double counts_at_full_scale = 0;
   // gaussian with m = v = 0, speckle with v = 0, salt_pepper with d = 0. Poisson always runs.
   bool IsIdentity() const;

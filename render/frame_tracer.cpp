@@ -570,9 +570,13 @@ void FrameTracer::DepositPointSource(std::size_t b, cv::Mat& radiance) {
                  [&] { intensity.table = std::make_unique<SphereIntensityTable>(*body.model); });
   const double phase_rad = std::acos(std::clamp(p.sun_dir.dot(to_camera), -1.0, 1.0));
   const double radius_m = meshes[body.mesh_index].equivalent_radius_m;
-  // Irradiance at the aperture: E · R² · I(g) / d², with I the intensity of a unit sphere.
-  const double irradiance_at_camera =
-      p.irradiance_W_m2 * radius_m * radius_m * (*intensity.table)(phase_rad) / (range_m * range_m);
+  // Irradiance at the aperture: E · R² · I(g) / d², with I the intensity of a unit sphere,
+  // times the albedo map's surface mean (1 without a map), so that the flux does not jump where
+  // the body crosses min_resolved_diameter_px. (A map that is far from uniform over the lit,
+  // visible side gives the mean of the whole surface, not of that side.)
+  const double irradiance_at_camera = p.irradiance_W_m2 * radius_m * radius_m *
+                                      (*intensity.table)(phase_rad)*body.mean_texture_factor /
+                                      (range_m * range_m);
   const double x = pixel->x() - 0.5, y = pixel->y() - 0.5;  // pixel-centre coordinates
   const int col0 = static_cast<int>(std::floor(x)), row0 = static_cast<int>(std::floor(y));
   const double fx = x - col0, fy = y - row0;

@@ -130,9 +130,15 @@ TEST(GenericNoise, PoissonUsesCountsAsMatlabDoes) {
     EXPECT_NEAR(mean[0], dn, 5 * std::sqrt(dn / n)) << type;
     EXPECT_NEAR(stddev[0] * stddev[0], dn, 5 * std::sqrt((dn + 2 * dn * dn) / n)) << type;
   }
-  // Float images: scaled by 1e12, so nearly noiseless.
-  const cv::Mat quiet = ApplyGenericNoise(Constant(CV_32FC1, 0.5, 64), options, 7);
-  EXPECT_LT(cv::norm(quiet, Constant(CV_32FC1, 0.5, 64), cv::NORM_INF), 1e-5);
+  // Float (single-precision) images: scaled by 1e6 as MATLAB's imnoise does for single, so
+  // variance I / 1e6.
+  {
+    const auto [mean, variance] =
+        Stats(ApplyGenericNoise(Constant(CV_32FC1, 0.5, 512), options, 7));
+    const double n = 512.0 * 512;
+    EXPECT_NEAR(mean, 0.5, 5 * std::sqrt(0.5 / 1e6 / n));
+    EXPECT_NEAR(variance, 0.5 / 1e6, 5 * std::sqrt(2.0 / n) * 0.5 / 1e6);
+  }
   // Or scaled to counts given by the user: variance I / counts.
   options.counts_at_full_scale = 1000;
   const auto [mean, variance] = Stats(ApplyGenericNoise(Constant(CV_32FC1, 0.5, 512), options, 8));

@@ -6,10 +6,13 @@
 // against a closed form or an independent computation.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <numbers>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
@@ -466,6 +469,34 @@ TEST(PointSource, SubPixelFluxMatchesTheResolvedBodyScaledByRange) {
     EXPECT_NEAR(m.m10 / m.m00 + 0.5, centre->x(), 0.02);
     EXPECT_NEAR(m.m01 / m.m00 + 0.5, centre->y(), 0.02);
   }
+}
+
+TEST(PointSource, AnAlbedoMapScalesThePointSourceAsItScalesTheResolvedBody) {
+  // A uniform map of 128/255: the resolved body and the point source both carry its factor, so
+  // the flux is continuous where the body crosses min_resolved_diameter_px.
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("celestim_point_map_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string map_file = (dir / "albedo.png").string();
+  cv::imwrite(map_file, cv::Mat(32, 64, CV_8UC1, cv::Scalar(128)));
+  BodyDesc body;
+  body.material = Lambert(0.2);
+  body.albedo_map = TextureDesc{};
+  body.albedo_map->file = map_file;
+  Renderer renderer;
+  renderer.AddBody(Sphere(100), body);
+  SphereView near = MakeSphereView(35 * kDeg, 64, 15.0, 1e4);
+  near.scene.render.samples_per_pixel = 64;
+  const RenderedFrame resolved = renderer.Render(near.scene, near.sample);
+  ASSERT_EQ(resolved.stats.point_bodies, 0u);
+  SphereView far = near;
+  far.sample.camera.position_m = {12.3, -45.6, -1e7};
+  const RenderedFrame point = renderer.Render(far.scene, far.sample);
+  ASSERT_EQ(point.stats.point_bodies, 1u);
+  const double resolved_flux = ApertureIrradiance(resolved.radiance, near.scene.camera) * 1e8;
+  const double point_flux = ApertureIrradiance(point.radiance, far.scene.camera) * 1e14;
+  EXPECT_NEAR(point_flux / resolved_flux, 1.0, 0.01);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(PointSource, BodyAt1e9KmHasTheInverseSquareBrightness) {
