@@ -207,9 +207,15 @@ void AravisCamera::OpenDevice() {
   if (IsIpv4(device_) && IsLoopback(device_)) {
     // Open by address without discovery: arv_camera_new would fall back to a broadcast
     // discovery on every interface when the camera does not answer at once.
-    if (ProbeGvcp(device_, /*timeout_s=*/0.5) != GvcpProbeResult::kAlive) {
+    // Three probes of 0.5 s: one UDP datagram (or its answer) may be lost or late on a loaded
+    // host or a busy link, and a camera that misses one probe is still there.
+    bool answered = false;
+    for (int attempt = 0; attempt < 3 && !answered; ++attempt) {
+      answered = ProbeGvcp(device_, /*timeout_s=*/0.5) == GvcpProbeResult::kAlive;
+    }
+    if (!answered) {
       throw InputError("camera 'aravis:" + device_ +
-                       "': no GigE Vision camera answers at that address");
+                       "': no GigE Vision camera answers at that address (3 probes of 0.5 s)");
     }
     GInetAddress* interface_address = g_inet_address_new_from_string("127.0.0.1");
     GInetAddress* device_address = g_inet_address_new_from_string(device_.c_str());

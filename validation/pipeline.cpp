@@ -168,6 +168,16 @@ ValidationReport RunValidation(const cv::Mat& real,
   options.Check();
   if (real.empty()) throw InputError("validation: the real image is empty");
   const cv::Mat real_unit = ToUnitRange(real);
+  double lowest = 0, highest = 0;
+  cv::minMaxLoc(real_unit, &lowest, &highest);
+  if (!(highest > lowest)) {
+    // Normalised cross-correlation divides by the image's spread: with none, every template
+    // would "match" at (0, 0) with a score of 0, which is no result at all.
+    char value[32];
+    std::snprintf(value, sizeof(value), "%g", lowest);
+    throw InputError(std::string("validation: the real image is uniform (every pixel ") + value +
+                     " of full scale): NCC is undefined, there is nothing to match");
+  }
   ValidationReport report;
   report.templates.resize(templates.size());
   {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <opencv2/imgproc.hpp>
 
 #include "core/errors.h"
 #include "core/procedural_body.h"
@@ -158,7 +159,8 @@ TEST(Validation, NoiseLevelRecoversEveryVarianceOfTheGrid) {
 
 TEST(Validation, BlankTemplatesAreReportedNotFatal) {
   ValidationOptions options;
-  const cv::Mat real = cv::Mat::zeros(32, 32, CV_32F) + 0.5f;
+  cv::Mat real(32, 32, CV_32F);
+  cv::randu(real, 0.4f, 0.6f);  // some structure: a uniform real image is refused (below)
   std::vector<TemplateSource> templates = {
       {"blank", [] { return cv::Mat(cv::Mat::zeros(32, 32, CV_32F)); }}};
   const ValidationReport report = RunValidation(real, templates, options);
@@ -167,6 +169,25 @@ TEST(Validation, BlankTemplatesAreReportedNotFatal) {
   EXPECT_TRUE(report.best.empty());
   options.top_m = 0;
   EXPECT_THROW(RunValidation(real, templates, options), InputError);
+}
+
+TEST(Validation, AUniformRealImageIsRefusedAsUndefined) {
+  const ValidationOptions options;
+  std::vector<TemplateSource> templates = {{"disk", [] {
+                                              cv::Mat t = cv::Mat::zeros(32, 32, CV_32F);
+                                              cv::circle(t, {16, 16}, 8, cv::Scalar(0.8), -1);
+                                              return t;
+                                            }}};
+  for (const float level : {0.0f, 0.5f}) {
+    const cv::Mat uniform = cv::Mat::zeros(32, 32, CV_32F) + level;
+    try {
+      RunValidation(uniform, templates, options);
+      FAIL() << "a uniform real image of " << level << " was matched";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("uniform"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("NCC is undefined"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
