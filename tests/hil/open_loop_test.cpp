@@ -173,9 +173,10 @@ TEST(OpenLoop, MockDisplayThroughScreenCameraIsVerifiedFrameByFrame) {
 
 // A camera that always delivers the previous frame first (a free-running camera's stale
 // buffer), to exercise the mismatch → grab again policy.
-class LaggingCamera final : public Camera {
+// A camera that forwards to another; tests override Grab to falsify what it sees.
+class ForwardingCamera : public Camera {
  public:
-  explicit LaggingCamera(std::unique_ptr<Camera> inner) : inner_(std::move(inner)) {}
+  explicit ForwardingCamera(std::unique_ptr<Camera> inner) : inner_(std::move(inner)) {}
   CameraInfo info() const override { return inner_->info(); }
   AppliedCameraSettings Configure(const CameraSettings& s) override { return inner_->Configure(s); }
   AppliedCameraSettings applied() const override { return inner_->applied(); }
@@ -184,9 +185,19 @@ class LaggingCamera final : public Camera {
   void Stop() override { inner_->Stop(); }
   bool streaming() const override { return inner_->streaming(); }
   void SoftwareTrigger() override {}
+  Frame Grab(double timeout_s) override { return inner_->Grab(timeout_s); }
+  StreamStatistics statistics() const override { return {}; }
+
+ private:
+  std::unique_ptr<Camera> inner_;
+};
+
+class LaggingCamera final : public ForwardingCamera {
+ public:
+  using ForwardingCamera::ForwardingCamera;
   // After the screen changes, the first grab is the frame before the change.
   Frame Grab(double timeout_s) override {
-    Frame now = inner_->Grab(timeout_s);
+    Frame now = ForwardingCamera::Grab(timeout_s);
     if (!last_.image.empty() && !served_stale_ &&
         cv::norm(now.image, last_.image, cv::NORM_INF) != 0) {
       served_stale_ = true;
@@ -196,10 +207,8 @@ class LaggingCamera final : public Camera {
     last_ = now;
     return now;
   }
-  StreamStatistics statistics() const override { return {}; }
 
  private:
-  std::unique_ptr<Camera> inner_;
   Frame last_;
   bool served_stale_ = false;
 };
@@ -491,26 +500,14 @@ namespace celestim {
 namespace {
 
 // A camera that sees nothing (a bench that moved off the screen): every grab is black.
-class BlindCamera final : public Camera {
+class BlindCamera final : public ForwardingCamera {
  public:
-  explicit BlindCamera(std::unique_ptr<Camera> inner) : inner_(std::move(inner)) {}
-  CameraInfo info() const override { return inner_->info(); }
-  AppliedCameraSettings Configure(const CameraSettings& s) override { return inner_->Configure(s); }
-  AppliedCameraSettings applied() const override { return inner_->applied(); }
-  std::vector<CameraFeature> Features() const override { return {}; }
-  void Start() override { inner_->Start(); }
-  void Stop() override { inner_->Stop(); }
-  bool streaming() const override { return inner_->streaming(); }
-  void SoftwareTrigger() override {}
+  using ForwardingCamera::ForwardingCamera;
   Frame Grab(double timeout_s) override {
-    Frame frame = inner_->Grab(timeout_s);
+    Frame frame = ForwardingCamera::Grab(timeout_s);
     frame.image.setTo(0);
     return frame;
   }
-  StreamStatistics statistics() const override { return {}; }
-
- private:
-  std::unique_ptr<Camera> inner_;
 };
 
 TEST(OpenLoop, ABenchThatDropsEveryFrameStopsAfterTenAndSaysWhy) {
