@@ -40,8 +40,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kExitOutOfTolerance = 3;
-
 struct DeviceArgs {
   std::string display = "mock";
   std::string camera = "mock";

@@ -28,6 +28,9 @@ namespace celestim {
 constexpr int kExitOk = 0;
 constexpr int kExitInternalError = 1;
 constexpr int kExitBadInput = 2;
+// A result outside its criterion: a calibration check out of tolerance, a fit that did not
+// converge.
+constexpr int kExitOutOfTolerance = 3;
 constexpr int kExitDeviceFault = 4;    // a camera failed or vanished (CameraError)
 constexpr int kExitBenchStopped = 5;   // hil run: frames dropped one after another, run stopped
 constexpr int kExitInterrupted = 130;  // stopped by SIGINT/SIGTERM, output left consistent

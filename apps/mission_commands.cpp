@@ -2,13 +2,17 @@
 // SPDX-License-Identifier: MIT
 // `celestim mission import|reproduce`: flown-mission images to celestim scenes, and their
 // reproduction against the real frame (docs/mission.md).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "apps/command_registry.h"
 #include "core/errors.h"
+#include "core/reflectance_catalog.h"
+#include "mission/fit.h"
 #include "mission/observation.h"
 #include "mission/reproduce.h"
 
@@ -24,6 +28,19 @@ struct MissionArgs {
   int top_l = 5;
   int bin_factor = 1;
   double margin_fraction = 0.1;
+  double psf_sigma_px = 0;   // Gaussian optics PSF of the templates; 0: none
+  bool flat_facets = false;  // shade the shape model's facets flat
+};
+
+struct FitArgs {
+  std::string image, shape, shape_unit, output_dir;
+  std::string model = "lunar_lambert";
+  double albedo = 0.1;
+  // One frame sees about one phase angle: the terms that vary only with it are fixed.
+  std::vector<std::string> fixed = {"beta", "gamma", "delta", "l2", "l3", "b"};
+  double psf_start_px = 1.0;
+  bool no_psf = false, shift = false;
+  int bin_factor = 1, supersampling = 3;
 };
 
 double ShapeScale(const std::string& unit) {
@@ -75,6 +92,13 @@ int RunReproduce(const MissionArgs& args, const CommonOptions& common) {
   options.validation.top_l = args.top_l;
   options.bin_factor = args.bin_factor;
   options.margin_fraction = args.margin_fraction;
+  options.import.smooth_normals = !args.flat_facets;
+  if (args.psf_sigma_px > 0) {
+    PsfDesc psf;
+    psf.kind = PsfDesc::Kind::kGaussian;
+    psf.gaussians.emplace_back(1.0, args.psf_sigma_px);
+    options.optics.psf.emplace_back(0.0, psf);
+  }
   options.num_threads = common.threads;
   options.progress = !common.no_progress && !common.quiet;
   const ReproduceResult result = Reproduce(args.image, options, args.output_dir);
@@ -88,9 +112,67 @@ int RunReproduce(const MissionArgs& args, const CommonOptions& common) {
         result.render_seconds,
         result.validate_seconds);
     std::printf("%s%s", PaperRow::MarkdownHeader().c_str(), result.best.Markdown().c_str());
+    const RealismComparison& r = result.realism;
+    std::printf(
+        "realism: SSIM %.3f (MATLAB convention %.3f); power-spectrum slope real %.2f, synthetic "
+        "%.2f (%.0f %% apart); gradient distance %.3f; shadow fraction real %.3f, synthetic %.3f; "
+        "brightness distance %.4f\n",
+        r.ssim,
+        r.ssim_matlab,
+        r.psd_slope_real,
+        r.psd_slope_synthetic,
+        100.0 * r.psd_slope_relative_error,
+        r.gradient_distance,
+        r.shadow_fraction_real,
+        r.shadow_fraction_synthetic,
+        r.brightness_distance);
     std::printf("report in %s (row.md, mosaic.png, report/best.md)\n", args.output_dir.c_str());
   }
   return kExitOk;
+}
+
+int RunFit(const FitArgs& args, const CommonOptions& common) {
+  const MissionImage image = ReadMissionImage(args.image);
+  ImportOptions import;
+  import.shape_file = args.shape;
+  import.shape_scale_to_m = ShapeScale(args.shape_unit);
+  const ImportedScene scene = ImportScene(image, import);
+  FitOptions options;
+  options.model = {args.model, {{"albedo", args.albedo}}};
+  const auto& known = KnownReflectanceModels();
+  const auto spec = known.find(args.model);
+  if (spec == known.end())
+    throw InputError("--model: unknown reflectance model '" + args.model + "'");
+  // Keep only the fixed names this model has (the default list covers several models).
+  for (const std::string& name : args.fixed) {
+    const bool has = std::any_of(
+        spec->second.begin(), spec->second.end(), [&](const auto& p) { return p.name == name; });
+    if (has) options.fixed_parameters.push_back(name);
+  }
+  options.scale_start = 0;
+  options.fit_psf = !args.no_psf;
+  options.psf_sigma_start_px = args.no_psf ? 0.0 : args.psf_start_px;
+  options.fit_shift = args.shift;
+  options.bin_factor = args.bin_factor;
+  options.supersampling = args.supersampling;
+  options.num_threads = common.threads;
+  const cv::Mat real = CameraViewImage(image, UnitImage(image));
+  const FitResult fit = FitPhotometry(scene.job, real, options);
+  WriteFit(fit, scene.job, real, args.output_dir);
+  if (!common.quiet) {
+    std::printf("%s: %s, %d evaluations; residual RMS %.5f → %.5f ([0, 1] scale)\n",
+                args.image.c_str(),
+                fit.status.c_str(),
+                fit.evaluations,
+                fit.rms_start,
+                fit.rms);
+    std::printf("| parameter | start | fitted | 1σ |\n|---|---|---|---|\n");
+    for (const FittedParameter& p : fit.parameters) {
+      std::printf("| %s | %.6g | %.6g | %.2g |\n", p.name.c_str(), p.start, p.value, p.uncertainty);
+    }
+    std::printf("fit.json, body.json, scene.json and fit.png in %s\n", args.output_dir.c_str());
+  }
+  return fit.converged ? kExitOk : kExitOutOfTolerance;
 }
 
 void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable& table) {
@@ -127,8 +209,45 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
                    "Fraction of each side cut from the templates before NCC; the largest "
                    "offset the match can find (default 0.1)")
       ->check(CLI::Range(0.0, 0.4));
+  reproduce
+      ->add_option("--psf-sigma",
+                   reproduce_args->psf_sigma_px,
+                   "Gaussian PSF of the optics applied to every template, σ in frame pixels "
+                   "(default: none)")
+      ->check(CLI::Range(0.0, 50.0));
+  reproduce->add_flag("--flat-facets",
+                      reproduce_args->flat_facets,
+                      "Shade the shape model's facets flat (default: interpolated normals)");
   reproduce->add_option("-o,--output", reproduce_args->output_dir, "Output folder")->required();
   table.Add(reproduce, [reproduce_args, &common] { return RunReproduce(*reproduce_args, common); });
+
+  auto fit_args = std::make_shared<FitArgs>();
+  CLI::App* fit = mission->add_subcommand(
+      "fit",
+      "Fit reflectance parameters, PSF width, brightness scale and offset to a mission image");
+  fit->add_option("IMAGE", fit_args->image, "Mission image")->required();
+  fit->add_option("--shape", fit_args->shape, "Shape model")->required();
+  fit->add_option(
+      "--shape-unit", fit_args->shape_unit, "km or m (default: from the label's radii)");
+  fit->add_option("--model", fit_args->model, "Reflectance model (default lunar_lambert)");
+  fit->add_option(
+         "--albedo", fit_args->albedo, "The model's albedo (kept: only scale × albedo is seen)")
+      ->check(CLI::Range(1e-4, 1.0));
+  fit->add_option("--fix",
+                  fit_args->fixed,
+                  "Model parameters held at their start (default: the phase terms beta, gamma, "
+                  "delta, l2, l3, b)")
+      ->delimiter(',');
+  fit->add_option("--psf-start", fit_args->psf_start_px, "PSF σ start, frame px (default 1)")
+      ->check(CLI::Range(0.0, 20.0));
+  fit->add_flag("--no-psf", fit_args->no_psf, "Fit without a PSF");
+  fit->add_flag("--shift", fit_args->shift, "Also fit a sub-pixel image shift (pose refinement)");
+  fit->add_option("--bin", fit_args->bin_factor, "Compare at 1/N resolution");
+  fit->add_option(
+         "--supersampling", fit_args->supersampling, "Angle maps at k × the resolution (default 3)")
+      ->check(CLI::Range(1, 8));
+  fit->add_option("-o,--output", fit_args->output_dir, "Output folder")->required();
+  table.Add(fit, [fit_args, &common] { return RunFit(*fit_args, common); });
 }
 
 CELESTIM_REGISTER_COMMANDS(AddMissionCommands);

@@ -34,3 +34,7 @@ target_link_libraries(celestim_hil_bench PRIVATE celestim::hil celestim::calibra
 add_executable(celestim_mission_bench mission_bench.cpp)
 target_link_libraries(celestim_mission_bench PRIVATE celestim::mission celestim_flags)
 target_compile_definitions(celestim_mission_bench PRIVATE CELESTIM_SHARED_DIR="${CELESTIM_SHARED_DIR}")
+
+add_executable(celestim_realism_bench realism_bench.cpp)
+target_link_libraries(celestim_realism_bench PRIVATE celestim::mission celestim_flags)
+target_compile_definitions(celestim_realism_bench PRIVATE CELESTIM_SHARED_DIR="${CELESTIM_SHARED_DIR}")

@@ -2,7 +2,8 @@
 // SPDX-License-Identifier: MIT
 //
 // Render time and ray throughput for the embedded demo scene at 1024×1024 (1 spp, shadows),
-// on every core and on one. Run: build/bench/celestim_bench
+// on every core and on one; the optics' PSF on a 1024² frame (Gaussian σ, Airy with the first
+// dark ring at 1.22, 3.66 and 12.2 px). Run: build/bench/celestim_bench
 
 #include <benchmark/benchmark.h>
 
@@ -14,6 +15,7 @@
 #include "core/config_io.h"
 #include "core/default_scene.h"
 #include "core/render_job.h"
+#include "render/psf.h"
 #include "render/renderer.h"
 
 namespace celestim {
@@ -122,6 +124,64 @@ void BM_GenerateDemoAsteroid(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_GenerateDemoAsteroid)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace celestim
+
+namespace celestim {
+namespace {
+
+// A 1024² radiance frame through the optics' PSF. Gaussian: σ in px / 10 (range 0); Airy: λ f / D
+// in px / 10 (range 1 = 1).
+OpticsDesc BenchOptics(bool airy, double size_px) {
+  PsfDesc psf;
+  if (airy) {
+    psf.kind = PsfDesc::Kind::kAiry;
+    psf.wavelength_nm = 550;
+    psf.aperture_diameter_m = 550e-9 * 1000.0 / size_px;  // f = 1000 px
+  } else {
+    psf.kind = PsfDesc::Kind::kGaussian;
+    psf.gaussians.emplace_back(1.0, size_px);
+  }
+  OpticsDesc optics;
+  optics.psf.emplace_back(0.0, psf);
+  return optics;
+}
+
+void BM_Psf(benchmark::State& state) {
+  const bool airy = state.range(1) != 0;
+  const OpticsDesc optics = BenchOptics(airy, state.range(0) / 10.0);
+  const CameraModel camera(1024, 1024, 1000.0, 1000.0, 512.0, 512.0);
+  cv::Mat radiance(1024, 1024, CV_32F);
+  cv::randu(radiance, 0.0f, 1.0f);
+  const PsfOperator op(optics, camera);
+  for (auto _ : state) {
+    cv::Mat out = op.Apply(radiance);
+    benchmark::DoNotOptimize(out.data);
+  }
+}
+BENCHMARK(BM_Psf)
+    ->ArgNames({"size_px_x10", "airy"})
+    ->Args({5, 0})
+    ->Args({10, 0})
+    ->Args({20, 0})
+    ->Args({50, 0})
+    ->Args({10, 1})
+    ->Args({30, 1})
+    ->Args({100, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Building the Airy kernel alone (done once per frame by Renderer::Render).
+void BM_AiryKernel(benchmark::State& state) {
+  const OpticsDesc optics = BenchOptics(true, state.range(0) / 10.0);
+  const CameraModel camera(1024, 1024, 1000.0, 1000.0, 512.0, 512.0);
+  for (auto _ : state) {
+    cv::Mat kernel = PsfKernel(optics.psf[0].psf, camera);
+    benchmark::DoNotOptimize(kernel.data);
+  }
+}
+BENCHMARK(BM_AiryKernel)->Arg(10)->Arg(30)->Arg(100)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace celestim

@@ -12,6 +12,7 @@ celestim_add_library(
        mesh_io.cpp
        model_config.cpp
        model_generator.cpp
+       optics.cpp
        model_io.cpp
        procedural_body.cpp
        progress.cpp

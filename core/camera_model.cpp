@@ -3,9 +3,40 @@
 #include "core/camera_model.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace celestim {
+namespace {
+
+double RadialDistortion(const BrownConrady& d, double r) {
+  const double r2 = r * r;
+  return r * (1 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3)));
+}
+
+// dr_d/dr = 1 + 3 k1 r² + 5 k2 r⁴ + 7 k3 r⁶: its first zero, found by a scan fine enough for any
+// lens (steps of 10⁻³ in r) and refined by bisection.
+double FoldRadiusOf(const BrownConrady& d) {
+  const auto slope = [&](double r) {
+    const double r2 = r * r;
+    return 1 + r2 * (3 * d.k1 + r2 * (5 * d.k2 + r2 * 7 * d.k3));
+  };
+  if (d.k1 == 0 && d.k2 == 0 && d.k3 == 0) return std::numeric_limits<double>::infinity();
+  constexpr double kStep = 1e-3, kLargest = 10.0;
+  for (double r = kStep; r <= kLargest; r += kStep) {
+    if (slope(r) > 0) continue;
+    double lo = r - kStep, hi = r;
+    for (int i = 0; i < 60; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (slope(mid) > 0 ? lo : hi) = mid;
+    }
+    return lo;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
 
 CameraModel::CameraModel(int width_px,
                          int height_px,
@@ -20,7 +51,23 @@ CameraModel::CameraModel(int width_px,
       fy_(fy_px),
       cx_(cx_px),
       cy_(cy_px),
-      distortion_(distortion) {}
+      distortion_(distortion),
+      fold_radius_(FoldRadiusOf(distortion)) {}
+
+double CameraModel::MaxDistortedRadius() const {
+  if (!std::isfinite(fold_radius_)) return std::numeric_limits<double>::infinity();
+  return RadialDistortion(distortion_, fold_radius_);
+}
+
+double CameraModel::CornerDistortedRadius() const {
+  double largest = 0;
+  for (const double u : {0.0, static_cast<double>(width_)}) {
+    for (const double v : {0.0, static_cast<double>(height_)}) {
+      largest = std::max(largest, std::hypot((u - cx_) / fx_, (v - cy_) / fy_));
+    }
+  }
+  return largest;
+}
 
 CameraModel CameraModel::FromFieldOfView(int width_px,
                                          int height_px,
@@ -70,11 +117,19 @@ Eigen::Vector2d CameraModel::Undistort(const Eigen::Vector2d& target) const {
     p -= step;
     if (step.squaredNorm() < 1e-30) break;
   }
+  // Beyond the lens's largest radius Newton wanders or settles on the far side of the fold; that
+  // point is not the ray through the pixel, and no such ray exists.
+  const double residual = (Distort(p) - target).norm();
+  if (!(residual <= 1e-9 * std::max(1.0, target.norm())) || !(p.norm() < fold_radius_)) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return {nan, nan};
+  }
   return p;
 }
 
 std::optional<Eigen::Vector2d> CameraModel::Project(const Eigen::Vector3d& x_in_camera) const {
   if (!(x_in_camera.z() > 0)) return std::nullopt;
+  if (!(x_in_camera.head<2>().norm() < fold_radius_ * x_in_camera.z())) return std::nullopt;
   const Eigen::Vector2d distorted = Distort(x_in_camera.head<2>() / x_in_camera.z());
   return Eigen::Vector2d(fx_ * distorted.x() + cx_, fy_ * distorted.y() + cy_);
 }

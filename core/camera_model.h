@@ -16,6 +16,7 @@
 //   u = fx x_d + cx,  v = fy y_d + cy
 
 #include <Eigen/Core>
+#include <limits>
 #include <optional>
 
 namespace celestim {
@@ -58,20 +59,34 @@ class CameraModel {
   double cy() const { return cy_; }
   const BrownConrady& distortion() const { return distortion_; }
 
-  // Pixel of a camera-frame point; nullopt behind the camera (Z <= 0). May fall outside the image.
+  // Pixel of a camera-frame point; nullopt behind the camera (Z <= 0) or at or beyond the
+  // distortion's fold (FoldRadius: there the polynomial turns back, and a point far outside the
+  // field would land inside the image). May fall outside the image.
   std::optional<Eigen::Vector2d> Project(const Eigen::Vector3d& x_in_camera) const;
   // Unit ray direction (camera frame, Z > 0) through an image point; inverts the distortion by
-  // Newton iteration (exact to ~1e-12 px inside the image for realistic lenses).
+  // Newton iteration (exact to ~1e-12 px inside the image for realistic lenses). NaN components
+  // when no undistorted point inside the fold maps to `pixel` (beyond the lens's image circle).
   Eigen::Vector3d Unproject(const Eigen::Vector2d& pixel) const;
+
+  // Radial distortion r_d = r (1 + k1 r² + k2 r⁴ + k3 r⁶) of the normalised radius r: the
+  // smallest r > 0 where dr_d/dr = 0 (infinity when it never turns back within r = 10, 84°).
+  double FoldRadius() const { return fold_radius_; }
+  // The largest distorted radius the lens reaches (r_d at the fold; infinity without a fold), and
+  // the largest normalised distorted radius of the image's corners: a camera whose corners lie
+  // beyond the lens's reach has pixels that no ray reaches (Scene files refuse it).
+  double MaxDistortedRadius() const;
+  double CornerDistortedRadius() const;
 
   // Normalised image coordinates before/after distortion.
   Eigen::Vector2d Distort(const Eigen::Vector2d& undistorted) const;
+  // NaN when the iteration does not converge to a point inside the fold.
   Eigen::Vector2d Undistort(const Eigen::Vector2d& distorted) const;
 
  private:
   int width_ = 0, height_ = 0;
   double fx_ = 1, fy_ = 1, cx_ = 0, cy_ = 0;
   BrownConrady distortion_;
+  double fold_radius_ = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace celestim

@@ -70,7 +70,17 @@ CameraModel ReadCamera(const JsonReader& camera) {
     d->CheckAllKeysRead();
   }
   camera.CheckAllKeysRead();
-  return CameraModel(width, height, f_px, f_px, cx, cy, distortion);
+  CameraModel model(width, height, f_px, f_px, cx, cy, distortion);
+  if (model.CornerDistortedRadius() >= model.MaxDistortedRadius()) {
+    camera.FailMember(
+        "distortion",
+        "the radial distortion folds back at r = " + JsonValueText(model.FoldRadius()) +
+            " (largest distorted radius " + JsonValueText(model.MaxDistortedRadius()) +
+            ") inside the image, whose corners are at distorted radius " +
+            JsonValueText(model.CornerDistortedRadius()) +
+            ": some pixels see no ray (check k1, k2, k3 and the focal length)");
+  }
+  return model;
 }
 
 double PositiveMember(const JsonReader& reader, const std::string& key, double fallback) {
@@ -204,6 +214,115 @@ std::string ResolveExistingFile(const JsonReader& field,
   return path.string();
 }
 
+PsfDesc ReadPsf(const JsonReader& psf,
+                const std::optional<SensorDesc>& sensor,
+                const std::string& scene_file) {
+  PsfDesc out;
+  const std::string type = psf.String("type");
+  if (type == "gaussian") {
+    out.kind = PsfDesc::Kind::kGaussian;
+    out.gaussians.emplace_back(1.0, NumberInRange(psf, "sigma_px", 0.0, 0.0, 100.0));
+  } else if (type == "gaussian_sum") {
+    out.kind = PsfDesc::Kind::kGaussianSum;
+    const JsonReader components = psf.Child("components");
+    if (components.ArraySize() == 0) components.Fail("no components");
+    double total = 0;
+    for (std::size_t i = 0; i < components.ArraySize(); ++i) {
+      const JsonReader c = components.Element(i);
+      const double weight = PositiveMember(c, "weight", 1.0);
+      out.gaussians.emplace_back(weight, NumberInRange(c, "sigma_px", 0.0, 0.0, 100.0));
+      total += weight;
+      c.CheckAllKeysRead();
+    }
+    // Relative weights: "core 9, halo 1" means 90 % and 10 %.
+    for (GaussianComponent& c : out.gaussians) c.weight /= total;
+  } else if (type == "airy") {
+    out.kind = PsfDesc::Kind::kAiry;
+    // Aperture and band default to the sensor's, so a radiometric scene states them once.
+    const auto from_sensor = [&](const std::string& key, double SensorDesc::*field) {
+      if (psf.Has(key)) return PositiveMember(psf, key, 1.0);
+      if (!sensor) psf.FailMember(key, "missing, and the scene has no \"sensor\" to take it from");
+      return (*sensor).*field;
+    };
+    out.aperture_diameter_m = from_sensor("aperture_diameter_m", &SensorDesc::aperture_diameter_m);
+    out.wavelength_nm = from_sensor("wavelength_nm", &SensorDesc::wavelength_nm);
+    out.central_obscuration = NumberInRange(psf, "central_obscuration", 0.0, 0.0, 0.95);
+  } else if (type == "image") {
+    out.kind = PsfDesc::Kind::kImage;
+    out.file = ResolveExistingFile(psf.Child("file"), scene_file, "PSF image");
+    out.oversampling = psf.IntOr("oversampling", 1);
+    if (out.oversampling < 1 || out.oversampling > 64)
+      psf.FailMember("oversampling", "must be in 1..64");
+    try {
+      out.kernel = LoadPsfImage(out.file, out.oversampling);
+    } catch (const InputError& e) {
+      psf.FailMember("file", e.what());
+    }
+  } else {
+    psf.FailMember("type", "expected \"gaussian\", \"gaussian_sum\", \"airy\" or \"image\"");
+  }
+  psf.CheckAllKeysRead();
+  return out;
+}
+
+OpticsDesc ReadOptics(const JsonReader& optics,
+                      const std::optional<SensorDesc>& sensor,
+                      const std::string& scene_file) {
+  OpticsDesc out;
+  if (optics.Has("psf") == optics.Has("psf_field"))
+    optics.Fail("give exactly one of psf or psf_field");
+  if (auto psf = optics.OptionalChild("psf")) {
+    out.psf.emplace_back(0.0, ReadPsf(*psf, sensor, scene_file));
+  } else {
+    const JsonReader field = optics.Child("psf_field");
+    if (field.ArraySize() == 0) field.Fail("no PSFs");
+    for (std::size_t i = 0; i < field.ArraySize(); ++i) {
+      const JsonReader entry = field.Element(i);
+      const double radius = NumberInRange(entry, "field_radius", 0.0, 0.0, 1.0);
+      if (i > 0 && !(radius > out.psf.back().field_radius)) {
+        entry.FailMember("field_radius", "must increase from one PSF to the next");
+      }
+      out.psf.emplace_back(radius, ReadPsf(entry.Child("psf"), sensor, scene_file));
+      entry.CheckAllKeysRead();
+    }
+  }
+  optics.CheckAllKeysRead();
+  return out;
+}
+
+nlohmann::json PsfToJson(const PsfDesc& psf) {
+  switch (psf.kind) {
+    case PsfDesc::Kind::kGaussian:
+      return {{"type", "gaussian"}, {"sigma_px", psf.gaussians.at(0).sigma_px}};
+    case PsfDesc::Kind::kGaussianSum: {
+      nlohmann::json components = nlohmann::json::array();
+      for (const GaussianComponent& c : psf.gaussians) {
+        components.push_back({{"weight", c.weight}, {"sigma_px", c.sigma_px}});
+      }
+      return {{"type", "gaussian_sum"}, {"components", components}};
+    }
+    case PsfDesc::Kind::kAiry:
+      return {{"type", "airy"},
+              {"aperture_diameter_m", psf.aperture_diameter_m},
+              {"wavelength_nm", psf.wavelength_nm},
+              {"central_obscuration", psf.central_obscuration}};
+    case PsfDesc::Kind::kImage:
+      return {{"type", "image"}, {"file", psf.file}, {"oversampling", psf.oversampling}};
+  }
+  return {};
+}
+
+nlohmann::json OpticsToJson(const OpticsDesc& optics) {
+  if (optics.psf.size() == 1 && optics.psf[0].field_radius == 0) {
+    return {{"psf", PsfToJson(optics.psf[0].psf)}};
+  }
+  nlohmann::json field = nlohmann::json::array();
+  for (const FieldPsf& f : optics.psf) {
+    field.push_back({{"field_radius", f.field_radius}, {"psf", PsfToJson(f.psf)}});
+  }
+  return {{"psf_field", field}};
+}
+
 ShapeDesc ReadShape(const JsonReader& shape, const std::string& body_file) {
   const int given =
       shape.Has("file") + shape.Has("procedural") + shape.Has("sphere") + shape.Has("model");
@@ -225,7 +344,9 @@ ShapeDesc ReadShape(const JsonReader& shape, const std::string& body_file) {
     result.kind = ShapeDesc::Kind::kFile;
     result.file = ResolveExistingFile(shape.Child("file"), body_file, "mesh file");
     result.scale_to_m = PositiveMember(shape, "scale_to_m", 1.0);
-    result.smooth_normals = shape.BoolOr("smooth_normals", false);
+    // A shape model is coarser than the camera at close range: flat facets would show as a
+    // mosaic of triangles, so loaded meshes are shaded with interpolated normals unless told.
+    result.smooth_normals = shape.BoolOr("smooth_normals", true);
   } else if (shape.Has("procedural")) {
     result.kind = ShapeDesc::Kind::kProcedural;
     result.procedural = ReadProcedural(shape.Child("procedural"));
@@ -358,6 +479,8 @@ SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
     image->CheckAllKeysRead();
   }
   if (auto sensor = root.OptionalChild("sensor")) scene.sensor = ReadSensor(*sensor);
+  if (auto optics = root.OptionalChild("optics"))
+    scene.optics = ReadOptics(*optics, scene.sensor, file);
   if (auto outputs = root.OptionalChild("outputs")) {
     scene.outputs.image_png = outputs->BoolOr("image_png", scene.outputs.image_png);
     scene.outputs.radiance_tiff = outputs->BoolOr("radiance_tiff", scene.outputs.radiance_tiff);
@@ -487,6 +610,7 @@ nlohmann::json SceneToJson(const SceneDesc& scene) {
                       {"wavelength_nm", sensor.wavelength_nm},
                       {"full_well_e", sensor.full_well_e}};
   }
+  if (scene.optics.HasPsf()) json["optics"] = OpticsToJson(scene.optics);
   return json;
 }
 
@@ -542,7 +666,7 @@ nlohmann::json BodyToJson(const BodyDesc& body) {
                          {"pass_index", body.pass_index},
                          {"shape", shape},
                          {"material", material}};
-  if (body.shape.smooth_normals) json["shape"]["smooth_normals"] = true;
+  json["shape"]["smooth_normals"] = body.shape.smooth_normals;
   if (body.label_map) {
     json["label_map"] = {
         {"file", body.label_map->file},

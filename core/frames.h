@@ -24,6 +24,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "core/errors.h"
+
 namespace celestim {
 
 // Rigid transform x_in_target = rotation · x_in_source + translation.
@@ -66,8 +68,16 @@ inline RigidTransform CameraFromBody(const Pose& camera, const Pose& body) {
 inline Eigen::Quaterniond LookAt(const Eigen::Vector3d& eye_m,
                                  const Eigen::Vector3d& target_m,
                                  const Eigen::Vector3d& up) {
-  const Eigen::Vector3d z = (target_m - eye_m).normalized();
-  const Eigen::Vector3d x = z.cross(up).normalized();
+  const Eigen::Vector3d view = target_m - eye_m;
+  if (!(view.norm() > 0)) throw InputError("LookAt: the eye and the target are the same point");
+  const Eigen::Vector3d z = view.normalized();
+  const Eigen::Vector3d side = z.cross(up);
+  // An up vector along the view leaves the roll undefined (and normalising a zero vector gives
+  // NaN): refuse it rather than return a NaN orientation.
+  if (!(side.norm() > 1e-9 * up.norm())) {
+    throw InputError("LookAt: the up vector is parallel to the viewing direction (or zero)");
+  }
+  const Eigen::Vector3d x = side.normalized();
   const Eigen::Vector3d y = z.cross(x);
   Eigen::Matrix3d inertial_from_camera;
   inertial_from_camera << x, y, z;

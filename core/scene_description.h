@@ -18,6 +18,7 @@
 #include "core/camera_model.h"
 #include "core/frames.h"
 #include "core/model_config.h"
+#include "core/optics.h"
 #include "core/procedural_body.h"
 
 namespace celestim {
@@ -36,7 +37,8 @@ struct ShapeDesc {
   // immutable, so that copies of a body description stay cheap.
   std::shared_ptr<const ModelConfig> model;
   // Shade with vertex normals interpolated across faces (area-weighted face normals at each
-  // vertex) instead of flat facet normals; cast shadows still follow the facets.
+  // vertex) instead of flat facet normals; cast shadows still follow the facets. Body files
+  // default to true for shape files (kFile), false for the other kinds.
   bool smooth_normals = false;
 };
 
@@ -142,6 +144,7 @@ struct SceneDesc {
   SunDesc sun;
   ImageDesc image;
   std::optional<SensorDesc> sensor;
+  OpticsDesc optics;  // the PSF spreading focal-plane radiance; none by default
   OutputsDesc outputs;
   RenderSettings render;
   std::string source_file;

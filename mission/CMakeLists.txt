@@ -10,6 +10,7 @@ celestim_add_library(
        pds_fits_image.cpp
        observation.cpp
        reproduce.cpp
+       fit.cpp
   PUBLIC_LINK_LIBS celestim::core celestim::render celestim::validation celestim::noise
                    Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
   PRIVATE_LINK_LIBS PkgConfig::CFITSIO GDAL::GDAL opencv_imgproc opencv_imgcodecs)

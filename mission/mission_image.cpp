@@ -374,8 +374,8 @@ std::vector<std::string> MissingGeometry(const MissionImage& image) {
                     " (planetary and target SPK kernels, or an ISIS SunPosition table)");
   if (!meta.camera)
     missing.push_back("camera model: focal length, pixel pitch, principal point, distortion (" +
-                      (meta.instrument.empty() ? std::string("instrument") : meta.instrument) +
-                      " instrument kernel IK)");
+                      (meta.instrument.empty() ? std::string() : meta.instrument + " ") +
+                      "instrument kernel IK)");
   if (meta.target.empty()) missing.push_back("target name (TARGET_NAME / OBJECT)");
   return missing;
 }

@@ -89,6 +89,18 @@ cv::Mat ToSixteenBit(const cv::Mat& unit) {
   return out;
 }
 
+nlohmann::json RealismToJson(const RealismComparison& r) {
+  return {{"ssim", r.ssim},
+          {"ssim_matlab", r.ssim_matlab},
+          {"psd_slope_real", r.psd_slope_real},
+          {"psd_slope_synthetic", r.psd_slope_synthetic},
+          {"psd_slope_relative_error", r.psd_slope_relative_error},
+          {"gradient_distance", r.gradient_distance},
+          {"shadow_fraction_real", r.shadow_fraction_real},
+          {"shadow_fraction_synthetic", r.shadow_fraction_synthetic},
+          {"brightness_distance", r.brightness_distance}};
+}
+
 // real | synthetic shifted onto the real frame | |difference|, 8-bit, with 4-px separators.
 cv::Mat FullFrameMosaic(const cv::Mat& real_unit,
                         const cv::Mat& synthetic_unit,
@@ -241,6 +253,7 @@ ReproduceResult Reproduce(const std::string& image_path,
   if (options.import.shape_file.empty())
     throw InputError(image_path + ": reproduce needs the target's shape model (--shape)");
   result.scene = ImportScene(image, options.import);
+  result.scene.job.scene.optics = options.optics;
   // Compared as the camera sees it (the stored frame may be mirrored: CameraViewImage).
   const cv::Mat real_unit = CameraViewImage(image, UnitImage(image));
   if (!output_dir.empty())
@@ -291,6 +304,8 @@ ReproduceResult Reproduce(const std::string& image_path,
   row.search_limit_x_px = mx * options.bin_factor;
   row.search_limit_y_px = my * options.bin_factor;
   row.offset_at_search_limit = MatchOnSearchEdge(score, compared.size());
+  const ComparedPair pair = CandidatePair(result.report, best, compared, sweep.sources, validation);
+  result.realism = CompareRealism(pair.real, pair.synthetic);
 
   if (!output_dir.empty()) {
     const fs::path dir(output_dir);
@@ -330,6 +345,7 @@ ReproduceResult Reproduce(const std::string& image_path,
         {"ncc_offset_px", {row.offset_x_px, row.offset_y_px}},
         {"ncc_search_limit_px", {row.search_limit_x_px, row.search_limit_y_px}},
         {"ncc_offset_at_search_limit", row.offset_at_search_limit},
+        {"realism", RealismToJson(result.realism)},
         {"margin_fraction", options.margin_fraction},
         {"bin_factor", row.bin_factor},
         {"templates", result.num_templates},

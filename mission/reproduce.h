@@ -29,6 +29,7 @@
 
 #include "mission/observation.h"
 #include "validation/pipeline.h"
+#include "validation/realism.h"
 #include "validation/template_sources.h"
 
 namespace celestim {
@@ -45,6 +46,9 @@ struct ReproduceOptions {
   // shape model can hold. Offsets are reported in frame pixels either way.
   int bin_factor = 1;
   ValidationOptions validation;
+  // The optics' PSF of every template (none by default: the noise grid's blur stands in for it,
+  // as in the paper); in the frame's pixels.
+  OpticsDesc optics;
   int num_threads = 0;
   bool progress = true;
 
@@ -73,6 +77,9 @@ struct ReproduceResult {
   ImportedScene scene;
   ValidationReport report;
   PaperRow best;
+  // Statistics of the best candidate's compared crops that do not depend on where each boulder
+  // is (validation/realism.h).
+  RealismComparison realism;
   std::size_t num_templates = 0;
   std::size_t num_renders = 0;
   double import_seconds = 0, render_seconds = 0, validate_seconds = 0;

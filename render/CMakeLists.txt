@@ -6,6 +6,7 @@ set(render_sources
     lunar_reference.cpp
     photometric_models.cpp
     photometry.cpp
+    psf.cpp
     radiometry.cpp
     renderer.cpp
     scene_builder.cpp

@@ -8,6 +8,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <chrono>
 #include <cmath>
 #include <mutex>
 #include <numbers>
@@ -16,6 +17,7 @@
 
 #include "core/errors.h"
 #include "core/image_io.h"
+#include "render/psf.h"
 #include "render/render_scene.h"
 
 namespace celestim {
@@ -309,6 +311,13 @@ RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sam
   std::unique_ptr<FrameContext> context = impl_->Acquire();
   RenderedFrame frame = FrameTracer(impl_->data, *context).Render(scene, sample);
   impl_->Release(std::move(context));  // not on an exception: a context mid-frame is dropped
+  if (scene.optics.HasPsf()) {
+    // After the point sources are deposited: a sub-pixel body or star is spread like the rest.
+    const auto start = std::chrono::steady_clock::now();
+    frame.radiance = PsfOperator(scene.optics, scene.camera).Apply(frame.radiance);
+    frame.stats.seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
   return frame;
 }
 

@@ -36,8 +36,13 @@ namespace {
 
 // Σ over the window of w·x for every window fully inside the image ("valid" correlation). The
 // Gaussian window is separable: two 1-D passes instead of one 2-D one.
-cv::Mat WindowMean(const cv::Mat& x, const cv::Mat& kernel_1d) {
+cv::Mat WindowMean(const cv::Mat& x, const cv::Mat& kernel_1d, bool replicate_border) {
   cv::Mat full;
+  if (replicate_border) {
+    cv::sepFilter2D(
+        x, full, CV_64F, kernel_1d, kernel_1d, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+    return full;
+  }
   cv::sepFilter2D(x, full, CV_64F, kernel_1d, kernel_1d, cv::Point(-1, -1), 0, cv::BORDER_CONSTANT);
   const int r = kernel_1d.rows / 2;
   return full(cv::Rect(r, r, x.cols - 2 * r, x.rows - 2 * r));
@@ -79,9 +84,11 @@ double Ssim(const cv::Mat& a, const cv::Mat& b, const SsimOptions& options) {
   const cv::Mat kernel = cv::getGaussianKernel(options.window_px, options.sigma_px, CV_64F);
   const double c1 = std::pow(options.k1 * options.dynamic_range, 2);
   const double c2 = std::pow(options.k2 * options.dynamic_range, 2);
-  const cv::Mat mu_x = WindowMean(x, kernel), mu_y = WindowMean(y, kernel);
-  const cv::Mat xx = WindowMean(x.mul(x), kernel), yy = WindowMean(y.mul(y), kernel);
-  const cv::Mat xy = WindowMean(x.mul(y), kernel);
+  const bool replicate = options.replicate_border;
+  const cv::Mat mu_x = WindowMean(x, kernel, replicate), mu_y = WindowMean(y, kernel, replicate);
+  const cv::Mat xx = WindowMean(x.mul(x), kernel, replicate);
+  const cv::Mat yy = WindowMean(y.mul(y), kernel, replicate);
+  const cv::Mat xy = WindowMean(x.mul(y), kernel, replicate);
   double sum = 0;
   for (int r = 0; r < mu_x.rows; ++r) {
     for (int c = 0; c < mu_x.cols; ++c) {

@@ -23,10 +23,20 @@ struct SsimOptions {
   double sigma_px = 1.5;  // Gaussian window σ
   double k1 = 0.01, k2 = 0.03;
   double dynamic_range = 1;  // L of the [0, 1] images
+  // false (skimage's structural_similarity with gaussian_weights): the mean over the windows
+  // inside the image. true (MATLAB's ssim, which the CORTO paper used): the image is extended
+  // by replicating its border and the map is averaged over every pixel.
+  bool replicate_border = false;
+  static SsimOptions Matlab() {
+    SsimOptions options;
+    options.replicate_border = true;
+    return options;
+  }
 };
 
 // Mean SSIM (Wang et al. 2004, eq. 3 with α = β = γ = 1, C3 = C2/2) over the windows that lie
-// entirely inside the image. SSIM(x, x) is exactly 1 and SSIM(x, y) = SSIM(y, x) bit for bit.
+// entirely inside the image (or, with replicate_border, over every pixel). SSIM(x, x) is
+// exactly 1 and SSIM(x, y) = SSIM(y, x) bit for bit.
 double Ssim(const cv::Mat& a, const cv::Mat& b, const SsimOptions& options = {});
 
 // Standard deviation of additive white noise in an image (its own units), robust to structure:

@@ -346,6 +346,27 @@ cv::Mat HistogramPlot(const cv::Mat& real_unit, const cv::Mat& synthetic_unit) {
 
 }  // namespace
 
+ComparedPair CandidatePair(const ValidationReport& report,
+                           const CandidateScore& candidate,
+                           const cv::Mat& real,
+                           const std::vector<TemplateSource>& templates,
+                           const ValidationOptions& options) {
+  const auto score = std::find_if(report.templates.begin(),
+                                  report.templates.end(),
+                                  [&](const TemplateScore& s) { return s.id == candidate.id; });
+  const auto source = std::find_if(templates.begin(),
+                                   templates.end(),
+                                   [&](const TemplateSource& s) { return s.id == candidate.id; });
+  if (score == report.templates.end() || source == templates.end()) {
+    throw InputError("validation report: no template " + candidate.id);
+  }
+  const cv::Mat crop = ToUnitRange(source->load())(score->template_crop).clone();
+  ComparedPair pair;
+  NoisyCrop(crop, candidate.noise, options.seed, candidate.id).convertTo(pair.synthetic, CV_64F);
+  pair.real = ToUnitRange(real)(score->real_crop).clone();
+  return pair;
+}
+
 void WriteValidationReport(const ValidationReport& report,
                            const cv::Mat& real,
                            const std::vector<TemplateSource>& templates,
@@ -374,19 +395,13 @@ void WriteValidationReport(const ValidationReport& report,
   json["candidates"] = report.candidates.size();
   WriteTextAtomically((dir / "report.json").string(), json.dump(2) + "\n");
   if (report.best.empty()) return;
-  const cv::Mat real_unit = ToUnitRange(real);
   std::vector<cv::Mat> rows;
   cv::Mat first_real, first_synthetic;
   for (const CandidateScore& c : report.best) {
-    const auto t = std::find_if(report.templates.begin(),
-                                report.templates.end(),
-                                [&](const TemplateScore& s) { return s.id == c.id; });
-    const auto source = std::find_if(
-        templates.begin(), templates.end(), [&](const TemplateSource& s) { return s.id == c.id; });
-    const cv::Mat crop = ToUnitRange(source->load())(t->template_crop).clone();
-    cv::Mat synthetic, real_crop, difference;
-    NoisyCrop(crop, c.noise, options.seed, c.id).convertTo(synthetic, CV_64F);
-    real_crop = real_unit(t->real_crop);
+    const ComparedPair pair = CandidatePair(report, c, real, templates, options);
+    const cv::Mat& synthetic = pair.synthetic;
+    const cv::Mat& real_crop = pair.real;
+    cv::Mat difference;
     cv::absdiff(real_crop, synthetic, difference);
     if (first_real.empty()) {
       first_real = real_crop.clone();

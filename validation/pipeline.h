@@ -100,6 +100,17 @@ cv::Mat NoisyCrop(const cv::Mat& template_crop_unit,
                   std::uint64_t seed,
                   const std::string& template_id);
 
+// The real crop and the noisy synthetic crop (both CV_64FC1 on [0, 1]) whose SSIM `candidate`
+// holds. Throws InputError when the report has no such template.
+struct ComparedPair {
+  cv::Mat real, synthetic;
+};
+ComparedPair CandidatePair(const ValidationReport& report,
+                           const CandidateScore& candidate,
+                           const cv::Mat& real,
+                           const std::vector<TemplateSource>& templates,
+                           const ValidationOptions& options);
+
 // Writes REPORT_DIR/templates.csv, candidates.csv, best.md (the paper's Tables 3–4 layout),
 // report.json, mosaic.png (real | best synthetic | |difference|, one row per best candidate) and
 // histograms.png (real and best synthetic). Files are written atomically.

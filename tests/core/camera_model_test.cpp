@@ -7,6 +7,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/config_io.h"
+#include "core/errors.h"
+#include "core/frames.h"
+#include "core/json_reader.h"
+
 namespace celestim {
 namespace {
 
@@ -77,6 +82,54 @@ TEST(CameraModel, ProjectUnprojectRoundTrip) {
       }
     }
   }
+}
+
+// r_d = r (1 + k1 r²) with k1 = −0.5 turns back where 1 − 1.5 r² = 0: r = √(2/3), r_d = √(2/3)·2/3.
+TEST(CameraModel, DistortionFoldIsFoundAndNothingProjectsBeyondIt) {
+  BrownConrady d;
+  d.k1 = -0.5;
+  const CameraModel camera(100, 100, 100.0, 100.0, 50.0, 50.0, d);
+  EXPECT_NEAR(camera.FoldRadius(), std::sqrt(2.0 / 3.0), 1e-12);
+  EXPECT_NEAR(camera.MaxDistortedRadius(), std::sqrt(2.0 / 3.0) * 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(camera.CornerDistortedRadius(), std::sqrt(0.5), 1e-12);
+  // Inside the fold a point projects and comes back; beyond it, it does not project (without
+  // the check, r = 1.2 would land at r_d = 0.336, inside the image).
+  EXPECT_TRUE(camera.Project({0.5, 0.0, 1.0}).has_value());
+  EXPECT_FALSE(camera.Project({1.2, 0.0, 1.0}).has_value());
+  const Eigen::Vector3d ray = camera.Unproject({50.0 + 30.0, 50.0});
+  EXPECT_NEAR((*camera.Project(ray) - Eigen::Vector2d(80.0, 50.0)).norm(), 0.0, 1e-9);
+  // A distorted radius the lens never reaches (0.6 > 0.544) has no ray.
+  const Eigen::Vector2d none = camera.Undistort({0.6, 0.0});
+  EXPECT_TRUE(std::isnan(none.x()) && std::isnan(none.y()));
+  EXPECT_TRUE(std::isinf(CameraModel(10, 10, 5.0, 5.0, 5.0, 5.0).FoldRadius()));
+  BrownConrady barrel_free;
+  barrel_free.k1 = 0.2;  // pincushion: r_d grows for ever
+  EXPECT_TRUE(std::isinf(CameraModel(10, 10, 5.0, 5.0, 5.0, 5.0, barrel_free).FoldRadius()));
+}
+
+TEST(CameraModel, SceneFileRefusesALensThatFoldsInsideTheImage) {
+  const auto scene = [](double k1) {
+    const std::string text = R"({"camera": {"resolution_px": [100, 100], "fov_deg": 60,
+        "distortion": {"k1": )" +
+                             std::to_string(k1) + "}}}";
+    return ReadScene(ParseJsonText(text, "s.json"), "s.json");
+  };
+  EXPECT_NO_THROW(scene(-0.1));  // corners at r_d = 0.816 < 1.217
+  try {
+    scene(-0.5);  // largest r_d 0.544 < the corners' 0.816
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.json_path(), "/camera/distortion") << e.what();
+  }
+}
+
+TEST(LookAt, RefusesAnUpVectorAlongTheView) {
+  EXPECT_THROW(LookAt({0, 0, 0}, {0, 0, 10}, {0, 0, 1}), InputError);
+  EXPECT_THROW(LookAt({0, 0, 0}, {0, 0, 10}, {0, 0, -3}), InputError);
+  EXPECT_THROW(LookAt({0, 0, 0}, {0, 0, 10}, {0, 0, 0}), InputError);
+  EXPECT_THROW(LookAt({1, 2, 3}, {1, 2, 3}, {0, 1, 0}), InputError);
+  const Eigen::Quaterniond q = LookAt({0, 0, 0}, {0, 0, 10}, {0, -1, 1e-3});
+  EXPECT_NEAR((q * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-12);
 }
 
 }  // namespace

@@ -203,6 +203,16 @@ TEST(ReadBody, RelativeMeshPathResolvesAgainstBodyFile) {
                body_file);
   EXPECT_EQ(body.shape.file, (dir / "meshes" / "m.obj").string());
   EXPECT_DOUBLE_EQ(body.shape.scale_to_m, 1000);
+  // A shape file is shaded without facets unless the file says otherwise; other shapes are flat.
+  EXPECT_TRUE(body.shape.smooth_normals);
+  const BodyDesc flat =
+      ReadBody(ParseJsonText(R"({"shape": {"file": "meshes/m.obj", "smooth_normals": false},
+      "material": {"model": "lambert", "albedo": 0.1}})",
+                             body_file),
+               body_file);
+  EXPECT_FALSE(flat.shape.smooth_normals);
+  EXPECT_FALSE(ReadBody(BodyToJson(flat), body_file).shape.smooth_normals);
+  EXPECT_TRUE(ReadBody(BodyToJson(body), body_file).shape.smooth_normals);
   std::filesystem::remove_all(dir);
 }
 

@@ -6,5 +6,6 @@ celestim_add_test(
        readers_test.cpp
        observation_test.cpp
        reproduce_test.cpp
+       fit_test.cpp
   LINK_LIBS celestim::mission celestim::render PkgConfig::CFITSIO GDAL::GDAL opencv_imgcodecs
             opencv_imgproc)
