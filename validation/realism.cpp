@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -132,12 +133,18 @@ RealismComparison CompareRealism(const cv::Mat& real, const cv::Mat& synthetic) 
   RealismComparison out;
   out.ssim = Ssim(synthetic, real);
   out.ssim_matlab = Ssim(synthetic, real, SsimOptions::Matlab());
-  out.psd_slope_real = PowerSpectrumSlope(real);
-  out.psd_slope_synthetic = PowerSpectrumSlope(synthetic);
-  out.psd_slope_relative_error =
-      out.psd_slope_real == 0
-          ? 0
-          : std::abs(out.psd_slope_synthetic - out.psd_slope_real) / std::abs(out.psd_slope_real);
+  if (real.rows >= 32 && real.cols >= 32) {
+    out.psd_slope_real = PowerSpectrumSlope(real);
+    out.psd_slope_synthetic = PowerSpectrumSlope(synthetic);
+    out.psd_slope_relative_error =
+        out.psd_slope_real == 0
+            ? 0
+            : std::abs(out.psd_slope_synthetic - out.psd_slope_real) / std::abs(out.psd_slope_real);
+  } else {
+    // Too few frequencies between 4/N and 0.25 cycles/px for a slope.
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    out.psd_slope_real = out.psd_slope_synthetic = out.psd_slope_relative_error = nan;
+  }
   const std::vector<double> real_gradient = GradientMagnitudes(real);
   double mean_gradient = 0;
   for (const double g : real_gradient) mean_gradient += g;

@@ -38,7 +38,7 @@ struct RealismComparison {
   double ssim = 0;         // skimage convention (validation/metrics.h Ssim)
   double ssim_matlab = 0;  // MATLAB's ssim: replicate padding, mean over the full map
   double psd_slope_real = 0, psd_slope_synthetic = 0;
-  // |β_synthetic − β_real| / |β_real|.
+  // |β_synthetic − β_real| / |β_real|. The three slopes are NaN for crops under 32 × 32 px.
   double psd_slope_relative_error = 0;
   // W1 of the gradient magnitudes over the real frame's mean gradient magnitude.
   double gradient_distance = 0;
