@@ -28,8 +28,8 @@ struct MissionArgs {
   int top_l = 5;
   int bin_factor = 1;
   double margin_fraction = 0.1;
-  double psf_sigma_px = 0;   // Gaussian optics PSF of the templates; 0: none
-  bool flat_facets = false;  // shade the shape model's facets flat
+  double psf_sigma_px = 0;       // Gaussian optics PSF of the templates; 0: none
+  std::string normals = "auto";  // auto, smooth, flat
 };
 
 struct FitArgs {
@@ -92,7 +92,11 @@ int RunReproduce(const MissionArgs& args, const CommonOptions& common) {
   options.validation.top_l = args.top_l;
   options.bin_factor = args.bin_factor;
   options.margin_fraction = args.margin_fraction;
-  options.import.smooth_normals = !args.flat_facets;
+  if (args.normals != "auto" && args.normals != "smooth" && args.normals != "flat") {
+    throw InputError("--normals: '" + args.normals + "' (expected auto, smooth or flat)");
+  }
+  options.import.auto_smooth_normals = args.normals == "auto";
+  options.import.smooth_normals = args.normals == "smooth";
   if (args.psf_sigma_px > 0) {
     PsfDesc psf;
     psf.kind = PsfDesc::Kind::kGaussian;
@@ -215,9 +219,10 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
                    "Gaussian PSF of the optics applied to every template, σ in frame pixels "
                    "(default: none)")
       ->check(CLI::Range(0.0, 50.0));
-  reproduce->add_flag("--flat-facets",
-                      reproduce_args->flat_facets,
-                      "Shade the shape model's facets flat (default: interpolated normals)");
+  reproduce->add_option("--normals",
+                        reproduce_args->normals,
+                        "Shading normals of the shape model: auto (flat facets up to 16 px per "
+                        "facet, then interpolated), smooth or flat");
   reproduce->add_option("-o,--output", reproduce_args->output_dir, "Output folder")->required();
   table.Add(reproduce, [reproduce_args, &common] { return RunReproduce(*reproduce_args, common); });
 

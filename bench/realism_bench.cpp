@@ -3,7 +3,7 @@
 //
 // How real the reproduced TAGCAMS frames of Bennu look, at the frame's resolution and binned by
 // 2, 4 and 8, with and without each realism option celestim has: flat facets, interpolated
-// normals (the default for shape files), and interpolated normals with a Gaussian optics PSF.
+// normals, the default choice by facet size, and that choice with a Gaussian optics PSF.
 // Per row: SSIM in skimage's and MATLAB's conventions, the NCC peak and offset, and the
 // statistics that do not depend on where each boulder is (validation/realism.h): power-spectrum
 // slope of real and synthetic crops, gradient-magnitude distance, shadow fractions and the
@@ -31,13 +31,14 @@ namespace {
 
 struct Variant {
   const char* name;
-  bool smooth_normals;
+  bool auto_normals, smooth_normals;
   double psf_sigma_px;
 };
 
 ReproduceOptions OptionsFor(const std::string& data, int bin, const Variant& variant) {
   ReproduceOptions options;
   options.import.shape_file = data + "/bennu/bennu-osiris2019.ply";
+  options.import.auto_smooth_normals = variant.auto_normals;
   options.import.smooth_normals = variant.smooth_normals;
   options.bin_factor = bin;
   options.margin_fraction = 0.25;  // a search wide enough for the NFT frame's offset
@@ -52,8 +53,10 @@ ReproduceOptions OptionsFor(const std::string& data, int bin, const Variant& var
 }
 
 void RealismTable(const std::string& data, const std::string& output_dir) {
-  const Variant variants[] = {
-      {"flat facets", false, 0.0}, {"smooth normals", true, 0.0}, {"smooth + PSF 1 px", true, 1.0}};
+  const Variant variants[] = {{"flat facets", false, false, 0.0},
+                              {"smooth normals", false, true, 0.0},
+                              {"auto normals (default)", true, false, 0.0},
+                              {"auto + PSF 1 px", true, false, 1.0}};
   std::printf(
       "| frame | bin | variant | SSIM | SSIM (MATLAB) | NCC peak | NCC offset px | PSD slope "
       "real | PSD slope synthetic | slope error | gradient distance | shadow real | shadow "
@@ -66,7 +69,7 @@ void RealismTable(const std::string& data, const std::string& output_dir) {
         if (!output_dir.empty()) {
           std::string tag = variant.name;
           for (char& c : tag)
-            if (c == ' ' || c == '+') c = '_';
+            if (c == ' ' || c == '+' || c == '(' || c == ')') c = '_';
           dir = output_dir + "/" + frame + "_bin" + std::to_string(bin) + "_" + tag;
         }
         const auto start = std::chrono::steady_clock::now();

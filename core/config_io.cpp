@@ -323,6 +323,26 @@ nlohmann::json OpticsToJson(const OpticsDesc& optics) {
   return {{"psf_field", field}};
 }
 
+// "smooth_normals": true, false or "auto" (per frame, above "smooth_above_facet_px").
+void ReadNormals(const JsonReader& shape, bool default_auto, ShapeDesc& out) {
+  out.auto_smooth_normals = default_auto;
+  out.smooth_normals = false;
+  if (auto normals = shape.OptionalChild("smooth_normals")) {
+    if (normals->value().is_string()) {
+      if (normals->AsString() != "auto") normals->Fail("expected true, false or \"auto\"");
+      out.auto_smooth_normals = true;
+    } else {
+      out.auto_smooth_normals = false;
+      out.smooth_normals = normals->AsBool();
+    }
+  }
+  out.smooth_above_facet_px =
+      NumberInRange(shape, "smooth_above_facet_px", out.smooth_above_facet_px, 0.0, 1e6);
+  if (shape.Has("smooth_above_facet_px") && !out.auto_smooth_normals) {
+    shape.FailMember("smooth_above_facet_px", "only applies with \"smooth_normals\": \"auto\"");
+  }
+}
+
 ShapeDesc ReadShape(const JsonReader& shape, const std::string& body_file) {
   const int given =
       shape.Has("file") + shape.Has("procedural") + shape.Has("sphere") + shape.Has("model");
@@ -339,18 +359,18 @@ ShapeDesc ReadShape(const JsonReader& shape, const std::string& body_file) {
       // Relative paths: against the Body JSON.
       result.model = std::make_shared<const ModelConfig>(ReadModelConfig(model));
     }
-    result.smooth_normals = shape.BoolOr("smooth_normals", false);
+    ReadNormals(shape, false, result);
   } else if (shape.Has("file")) {
     result.kind = ShapeDesc::Kind::kFile;
     result.file = ResolveExistingFile(shape.Child("file"), body_file, "mesh file");
     result.scale_to_m = PositiveMember(shape, "scale_to_m", 1.0);
-    // A shape model is coarser than the camera at close range: flat facets would show as a
-    // mosaic of triangles, so loaded meshes are shaded with interpolated normals unless told.
-    result.smooth_normals = shape.BoolOr("smooth_normals", true);
+    // A shape model is coarser than the camera at close range: its facets would show as a
+    // mosaic of triangles there, so a loaded mesh chooses per frame unless told.
+    ReadNormals(shape, true, result);
   } else if (shape.Has("procedural")) {
     result.kind = ShapeDesc::Kind::kProcedural;
     result.procedural = ReadProcedural(shape.Child("procedural"));
-    result.smooth_normals = shape.BoolOr("smooth_normals", false);
+    ReadNormals(shape, false, result);
   } else {
     result.kind = ShapeDesc::Kind::kSphere;
     const JsonReader sphere = shape.Child("sphere");
@@ -360,7 +380,7 @@ ShapeDesc ReadShape(const JsonReader& shape, const std::string& body_file) {
       sphere.FailMember("frequency", "must be in [1, 2000]");
     }
     sphere.CheckAllKeysRead();
-    result.smooth_normals = shape.BoolOr("smooth_normals", false);
+    ReadNormals(shape, false, result);
   }
   shape.CheckAllKeysRead();
   return result;
@@ -666,7 +686,12 @@ nlohmann::json BodyToJson(const BodyDesc& body) {
                          {"pass_index", body.pass_index},
                          {"shape", shape},
                          {"material", material}};
-  json["shape"]["smooth_normals"] = body.shape.smooth_normals;
+  if (body.shape.auto_smooth_normals) {
+    json["shape"]["smooth_normals"] = "auto";
+    json["shape"]["smooth_above_facet_px"] = body.shape.smooth_above_facet_px;
+  } else {
+    json["shape"]["smooth_normals"] = body.shape.smooth_normals;
+  }
   if (body.label_map) {
     json["label_map"] = {
         {"file", body.label_map->file},

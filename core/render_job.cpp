@@ -30,7 +30,7 @@ BodyDesc BodyFromShapeFile(const std::string& path, double unit_m) {
   body.shape.kind = ShapeDesc::Kind::kFile;
   body.shape.file = path;
   body.shape.scale_to_m = unit_m;
-  body.shape.smooth_normals = true;  // as a Body file's shape.file (docs/config.md)
+  body.shape.auto_smooth_normals = true;  // as a Body file's shape.file (docs/config.md)
   return body;
 }
 

@@ -37,9 +37,15 @@ struct ShapeDesc {
   // immutable, so that copies of a body description stay cheap.
   std::shared_ptr<const ModelConfig> model;
   // Shade with vertex normals interpolated across faces (area-weighted face normals at each
-  // vertex) instead of flat facet normals; cast shadows still follow the facets. Body files
-  // default to true for shape files (kFile), false for the other kinds.
+  // vertex) instead of flat facet normals; cast shadows still follow the facets.
   bool smooth_normals = false;
+  // Decide per frame instead (Body files' default for shape files, kFile): interpolated normals
+  // when the body's mean facet, at its nearest point to the camera, spans more than
+  // smooth_above_facet_px pixels, flat facets otherwise (smooth_normals is then ignored). Flat
+  // facets carry the model's measured slopes and match real frames better while facets are a
+  // few pixels wide (docs/mission.md, "Optics and realism"); far larger facets show as a mosaic.
+  bool auto_smooth_normals = false;
+  double smooth_above_facet_px = 16.0;
 };
 
 // A reflectance model by name with its numeric parameters, checked against the models celestim

@@ -65,6 +65,8 @@ AngleMaps RenderAngles(const RenderJob& job, int supersampling, int num_threads)
   scene.render.samples_per_pixel = 1;
   scene.render.min_resolved_diameter_px = 0;
   scene.optics = OpticsDesc{};
+  // "auto" normals decide by facet size in pixels: the same facets at k × the resolution.
+  one.bodies[0].shape.smooth_above_facet_px *= supersampling;
   const std::unique_ptr<Renderer> renderer = BuildRenderer(one, num_threads);
   const RenderedFrame frame = renderer->Render(scene, one.geometry.samples[0]);
   const cv::Mat& incidence = frame.labels.at("incidence");

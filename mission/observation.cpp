@@ -189,6 +189,7 @@ ImportedScene ImportScene(const MissionImage& image, const ImportOptions& option
     notes.push_back("shape frame: taken to be the body-fixed frame of the BodyRotation table");
     body.material = options.material;
     body.shape.smooth_normals = options.smooth_normals;
+    body.shape.auto_smooth_normals = options.auto_smooth_normals;
     job.bodies.push_back(body);
     Pose body_pose;
     body_pose.orientation = Eigen::Quaterniond(g.body_from_j2000.transpose()).normalized();

@@ -46,10 +46,12 @@ struct ImportOptions {
   // Metres per mesh unit; 0: decided from the label's radii (km or m), error if it cannot be.
   double shape_scale_to_m = 0;
   ReflectanceDesc material{"lambert", {{"albedo", 0.044}}};
-  // Interpolated vertex normals: a global model's facets are about the size of a pixel of a
-  // close frame, and flat facets shade as streaks.
-  bool smooth_normals = true;
-  int samples_per_pixel = 9;  // k² = 9: a reduced frame averages many detector pixels
+  // Shading normals of the shape model: per frame by facet size (auto, as Body files' shape
+  // files: flat facets while a facet spans up to ShapeDesc::smooth_above_facet_px pixels, which
+  // matches the TAGCAMS frames better), or always interpolated / always flat.
+  bool auto_smooth_normals = true;
+  bool smooth_normals = false;  // when not auto
+  int samples_per_pixel = 9;    // k² = 9: a reduced frame averages many detector pixels
 };
 
 struct ImportedScene {

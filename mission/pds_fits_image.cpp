@@ -108,10 +108,28 @@ std::optional<std::string> SiblingWithExtension(const std::string& path,
   return std::nullopt;
 }
 
+// `name` in `dir`, or the one entry of `dir` whose name equals it ignoring case; `dir / name`
+// when there is none (the caller reports it).
+std::string FileIgnoringCase(const std::filesystem::path& dir, const std::string& name) {
+  std::error_code ec;
+  const std::filesystem::path exact = dir / name;
+  if (std::filesystem::is_regular_file(exact, ec)) return exact.string();
+  const std::string wanted = Lowercase(name);
+  for (const auto& entry : std::filesystem::directory_iterator(dir.empty() ? "." : dir, ec)) {
+    if (Lowercase(entry.path().filename().string()) == wanted) return entry.path().string();
+  }
+  return exact.string();
+}
+
 // Byte offset of the image and the file holding it, from the ^IMAGE pointer:
 //   ^IMAGE = 12 (record, 1-based), ^IMAGE = 2048 <BYTES>, ^IMAGE = ("F.IMG", 3), ^IMAGE = "F.IMG".
-std::pair<std::string, std::uintmax_t> ImageLocation(const PvlNode& label,
-                                                     const std::string& label_path) {
+struct ImagePointer {
+  std::string file;
+  std::uintmax_t offset = 0;
+  bool detached = false;  // in another file than the label
+};
+
+ImagePointer ImageLocation(const PvlNode& label, const std::string& label_path) {
   const PvlKeyword* pointer = label.FindKeyword("^IMAGE");
   if (!pointer) throw InputError(label.Where() + ": missing keyword ^IMAGE");
   const std::vector<std::string>& e = pointer->value.elements;
@@ -126,7 +144,14 @@ std::pair<std::string, std::uintmax_t> ImageLocation(const PvlNode& label,
     else
       file = e[0];
   }
-  if (file != label_path) file = (std::filesystem::path(label_path).parent_path() / file).string();
+  if (file != label_path) {
+    // Labels written on other systems name the file in another case ("F.IMG" for f.img), and
+    // some quote it with apostrophes: strip them and match the name case-insensitively.
+    if (file.size() >= 2 && file.front() == '\'' && file.back() == '\'') {
+      file = file.substr(1, file.size() - 2);
+    }
+    file = FileIgnoringCase(std::filesystem::path(label_path).parent_path(), file);
+  }
   std::uintmax_t offset = 0;
   if (!offset_text.empty()) {
     char* end = nullptr;
@@ -140,7 +165,73 @@ std::pair<std::string, std::uintmax_t> ImageLocation(const PvlNode& label,
       offset = std::uintmax_t(n - 1) * std::uintmax_t(label.Integer("RECORD_BYTES"));
     }
   }
-  return {file, offset};
+  return {file, offset, file != label_path};
+}
+
+std::string XmlEscaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// A GDAL VRT that reads band 1 of a PDS3 image where ImageLocation found it, without GDAL's own
+// reading of the pointer (which takes an apostrophe-quoted ^IMAGE for an attached image and
+// reads the label's bytes as pixels).
+std::string RawImageVrt(const PvlNode& object,
+                        const ImagePointer& where,
+                        long long lines,
+                        long long samples,
+                        long long bits) {
+  const std::string type = object.String("SAMPLE_TYPE");
+  const std::string t = Lowercase(type);
+  const bool real = t.find("real") != std::string::npos || t.find("float") != std::string::npos;
+  const bool unsigned_int = t.find("unsigned") != std::string::npos;
+  const bool lsb = t.rfind("lsb", 0) == 0 || t.rfind("pc_", 0) == 0;
+  if (t.rfind("vax", 0) == 0)
+    throw InputError(object.Where() + ": SAMPLE_TYPE " + type + " is not supported");
+  std::string gdal_type;
+  if (real) {
+    gdal_type = bits == 32 ? "Float32" : bits == 64 ? "Float64" : "";
+  } else if (bits == 8) {
+    gdal_type = unsigned_int ? "Byte" : "";
+  } else if (bits == 16 || bits == 32) {
+    gdal_type = (unsigned_int ? "UInt" : "Int") + std::to_string(bits);
+  }
+  if (gdal_type.empty()) {
+    throw InputError(object.Where() + ": SAMPLE_TYPE " + type + " with SAMPLE_BITS " +
+                     std::to_string(bits) + " is not supported");
+  }
+  const long long prefix =
+      static_cast<long long>(object.OptionalNumber("LINE_PREFIX_BYTES").value_or(0));
+  const long long suffix =
+      static_cast<long long>(object.OptionalNumber("LINE_SUFFIX_BYTES").value_or(0));
+  const long long pixel_bytes = bits / 8;
+  return "<VRTDataset rasterXSize=\"" + std::to_string(samples) + "\" rasterYSize=\"" +
+         std::to_string(lines) + "\"><VRTRasterBand dataType=\"" + gdal_type +
+         "\" band=\"1\" subClass=\"VRTRawRasterBand\"><SourceFilename relativeToVRT=\"0\">" +
+         XmlEscaped(where.file) + "</SourceFilename><ImageOffset>" +
+         std::to_string(where.offset + static_cast<std::uintmax_t>(prefix)) +
+         "</ImageOffset><PixelOffset>" + std::to_string(pixel_bytes) +
+         "</PixelOffset><LineOffset>" + std::to_string(prefix + samples * pixel_bytes + suffix) +
+         "</LineOffset><ByteOrder>" + (lsb ? "LSB" : "MSB") +
+         "</ByteOrder></VRTRasterBand></VRTDataset>";
 }
 
 }  // namespace
@@ -225,7 +316,9 @@ MissionImage ReadPds3Image(const std::string& path) {
     throw InputError(object.Where() + ": LINES = " + std::to_string(lines) +
                      ", LINE_SAMPLES = " + std::to_string(samples) +
                      ", SAMPLE_BITS = " + std::to_string(bits) + " do not describe an image");
-  const auto [data_file, offset] = ImageLocation(label, label_path);
+  const ImagePointer where = ImageLocation(label, label_path);
+  const std::string& data_file = where.file;
+  const std::uintmax_t offset = where.offset;
   std::error_code ec;
   const std::uintmax_t size = std::filesystem::file_size(data_file, ec);
   if (ec) throw InputError(label_path + ": ^IMAGE file " + data_file + " cannot be read");
@@ -236,7 +329,16 @@ MissionImage ReadPds3Image(const std::string& path) {
                      " bytes (offset + LINES × LINE_SAMPLES × SAMPLE_BITS/8) but the file has " +
                      std::to_string(size) + ": truncated image");
 
-  const GdalBand band = ReadGdalBand(label_path, "PDS", 1);
+  // A detached image is read where this reader found it (band 1 of a band-sequential file);
+  // an attached one, and other band layouts, through GDAL's PDS driver.
+  const bool band_sequential =
+      bands == 1 ||
+      Lowercase(object.OptionalString("BAND_STORAGE_TYPE").value_or("BAND_SEQUENTIAL")) ==
+          "band_sequential";
+  const GdalBand band =
+      where.detached && band_sequential
+          ? ReadGdalBand(RawImageVrt(object, where, lines, samples, bits), "VRT", 1)
+          : ReadGdalBand(label_path, "PDS", 1);
   const double scale = object.OptionalNumber("SCALING_FACTOR").value_or(1.0);
   const double add = object.OptionalNumber("OFFSET").value_or(0.0);
   std::vector<double> special;

@@ -193,6 +193,14 @@ void FrameTracer::PlaceBodies(const SceneDesc& frame_scene, const GeometrySample
     p.resolved = ProjectedDiameterPx(frame_scene.camera, range_m, mesh.bounding_radius_m) >=
                  frame_scene.render.min_resolved_diameter_px;
     if (p.resolved && range_m <= mesh.bounding_radius_m) CheckCameraOutside(b);
+    p.smooth_normals = bodies[b].smooth_normals;
+    if (bodies[b].auto_smooth_normals) {
+      const CameraModel& camera = frame_scene.camera;
+      const double nearest_m = std::max(range_m - mesh.bounding_radius_m, 1e-9);
+      const double facet_px =
+          bodies[b].mean_facet_m * std::sqrt(camera.fx() * camera.fy()) / nearest_m;
+      p.smooth_normals = facet_px > bodies[b].smooth_above_facet_px;
+    }
     SetInstance(b, p);
     SetBoulderInstances(b, p);
   }
@@ -338,7 +346,7 @@ void FrameTracer::SetHitNormals(SurfaceHit& hit) const {
   const Eigen::Matrix3d camera_from_mesh =
       placed[hit.body].camera_from_body.rotation * BodyFromMeshRotation(hit);
   hit.geometric_normal = camera_from_mesh * FaceNormalInBody(HitMesh(hit), hit.face);
-  hit.normal = bodies[hit.body].smooth_normals
+  hit.normal = placed[hit.body].smooth_normals
                    ? Eigen::Vector3d((camera_from_mesh * ShadingNormalInMesh(hit)).normalized())
                    : hit.geometric_normal;
 }

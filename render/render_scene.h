@@ -73,8 +73,13 @@ struct BodyEntry {
   };
   std::unique_ptr<LazySphereIntensity> sphere_intensity = std::make_unique<LazySphereIntensity>();
   int pass_index = 0;
-  unsigned instance_id = 0;  // the surface's instance id in every frame context
-  bool smooth_normals = false;
+  unsigned instance_id = 0;     // the surface's instance id in every frame context
+  bool smooth_normals = false;  // vertex normals are built (always, or when auto chooses them)
+  // Per frame: smooth when mean_facet_m projects larger than smooth_above_facet_px at the body's
+  // nearest point (ShapeDesc::auto_smooth_normals).
+  bool auto_smooth_normals = false;
+  double smooth_above_facet_px = 0;
+  double mean_facet_m = 0;         // edge of the equilateral triangle of the mean face area
   std::optional<Texture> texture;  // albedo map, when the body has one
   cv::Mat label_map;               // class_texture label source (CV_32SC1), when given
   bool label_map_longitude_from_zero = true;
@@ -110,6 +115,7 @@ struct BodyInCamera {
   double sun_angular_radius = 0;  // > 0: sample the solar disk
   double offset_scale_m = 0;      // magnitude used to scale ray offsets
   bool resolved = true;           // ray traced (else a point source)
+  bool smooth_normals = false;    // shade with interpolated normals in this frame
 };
 
 struct SurfaceHit {

@@ -60,6 +60,20 @@ double MeanTexel(const Texture& texture, TextureDesc::Mapping mapping) {
   return sum / weight_sum;
 }
 
+// Edge of the equilateral triangle whose area is the mesh's mean face area: a facet's size.
+double MeanFacetSize(const TriangleMesh& mesh) {
+  if (mesh.faces.empty()) return 0;
+  double area = 0;
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    const Eigen::Vector3d a = mesh.vertices_m[static_cast<std::size_t>(f[0])].cast<double>();
+    const Eigen::Vector3d b = mesh.vertices_m[static_cast<std::size_t>(f[1])].cast<double>();
+    const Eigen::Vector3d c = mesh.vertices_m[static_cast<std::size_t>(f[2])].cast<double>();
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  area /= static_cast<double>(mesh.faces.size());
+  return std::sqrt(4.0 * area / std::sqrt(3.0));
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3f> VertexNormals(const TriangleMesh& mesh) {
@@ -248,7 +262,10 @@ int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh, const BodyDesc& 
   entry.texture = std::move(texture);
   if (body.albedo_map) entry.texture_desc = *body.albedo_map;
   entry.mean_texture_factor = mean_factor;
-  entry.smooth_normals = body.shape.smooth_normals;
+  entry.smooth_normals = body.shape.smooth_normals || body.shape.auto_smooth_normals;
+  entry.auto_smooth_normals = body.shape.auto_smooth_normals;
+  entry.smooth_above_facet_px = body.shape.smooth_above_facet_px;
+  entry.mean_facet_m = MeanFacetSize(*mesh_entry.mesh);
   if (entry.smooth_normals && mesh_entry.vertex_normals.empty()) {
     mesh_entry.vertex_normals = VertexNormals(*mesh_entry.mesh);
   }

@@ -203,16 +203,37 @@ TEST(ReadBody, RelativeMeshPathResolvesAgainstBodyFile) {
                body_file);
   EXPECT_EQ(body.shape.file, (dir / "meshes" / "m.obj").string());
   EXPECT_DOUBLE_EQ(body.shape.scale_to_m, 1000);
-  // A shape file is shaded without facets unless the file says otherwise; other shapes are flat.
-  EXPECT_TRUE(body.shape.smooth_normals);
-  const BodyDesc flat =
-      ReadBody(ParseJsonText(R"({"shape": {"file": "meshes/m.obj", "smooth_normals": false},
-      "material": {"model": "lambert", "albedo": 0.1}})",
-                             body_file),
-               body_file);
+  // A shape file chooses its shading normals per frame unless the file says otherwise.
+  EXPECT_TRUE(body.shape.auto_smooth_normals);
+  EXPECT_DOUBLE_EQ(body.shape.smooth_above_facet_px, 16.0);
+  const auto read = [&](const std::string& shape) {
+    return ReadBody(ParseJsonText(R"({"shape": {"file": "meshes/m.obj", )" + shape +
+                                      R"(}, "material": {"model": "lambert", "albedo": 0.1}})",
+                                  body_file),
+                    body_file);
+  };
+  const BodyDesc flat = read(R"("smooth_normals": false)");
   EXPECT_FALSE(flat.shape.smooth_normals);
-  EXPECT_FALSE(ReadBody(BodyToJson(flat), body_file).shape.smooth_normals);
-  EXPECT_TRUE(ReadBody(BodyToJson(body), body_file).shape.smooth_normals);
+  EXPECT_FALSE(flat.shape.auto_smooth_normals);
+  const BodyDesc smooth = read(R"("smooth_normals": true)");
+  EXPECT_TRUE(smooth.shape.smooth_normals);
+  EXPECT_FALSE(smooth.shape.auto_smooth_normals);
+  const BodyDesc coarse = read(R"("smooth_normals": "auto", "smooth_above_facet_px": 4)");
+  EXPECT_TRUE(coarse.shape.auto_smooth_normals);
+  EXPECT_DOUBLE_EQ(coarse.shape.smooth_above_facet_px, 4.0);
+  // Written and read back the same.
+  for (const BodyDesc& b : {flat, smooth, coarse, body}) {
+    const BodyDesc again = ReadBody(BodyToJson(b), body_file);
+    EXPECT_EQ(again.shape.smooth_normals, b.shape.smooth_normals);
+    EXPECT_EQ(again.shape.auto_smooth_normals, b.shape.auto_smooth_normals);
+    EXPECT_EQ(again.shape.smooth_above_facet_px, b.shape.smooth_above_facet_px);
+  }
+  // Other shapes are flat unless told.
+  EXPECT_FALSE(Body(R"({"shape": {"sphere": {}}, "material": {"model": "lambert", "albedo": 0.1}})")
+                   .shape.auto_smooth_normals);
+  // A threshold without "auto", and a word other than "auto", are refused.
+  EXPECT_THROW(read(R"("smooth_normals": true, "smooth_above_facet_px": 4)"), ConfigError);
+  EXPECT_THROW(read(R"("smooth_normals": "yes")"), ConfigError);
   std::filesystem::remove_all(dir);
 }
 

@@ -245,6 +245,20 @@ TEST(ReadPds3Image, AttachedAndDetachedLabels) {
   }
 }
 
+TEST(ReadPds3Image, PointerNamesTheFileInAnotherCaseOrInApostrophes) {
+  ScratchDir dir;
+  WriteBytes(dir.File("frame.img"), BigEndian16(kPds3Pixels));
+  // Upper-case name for a lower-case file, double-quoted and single-quoted.
+  for (const std::string& pointer : {std::string("\"FRAME.IMG\""), std::string("'FRAME.IMG'")}) {
+    SCOPED_TRACE(pointer);
+    const std::string label = dir.File("frame.lbl");
+    WriteBytes(label, Pds3Label(pointer));
+    const MissionImage image = ReadMissionImage(label);
+    ASSERT_EQ(image.pixels.cols, 4);
+    EXPECT_FLOAT_EQ(image.pixels.at<float>(2, 3), 4095.0f);
+  }
+}
+
 TEST(ReadPds3Image, RejectsTruncatedDataAndMissingKeywords) {
   ScratchDir dir;
   const std::string truncated = dir.File("truncated.img");

@@ -423,5 +423,47 @@ TEST(Labels, EveryCatalogueLabelIsWrittenWithItsCatalogueType) {
   EXPECT_GT(cv::countNonZero(frame.labels.at("mask_silhouette/ball")), 100);
 }
 
+// "auto" shading normals: flat facets while the mean facet spans at most smooth_above_facet_px
+// at the body's nearest point, interpolated normals beyond; each frame exactly as the explicit
+// setting renders it.
+TEST(Labels, AutoNormalsAreFlatForSmallFacetsAndSmoothForLargeOnes) {
+  const auto mesh = std::make_shared<const TriangleMesh>(MakeGeodesicSphere(6));
+  double area = 0;
+  for (const Eigen::Vector3i& f : mesh->faces) {
+    const Eigen::Vector3d a = mesh->vertices_m[static_cast<std::size_t>(f[0])].cast<double>();
+    area += 0.5 * (mesh->vertices_m[static_cast<std::size_t>(f[1])].cast<double>() - a)
+                      .cross(mesh->vertices_m[static_cast<std::size_t>(f[2])].cast<double>() - a)
+                      .norm();
+  }
+  const double facet_m = std::sqrt(4.0 * area / mesh->faces.size() / std::sqrt(3.0));
+  const double f_px = 400, threshold_px = 20;
+  // Distance of the nearest point at which a facet spans exactly the threshold.
+  const double switch_nearest_m = facet_m * f_px / threshold_px;
+  SceneDesc scene;
+  scene.camera = CameraModel(96, 96, f_px, f_px, 48, 48);
+  scene.outputs.labels = {"normal_camera"};
+  const auto normals = [&](const BodyDesc& body, double nearest_m) {
+    Renderer renderer(2);
+    renderer.AddBody(mesh, body);
+    GeometrySample sample;
+    sample.camera.position_m = {0, 0, -(nearest_m + 1.0)};  // unit sphere: nearest point 1 m closer
+    sample.bodies.push_back(Pose{});
+    sample.sun.direction = Eigen::Vector3d(0.3, 0.2, -1).normalized();
+    return renderer.Render(scene, sample).labels.at("normal_camera");
+  };
+  BodyDesc automatic = SphereBody("ball", false);
+  automatic.shape.auto_smooth_normals = true;
+  automatic.shape.smooth_above_facet_px = threshold_px;
+  const BodyDesc flat = SphereBody("ball", false), smooth = SphereBody("ball", true);
+  for (const double factor : {0.8, 1.25}) {
+    const double nearest_m = switch_nearest_m * factor;  // facets 1.25× and 0.8× the threshold
+    const cv::Mat got = normals(automatic, nearest_m);
+    const cv::Mat expected = normals(factor < 1 ? smooth : flat, nearest_m);
+    const cv::Mat other = normals(factor < 1 ? flat : smooth, nearest_m);
+    EXPECT_EQ(cv::norm(got, expected, cv::NORM_INF), 0.0) << factor;
+    EXPECT_GT(cv::norm(got, other, cv::NORM_INF), 1e-3) << factor;
+  }
+}
+
 }  // namespace
 }  // namespace celestim
