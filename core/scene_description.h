@@ -45,7 +45,7 @@ struct ShapeDesc {
   // facets carry the model's measured slopes and match real frames better while facets are a
   // few pixels wide (docs/mission.md, "Optics and realism"); far larger facets show as a mosaic.
   bool auto_smooth_normals = false;
-  double smooth_above_facet_px = 16.0;
+  double smooth_above_facet_px = 32.0;
 };
 
 // A reflectance model by name with its numeric parameters, checked against the models celestim
