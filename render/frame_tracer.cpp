@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 #include "core/errors.h"
 #include "core/label_catalog.h"
@@ -165,6 +166,35 @@ RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& 
   return frame;
 }
 
+namespace {
+
+// Distance to the nearest vertex of `mesh` in front of the camera that projects into the image
+// (where the body's facets look largest); the bounding-sphere estimate fails for a camera close
+// to an elongated body, whose bounding sphere may hold the camera. Without such a vertex (facets
+// larger than the view), the nearest vertex in front; without one, 0.
+double NearestVisibleVertexM(const TriangleMesh& mesh,
+                             const RigidTransform& camera_from_body,
+                             const CameraModel& camera) {
+  double visible = std::numeric_limits<double>::infinity(), in_front = visible;
+  for (const Eigen::Vector3f& v : mesh.vertices_m) {
+    const Eigen::Vector3d x =
+        camera_from_body.rotation * v.cast<double>() + camera_from_body.translation;
+    if (!(x.z() > 0)) continue;
+    const double range = x.norm();
+    in_front = std::min(in_front, range);
+    if (!(range < visible)) continue;
+    const std::optional<Eigen::Vector2d> px = camera.Project(x);
+    if (px && px->x() >= 0 && px->y() >= 0 && px->x() <= camera.width() &&
+        px->y() <= camera.height()) {
+      visible = range;
+    }
+  }
+  if (std::isfinite(visible)) return visible;
+  return std::isfinite(in_front) ? in_front : 0.0;
+}
+
+}  // namespace
+
 void FrameTracer::PlaceBodies(const SceneDesc& frame_scene, const GeometrySample& sample) {
   scene = &frame_scene;
   const Eigen::Matrix3d camera_from_inertial =
@@ -194,9 +224,9 @@ void FrameTracer::PlaceBodies(const SceneDesc& frame_scene, const GeometrySample
                  frame_scene.render.min_resolved_diameter_px;
     if (p.resolved && range_m <= mesh.bounding_radius_m) CheckCameraOutside(b);
     p.smooth_normals = bodies[b].smooth_normals;
-    if (bodies[b].auto_smooth_normals) {
+    if (bodies[b].auto_smooth_normals && p.resolved) {
       const CameraModel& camera = frame_scene.camera;
-      const double nearest_m = std::max(range_m - mesh.bounding_radius_m, 1e-9);
+      const double nearest_m = NearestVisibleVertexM(*mesh.mesh, p.camera_from_body, camera);
       const double facet_px =
           bodies[b].mean_facet_m * std::sqrt(camera.fx() * camera.fy()) / nearest_m;
       p.smooth_normals = facet_px > bodies[b].smooth_above_facet_px;
