@@ -283,6 +283,10 @@ TEST(TagcamsReproduce, NftMatchOnTheSearchLimitIsFlaggedNotReported) {
   if (!fs::exists(nft) || !fs::exists(ncm) || !fs::exists(shape))
     GTEST_SKIP() << "shared data absent";
   ReproduceOptions options = SmallSweep(shape);
+  // As the frame was first analysed: interpolated normals (the default now shades its 24-px
+  // facets flat, and that render's best match at bin 4 lies 20 px away, inside the range).
+  options.import.auto_smooth_normals = false;
+  options.import.smooth_normals = true;
   const PaperRow narrow = Reproduce(nft, options, "").best;
   EXPECT_DOUBLE_EQ(narrow.search_limit_x_px, 24.0);
   EXPECT_DOUBLE_EQ(std::abs(narrow.offset_x_px), narrow.search_limit_x_px);
