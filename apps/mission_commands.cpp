@@ -221,7 +221,7 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
       ->check(CLI::Range(0.0, 50.0));
   reproduce->add_option("--normals",
                         reproduce_args->normals,
-                        "Shading normals of the shape model: auto (flat facets up to 32 px per "
+                        "Shading normals of the shape model: auto (flat facets up to 8 px per "
                         "facet, then interpolated), smooth or flat");
   reproduce->add_option("-o,--output", reproduce_args->output_dir, "Output folder")->required();
   table.Add(reproduce, [reproduce_args, &common] { return RunReproduce(*reproduce_args, common); });

@@ -40,12 +40,12 @@ struct ShapeDesc {
   // vertex) instead of flat facet normals; cast shadows still follow the facets.
   bool smooth_normals = false;
   // Decide per frame instead (Body files' default for shape files, kFile): interpolated normals
-  // when the body's mean facet, at its nearest point to the camera, spans more than
+  // when the body's mean facet, at its nearest vertex in view, spans more than
   // smooth_above_facet_px pixels, flat facets otherwise (smooth_normals is then ignored). Flat
-  // facets carry the model's measured slopes and match real frames better while facets are a
-  // few pixels wide (docs/mission.md, "Optics and realism"); far larger facets show as a mosaic.
+  // facets carry the model's measured slopes and a few pixels wide they do not read as
+  // triangles; much wider, they show as a mosaic (docs/mission.md, "Optics and realism").
   bool auto_smooth_normals = false;
-  double smooth_above_facet_px = 32.0;
+  double smooth_above_facet_px = 8.0;
 };
 
 // A reflectance model by name with its numeric parameters, checked against the models celestim

@@ -47,8 +47,8 @@ struct ImportOptions {
   double shape_scale_to_m = 0;
   ReflectanceDesc material{"lambert", {{"albedo", 0.044}}};
   // Shading normals of the shape model: per frame by facet size (auto, as Body files' shape
-  // files: flat facets while a facet spans up to ShapeDesc::smooth_above_facet_px pixels, which
-  // matches the TAGCAMS frames better), or always interpolated / always flat.
+  // files: flat facets while a facet spans up to ShapeDesc::smooth_above_facet_px pixels), or
+  // always interpolated / always flat.
   bool auto_smooth_normals = true;
   bool smooth_normals = false;  // when not auto
   int samples_per_pixel = 9;    // k² = 9: a reduced frame averages many detector pixels

@@ -205,7 +205,7 @@ TEST(ReadBody, RelativeMeshPathResolvesAgainstBodyFile) {
   EXPECT_DOUBLE_EQ(body.shape.scale_to_m, 1000);
   // A shape file chooses its shading normals per frame unless the file says otherwise.
   EXPECT_TRUE(body.shape.auto_smooth_normals);
-  EXPECT_DOUBLE_EQ(body.shape.smooth_above_facet_px, 32.0);
+  EXPECT_DOUBLE_EQ(body.shape.smooth_above_facet_px, 8.0);
   const auto read = [&](const std::string& shape) {
     return ReadBody(ParseJsonText(R"({"shape": {"file": "meshes/m.obj", )" + shape +
                                       R"(}, "material": {"model": "lambert", "albedo": 0.1}})",
