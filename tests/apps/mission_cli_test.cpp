@@ -1,6 +1,6 @@
 // Copyright 2026 celestim authors
 // SPDX-License-Identifier: MIT
-// `celestim mission import|reproduce` end to end on the real frames (skipped without them).
+// `celestim mission import|reproduce|fit` end to end on the real frames (skipped without them).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -82,6 +82,38 @@ TEST_F(MissionCli, ReproduceWritesTheRowAndTheMosaic) {
   // At bin 8 the default margin (0.1) lets the match slide ±3 binned px: ±24 frame px.
   EXPECT_DOUBLE_EQ(summary["ncc_search_limit_px"][0].get<double>(), 24.0);
   EXPECT_FALSE(summary["ncc_offset_at_search_limit"].get<bool>());
+  // The statistics that do not depend on boulder positions, with the printed SSIM among them.
+  const nlohmann::json& realism = summary["realism"];
+  EXPECT_DOUBLE_EQ(realism["ssim"].get<double>(), summary["ssim"].get<double>());
+  EXPECT_GT(realism["ssim_matlab"].get<double>(), 0.0);
+  EXPECT_GE(realism["shadow_fraction_real"].get<double>(), 0.0);
+  EXPECT_NE(run.output.find("realism: SSIM"), std::string::npos) << run.output;
+}
+
+TEST_F(MissionCli, FitWritesTheFittedFilesAndConverges) {
+  const std::string cube = Data("bennu/tagcams/20200303T213031S138_ncm_L0-reduced.cub");
+  if (!fs::exists(cube)) GTEST_SKIP() << cube << " not found (shared data absent)";
+  const MissionRun run =
+      Run("mission fit " + cube + " --shape " + Data("bennu/bennu-osiris2019.ply") +
+          " --bin 4 --supersampling 1 -o " + Path("fit"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("| psf_sigma_px |"), std::string::npos) << run.output;
+  for (const char* file : {"fit.json", "body.json", "scene.json", "fit.png"}) {
+    EXPECT_TRUE(fs::exists(Path(std::string("fit/") + file))) << file;
+  }
+  std::ifstream in(Path("fit/fit.json"));
+  const nlohmann::json fit = nlohmann::json::parse(in);
+  EXPECT_TRUE(fit["converged"].get<bool>());
+  EXPECT_LT(fit["rms"].get<double>(), fit["rms_start"].get<double>());
+  // The fitted files render as they are (with the fitted PSF).
+  const MissionRun render = Run("mission import " + cube + " --shape " +
+                                Data("bennu/bennu-osiris2019.ply") + " -o " + Path("scene"));
+  ASSERT_EQ(render.exit_code, 0) << render.output;
+  const MissionRun again = Run("render --scene " + Path("fit/scene.json") + " --geometry " +
+                               Path("scene/geometry.json") + " --body " + Path("fit/body.json") +
+                               " -o " + Path("render"));
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_TRUE(fs::exists(Path("render/img/000000.png"))) << again.output;
 }
 
 TEST_F(MissionCli, BadArgumentsExitWithCodeTwo) {
@@ -98,6 +130,16 @@ TEST_F(MissionCli, BadArgumentsExitWithCodeTwo) {
           " --margin 0.6 -o " + Path("x"));
   EXPECT_NE(margin.exit_code, 0) << margin.output;
   EXPECT_NE(margin.output.find("--margin"), std::string::npos) << margin.output;
+  const MissionRun normals =
+      Run("mission reproduce " + cube + " --shape " + Data("bennu/bennu-osiris2019.ply") +
+          " --normals bumpy -o " + Path("x"));
+  EXPECT_EQ(normals.exit_code, 2) << normals.output;
+  EXPECT_NE(normals.output.find("--normals: 'bumpy'"), std::string::npos) << normals.output;
+  const MissionRun model =
+      Run("mission fit " + cube + " --shape " + Data("bennu/bennu-osiris2019.ply") +
+          " --model phong -o " + Path("x"));
+  EXPECT_EQ(model.exit_code, 2) << model.output;
+  EXPECT_NE(model.output.find("phong"), std::string::npos) << model.output;
 }
 
 }  // namespace
