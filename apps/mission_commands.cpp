@@ -179,6 +179,30 @@ int RunFit(const FitArgs& args, const CommonOptions& common) {
   return fit.converged ? kExitOk : kExitOutOfTolerance;
 }
 
+struct RealismArgs {
+  std::string image, shape, shape_unit, output_dir;
+  std::vector<int> bins = {1, 2, 4, 8};
+  double margin_fraction = 0.25;
+};
+
+int RunRealism(const RealismArgs& args, const CommonOptions& common) {
+  ReproduceOptions options;
+  options.import.shape_file = args.shape;
+  options.import.shape_scale_to_m = ShapeScale(args.shape_unit);
+  options.margin_fraction = args.margin_fraction;
+  options.num_threads = common.threads;
+  options.progress = !common.no_progress && !common.quiet;
+  const std::vector<RealismRow> rows =
+      RealismReport(args.image, options, args.bins, DefaultRealismVariants(), args.output_dir);
+  if (!common.quiet) {
+    std::printf("%s", RealismRow::MarkdownHeader().c_str());
+    for (const RealismRow& row : rows) std::printf("%s", row.Markdown().c_str());
+    std::printf("realism.md and one folder per row (mosaic.png, summary.json) in %s\n",
+                args.output_dir.c_str());
+  }
+  return kExitOk;
+}
+
 void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable& table) {
   CLI::App* mission =
       app.add_subcommand("mission", "Flown-mission images: import their geometry, reproduce them");
@@ -225,6 +249,25 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
                         "facet, then interpolated), smooth or flat");
   reproduce->add_option("-o,--output", reproduce_args->output_dir, "Output folder")->required();
   table.Add(reproduce, [reproduce_args, &common] { return RunReproduce(*reproduce_args, common); });
+
+  auto realism_args = std::make_shared<RealismArgs>();
+  CLI::App* realism = mission->add_subcommand(
+      "realism",
+      "Reproduce a mission image with each shading and optics option, at several resolutions, "
+      "and tabulate how real each looks");
+  realism->add_option("IMAGE", realism_args->image, "Mission image")->required();
+  realism->add_option("--shape", realism_args->shape, "Shape model")->required();
+  realism->add_option(
+      "--shape-unit", realism_args->shape_unit, "km or m (default: from the label's radii)");
+  realism->add_option("--bins", realism_args->bins, "Bin factors (default 1,2,4,8)")
+      ->delimiter(',');
+  realism
+      ->add_option("--margin",
+                   realism_args->margin_fraction,
+                   "Fraction of each side cut from the templates before NCC (default 0.25)")
+      ->check(CLI::Range(0.0, 0.4));
+  realism->add_option("-o,--output", realism_args->output_dir, "Output folder")->required();
+  table.Add(realism, [realism_args, &common] { return RunRealism(*realism_args, common); });
 
   auto fit_args = std::make_shared<FitArgs>();
   CLI::App* fit = mission->add_subcommand(

@@ -3,8 +3,10 @@
 #include "mission/reproduce.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -362,6 +364,97 @@ ReproduceResult Reproduce(const std::string& image_path,
     WriteTextAtomically((dir / "summary.json").string(), summary.dump(2) + "\n");
   }
   return result;
+}
+
+std::vector<RealismVariant> DefaultRealismVariants() {
+  RealismVariant flat{"flat facets", false, false, 0.0};
+  RealismVariant smooth{"smooth normals", false, true, 0.0};
+  RealismVariant automatic{"auto normals", true, false, 0.0};
+  RealismVariant psf{"auto + PSF 1 px", true, false, 1.0};
+  return {flat, smooth, automatic, psf};
+}
+
+std::string RealismRow::MarkdownHeader() {
+  return "| image | bin | variant | SSIM | SSIM (MATLAB) | NCC peak | NCC offset px | PSD slope "
+         "real | PSD slope synthetic | slope error | gradient distance | shadow real | shadow "
+         "synthetic | brightness distance | seconds |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+}
+
+std::string RealismRow::Markdown() const {
+  const RealismComparison& q = realism;
+  const auto number = [](double v, const char* format) {
+    if (!std::isfinite(v)) return std::string("—");
+    char text[32];
+    std::snprintf(text, sizeof(text), format, v);
+    return std::string(text);
+  };
+  char offset[64];
+  std::snprintf(offset,
+                sizeof(offset),
+                "(%+.1f, %+.1f)%s",
+                best.offset_x_px,
+                best.offset_y_px,
+                best.offset_at_search_limit ? " at the limit" : "");
+  return "| " + image + " | " + std::to_string(bin_factor) + " | " + variant.name + " | " +
+         number(q.ssim, "%.3f") + " | " + number(q.ssim_matlab, "%.3f") + " | " +
+         number(best.ncc_peak, "%.3f") + " | " + offset + " | " + number(q.psd_slope_real, "%.2f") +
+         " | " + number(q.psd_slope_synthetic, "%.2f") + " | " +
+         number(100.0 * q.psd_slope_relative_error, "%.0f %%") + " | " +
+         number(q.gradient_distance, "%.3f") + " | " + number(q.shadow_fraction_real, "%.3f") +
+         " | " + number(q.shadow_fraction_synthetic, "%.3f") + " | " +
+         number(q.brightness_distance, "%.4f") + " | " + number(seconds, "%.1f") + " |\n";
+}
+
+std::vector<RealismRow> RealismReport(const std::string& image_path,
+                                      const ReproduceOptions& base,
+                                      const std::vector<int>& bin_factors,
+                                      const std::vector<RealismVariant>& variants,
+                                      const std::string& output_dir) {
+  namespace fs = std::filesystem;
+  if (bin_factors.empty() || variants.empty()) {
+    throw InputError("realism report: no bin factor or no variant");
+  }
+  std::vector<RealismRow> rows;
+  for (const int bin : bin_factors) {
+    for (const RealismVariant& variant : variants) {
+      ReproduceOptions options = base;
+      options.bin_factor = bin;
+      options.import.auto_smooth_normals = variant.auto_normals;
+      options.import.smooth_normals = variant.smooth_normals;
+      options.optics = OpticsDesc{};
+      if (variant.psf_sigma_px > 0) {
+        PsfDesc psf;
+        psf.kind = PsfDesc::Kind::kGaussian;
+        psf.gaussians.emplace_back(1.0, variant.psf_sigma_px);
+        options.optics.psf.emplace_back(0.0, psf);
+      }
+      std::string dir;
+      if (!output_dir.empty()) {
+        std::string tag = variant.name;
+        for (char& c : tag) {
+          if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+        }
+        dir = (fs::path(output_dir) / ("bin" + std::to_string(bin) + "_" + tag)).string();
+      }
+      const auto start = std::chrono::steady_clock::now();
+      const ReproduceResult result = Reproduce(image_path, options, dir);
+      RealismRow row;
+      row.image = fs::path(image_path).filename().string();
+      row.bin_factor = bin;
+      row.variant = variant;
+      row.best = result.best;
+      row.realism = result.realism;
+      row.seconds = SecondsSince(start);
+      rows.push_back(row);
+    }
+  }
+  if (!output_dir.empty()) {
+    std::string table = RealismRow::MarkdownHeader();
+    for (const RealismRow& row : rows) table += row.Markdown();
+    WriteTextAtomically((fs::path(output_dir) / "realism.md").string(), table);
+  }
+  return rows;
 }
 
 }  // namespace celestim

@@ -108,4 +108,37 @@ ReproduceResult Reproduce(const std::string& image_path,
                           const ReproduceOptions& options,
                           const std::string& output_dir);
 
+// ---- realism report ------------------------------------------------------------------------
+
+// One way of rendering the templates: the shape model's shading normals and the optics PSF.
+struct RealismVariant {
+  std::string name;
+  bool auto_normals = true;     // ShapeDesc::auto_smooth_normals
+  bool smooth_normals = false;  // when not auto
+  double psf_sigma_px = 0;      // Gaussian optics PSF, frame px; 0: none
+};
+
+// flat facets, interpolated normals, the default (auto), and auto with a 1-px Gaussian PSF.
+std::vector<RealismVariant> DefaultRealismVariants();
+
+struct RealismRow {
+  std::string image;  // file name
+  int bin_factor = 1;
+  RealismVariant variant;
+  PaperRow best;
+  RealismComparison realism;
+  double seconds = 0;
+  std::string Markdown() const;
+  static std::string MarkdownHeader();
+};
+
+// Reproduces `image_path` once per bin factor and variant (`base` gives the shape, margin, sweep
+// and threads) and returns the rows; with an output folder, writes each reproduction to
+// DIR/bin<N>_<variant>/ and the table to DIR/realism.md (atomically, when every row is done).
+std::vector<RealismRow> RealismReport(const std::string& image_path,
+                                      const ReproduceOptions& base,
+                                      const std::vector<int>& bin_factors,
+                                      const std::vector<RealismVariant>& variants,
+                                      const std::string& output_dir);
+
 }  // namespace celestim

@@ -90,6 +90,27 @@ TEST_F(MissionCli, ReproduceWritesTheRowAndTheMosaic) {
   EXPECT_NE(run.output.find("realism: SSIM"), std::string::npos) << run.output;
 }
 
+TEST_F(MissionCli, RealismTabulatesEveryVariant) {
+  const std::string cube = Data("bennu/tagcams/20200303T213031S138_ncm_L0-reduced.cub");
+  if (!fs::exists(cube)) GTEST_SKIP() << cube << " not found (shared data absent)";
+  const MissionRun run = Run("mission realism " + cube + " --shape " +
+                             Data("bennu/bennu-osiris2019.ply") + " --bins 8 -o " + Path("r"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream in(Path("r/realism.md"));
+  const std::string table((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* variant : {"flat facets", "smooth normals", "auto normals", "auto + PSF 1 px"}) {
+    EXPECT_NE(table.find(std::string("| 8 | ") + variant + " |"), std::string::npos) << table;
+  }
+  EXPECT_TRUE(fs::exists(Path("r/bin8_flat_facets/mosaic.png")));
+  // NavCam's facets are 4.3 px wide: "auto" shades them flat, so the two rows agree.
+  const auto ssim_of = [&](const std::string& variant) {
+    const std::size_t at = table.find("| 8 | " + variant + " | ");
+    return table.substr(at + 9 + variant.size(), 5);  // "| 8 | " + name + " | "
+  };
+  EXPECT_EQ(ssim_of("auto normals"), ssim_of("flat facets")) << table;
+  EXPECT_NE(ssim_of("smooth normals"), ssim_of("flat facets")) << table;
+}
+
 TEST_F(MissionCli, FitWritesTheFittedFilesAndConverges) {
   const std::string cube = Data("bennu/tagcams/20200303T213031S138_ncm_L0-reduced.cub");
   if (!fs::exists(cube)) GTEST_SKIP() << cube << " not found (shared data absent)";
