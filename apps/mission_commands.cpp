@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "apps/command_registry.h"
+#include "core/config_io.h"
 #include "core/errors.h"
 #include "core/reflectance_catalog.h"
 #include "mission/fit.h"
@@ -30,6 +31,7 @@ struct MissionArgs {
   double margin_fraction = 0.1;
   double psf_sigma_px = 0;       // Gaussian optics PSF of the templates; 0: none
   std::string normals = "auto";  // auto, smooth, flat
+  std::string from_fit;          // a `mission fit` folder: its model and PSF replace the sweep's
 };
 
 struct FitArgs {
@@ -102,6 +104,16 @@ int RunReproduce(const MissionArgs& args, const CommonOptions& common) {
     psf.kind = PsfDesc::Kind::kGaussian;
     psf.gaussians.emplace_back(1.0, args.psf_sigma_px);
     options.optics.psf.emplace_back(0.0, psf);
+  }
+  if (!args.from_fit.empty()) {
+    // The fitted model (with its parameters; the sweep keeps varying albedo × Sun intensity,
+    // which the frame cannot separate) and the fitted optics PSF.
+    if (args.psf_sigma_px > 0)
+      throw InputError("--psf-sigma: not with --from-fit (the fit gives the PSF)");
+    const std::filesystem::path dir(args.from_fit);
+    const BodyDesc fitted = ReadBodyFile((dir / "body.json").string());
+    options.models = {fitted.material};
+    options.optics = ReadSceneFile((dir / "scene.json").string()).optics;
   }
   options.num_threads = common.threads;
   options.progress = !common.no_progress && !common.quiet;
@@ -247,6 +259,10 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
                         reproduce_args->normals,
                         "Shading normals of the shape model: auto (flat facets up to 8 px per "
                         "facet, then interpolated), smooth or flat");
+  reproduce->add_option("--from-fit",
+                        reproduce_args->from_fit,
+                        "Sweep the model and PSF of a `mission fit` output folder instead of the "
+                        "five default models");
   reproduce->add_option("-o,--output", reproduce_args->output_dir, "Output folder")->required();
   table.Add(reproduce, [reproduce_args, &common] { return RunReproduce(*reproduce_args, common); });
 

@@ -135,6 +135,17 @@ TEST_F(MissionCli, FitWritesTheFittedFilesAndConverges) {
                                " -o " + Path("render"));
   EXPECT_EQ(again.exit_code, 0) << again.output;
   EXPECT_TRUE(fs::exists(Path("render/img/000000.png"))) << again.output;
+  // The reproduction can sweep the fitted model and PSF instead of the five default models.
+  const MissionRun from_fit =
+      Run("mission reproduce " + cube + " --shape " + Data("bennu/bennu-osiris2019.ply") +
+          " --bin 8 --top-m 2 --from-fit " + Path("fit") + " -o " + Path("refit"));
+  ASSERT_EQ(from_fit.exit_code, 0) << from_fit.output;
+  std::ifstream summary_in(Path("refit/summary.json"));
+  const nlohmann::json summary = nlohmann::json::parse(summary_in);
+  EXPECT_EQ(summary["model"].get<std::string>(), "lunar_lambert");
+  EXPECT_EQ(summary["templates"].get<int>(), 100);  // one model × 10 albedos × 10 intensities
+  std::ifstream scene_in(Path("refit/import/scene.json"));
+  EXPECT_TRUE(nlohmann::json::parse(scene_in).contains("optics"));
 }
 
 TEST_F(MissionCli, BadArgumentsExitWithCodeTwo) {
