@@ -16,6 +16,7 @@
 #include "mission/fit.h"
 #include "mission/observation.h"
 #include "mission/reproduce.h"
+#include "render/psf.h"
 
 namespace celestim {
 namespace {
@@ -99,12 +100,7 @@ int RunReproduce(const MissionArgs& args, const CommonOptions& common) {
   }
   options.import.auto_smooth_normals = args.normals == "auto";
   options.import.smooth_normals = args.normals == "smooth";
-  if (args.psf_sigma_px > 0) {
-    PsfDesc psf;
-    psf.kind = PsfDesc::Kind::kGaussian;
-    psf.gaussians.emplace_back(1.0, args.psf_sigma_px);
-    options.optics.psf.emplace_back(0.0, psf);
-  }
+  options.optics = GaussianOptics(args.psf_sigma_px);
   if (!args.from_fit.empty()) {
     // The fitted model (with its parameters; the sweep keeps varying albedo × Sun intensity,
     // which the frame cannot separate) and the fitted optics PSF.

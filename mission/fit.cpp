@@ -445,13 +445,7 @@ void WriteFit(const FitResult& fit,
   body.material = fit.model;
   WriteTextAtomically((fs::path(dir) / "body.json").string(), BodyToJson(body).dump(2) + "\n");
   SceneDesc scene = job.scene;
-  scene.optics = OpticsDesc{};
-  if (fit.psf_sigma_px > 0) {
-    PsfDesc psf;
-    psf.kind = PsfDesc::Kind::kGaussian;
-    psf.gaussians.emplace_back(1.0, fit.psf_sigma_px);
-    scene.optics.psf.emplace_back(0.0, psf);
-  }
+  scene.optics = GaussianOptics(fit.psf_sigma_px);
   WriteTextAtomically((fs::path(dir) / "scene.json").string(), SceneToJson(scene).dump(2) + "\n");
   // real | fitted | |difference| at the comparison resolution.
   const cv::Mat real_compared = AreaBinned(ToUnitRange(real), real.cols / fit.predicted.cols);

@@ -16,6 +16,7 @@
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/progress.h"
+#include "render/psf.h"
 #include "render/renderer.h"
 #include "render/scene_builder.h"
 
@@ -422,13 +423,7 @@ std::vector<RealismRow> RealismReport(const std::string& image_path,
       options.bin_factor = bin;
       options.import.auto_smooth_normals = variant.auto_normals;
       options.import.smooth_normals = variant.smooth_normals;
-      options.optics = OpticsDesc{};
-      if (variant.psf_sigma_px > 0) {
-        PsfDesc psf;
-        psf.kind = PsfDesc::Kind::kGaussian;
-        psf.gaussians.emplace_back(1.0, variant.psf_sigma_px);
-        options.optics.psf.emplace_back(0.0, psf);
-      }
+      options.optics = GaussianOptics(variant.psf_sigma_px);
       std::string dir;
       if (!output_dir.empty()) {
         std::string tag = variant.name;

@@ -109,6 +109,17 @@ double AiryIntensity(double v, double central_obscuration) {
   return amplitude * amplitude;
 }
 
+OpticsDesc GaussianOptics(double sigma_px) {
+  OpticsDesc optics;
+  if (sigma_px > 0) {
+    PsfDesc psf;
+    psf.kind = PsfDesc::Kind::kGaussian;
+    psf.gaussians.emplace_back(1.0, sigma_px);
+    optics.psf.emplace_back(0.0, psf);
+  }
+  return optics;
+}
+
 cv::Mat PsfKernel(const PsfDesc& psf, const CameraModel& camera) {
   switch (psf.kind) {
     case PsfDesc::Kind::kGaussian:

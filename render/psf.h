@@ -33,6 +33,9 @@ cv::Mat PixelIntegratedGaussian(double sigma_px, int radius_px);
 // energy beyond it, about 1 %, is folded back by the normalisation).
 cv::Mat PsfKernel(const PsfDesc& psf, const CameraModel& camera);
 
+// Optics with one Gaussian PSF of σ px everywhere; no PSF for σ = 0.
+OpticsDesc GaussianOptics(double sigma_px);
+
 class PsfOperator {
  public:
   PsfOperator(const OpticsDesc& optics, const CameraModel& camera);
