@@ -7,8 +7,9 @@
 //
 // Devices: `--display mock --camera mock --optics bench.json` runs on the mock bench (the mock
 // display seen through the synthetic optics; the views turn the mock's stage); otherwise
-// --display is a monitor index or name (GLFW, full screen) and --camera a camera id
-// (camera_drivers/camera_factory.h), and the operator turns the camera between views. Or
+// --display is a monitor index or name (GLFW, full screen) and --camera a camera id or a camera
+// type of the device registry (hil/device_registry.h), and the operator turns a real camera
+// between views. Or
 // `--bench bench.json` calibrates the devices of a HIL bench (docs/hil.md) exactly as
 // `celestim hil run` opens them, so that the calibration matches the run's devices; a
 // fake-gige bench's simulated camera is turned between views like the mock's.
@@ -26,13 +27,12 @@
 #include "calibration/calibration_file.h"
 #include "calibration/geometric.h"
 #include "calibration/photometric.h"
-#include "camera_drivers/camera_factory.h"
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "display/display.h"
 #include "hil/bench.h"
+#include "hil/device_registry.h"
 #include "mocks/mock_camera.h"
-#include "mocks/mock_display.h"
 #include "mocks/synthetic_optics.h"
 
 namespace celestim {
@@ -90,34 +90,46 @@ struct Bench {
   }
 };
 
+// The bench the device flags name, as bench.json would: "--display mock" is the mock display,
+// anything else a monitor; "--camera" a camera type of the registry ("mock", "fake-gige") or the
+// id of a camera (aravis:…, v4l2:…). Real cameras run free (no trigger per grab), as they do on
+// the bench outside a calibration.
+BenchConfig BenchFromFlags(const DeviceArgs& args) {
+  BenchConfig config;
+  config.source_file = "the command line";
+  config.display = &FindDisplayBackend(args.display == "mock" ? "mock" : "glfw");
+  if (config.display->presents_on_monitor) config.display_options.monitor = args.display;
+  const CameraBackend* by_type = nullptr;
+  for (const CameraBackend& row : CameraBackends()) {
+    if (row.name == args.camera && row.id_example.empty()) by_type = &row;
+  }
+  config.camera = by_type ? by_type : ParseCameraId(args.camera).backend;
+  config.camera_id = by_type ? "" : args.camera;
+  config.software_trigger = false;
+  const CameraBackend& camera = *config.camera;
+  if (!camera.needs_display.empty() && camera.needs_display != config.display->name) {
+    const DisplayBackend& needed = FindDisplayBackend(std::string(camera.needs_display));
+    throw InputError("--camera " + args.camera + " needs --display " +
+                     (needed.presents_on_monitor ? std::string("<monitor index or name>")
+                                                 : std::string(needed.name)) +
+                     ": it looks at " + std::string(needed.description));
+  }
+  if (camera.needs_optics && args.optics.empty()) {
+    throw InputError("--camera " + args.camera +
+                     " needs --optics bench.json (the synthetic optics JSON)");
+  }
+  if (!args.optics.empty()) config.optics_file = args.optics;
+  return config;
+}
+
 Bench OpenBench(const DeviceArgs& args) {
   Bench bench;
-  if (!args.bench_file.empty()) {
-    OpenedBench opened = OpenBenchDevices(LoadBenchConfig(args.bench_file));
-    bench.display_device = std::move(opened.display);
-    bench.camera_device = std::move(opened.camera);
-    bench.optics = std::move(opened.optics);
-    bench.set_mount = std::move(opened.set_mount);
-  } else if (args.display == "mock" || args.camera == "mock") {
-    if (args.display != args.camera) {
-      throw InputError(
-          "--display mock and --camera mock go together (the mock camera looks at the "
-          "mock display through the synthetic optics)");
-    }
-    if (args.optics.empty()) throw InputError("the mock bench needs --optics bench.json");
-    bench.optics = LoadSyntheticOptics(args.optics);
-    auto display = std::make_unique<MockDisplay>(bench.optics->screen);
-    auto camera = std::make_unique<MockCamera>(*display, *bench.optics);
-    MockCamera* mock = camera.get();
-    bench.set_mount = [mock](const MountAttitude& mount) { mock->SetMount(mount); };
-    bench.display_device = std::move(display);
-    bench.camera_device = std::move(camera);
-  } else {
-    DisplayOptions d;
-    d.monitor = args.display;
-    bench.display_device = OpenGlfwDisplay(d);
-    bench.camera_device = OpenCamera(args.camera);
-  }
+  OpenedBench opened = OpenBenchDevices(args.bench_file.empty() ? BenchFromFlags(args)
+                                                                : LoadBenchConfig(args.bench_file));
+  bench.display_device = std::move(opened.display);
+  bench.camera_device = std::move(opened.camera);
+  bench.optics = std::move(opened.optics);
+  bench.set_mount = std::move(opened.set_mount);
   bench.camera().Start();
   return bench;
 }
@@ -276,7 +288,9 @@ void AddDeviceOptions(CLI::App* command, DeviceArgs& d) {
       command->add_option("--display", d.display, "\"mock\" or a monitor index/name")
           ->capture_default_str();
   CLI::Option* camera =
-      command->add_option("--camera", d.camera, "\"mock\" or a camera id (celestim camera list)")
+      command
+          ->add_option(
+              "--camera", d.camera, "\"mock\", \"fake-gige\" or a camera id (celestim camera list)")
           ->capture_default_str();
   CLI::Option* optics =
       command->add_option("--optics", d.optics, "bench JSON of the mock bench (synthetic optics)");

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "apps/command_registry.h"
-#include "camera_drivers/camera_factory.h"
+#include "hil/device_registry.h"
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/progress.h"

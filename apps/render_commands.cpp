@@ -1,7 +1,7 @@
 // Copyright 2026 celestim authors
 // SPDX-License-Identifier: MIT
-// `celestim render` (every sample of a geometry, or a range of them) and `celestim demo` (the
-// embedded procedural asteroid, no input files).
+// `celestim render` (every sample of a geometry, or a range of them), `celestim demo` (the
+// embedded procedural asteroid, no input files) and `celestim labels` (the label maps).
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
@@ -14,6 +14,7 @@
 #include "core/default_scene.h"
 #include "core/errors.h"
 #include "core/image_io.h"
+#include "core/label_catalog.h"
 #include "core/render_job.h"
 #include "render/job_runner.h"
 
@@ -141,6 +142,22 @@ int RunDemo(const std::string& output_dir, const CommonOptions& common) {
   return kExitOk;
 }
 
+// The label catalogue (core/label_catalog.h), as a list or as the docs' table.
+int RunLabels(bool markdown) {
+  if (markdown) {
+    std::fputs(LabelCatalogMarkdown().c_str(), stdout);
+    return kExitOk;
+  }
+  for (const LabelSpec& spec : LabelCatalog()) {
+    std::printf("%-20s %s%s\n",
+                spec.name.c_str(),
+                spec.per_body ? "(per body) " : "",
+                spec.description.c_str());
+  }
+  std::printf("%-20s %s\n", "l1", "the per-image L1 record (JSON)");
+  return kExitOk;
+}
+
 void AddRenderCommands(CLI::App& app, const CommonOptions& common, CommandTable& table) {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* render = app.add_subcommand("render", "Render every sample of a geometry file");
@@ -173,6 +190,12 @@ void AddRenderCommands(CLI::App& app, const CommonOptions& common, CommandTable&
   CLI::App* demo = app.add_subcommand("demo", "Render the embedded demo asteroid (no input files)");
   demo->add_option("-o,--output", *demo_output, "Output directory")->capture_default_str();
   table.Add(demo, [demo_output, &common] { return RunDemo(*demo_output, common); });
+
+  auto markdown = std::make_shared<bool>(false);
+  CLI::App* labels =
+      app.add_subcommand("labels", "List the label maps --labels and outputs.labels take");
+  labels->add_flag("--markdown", *markdown, "Print the table of docs/config.md instead");
+  table.Add(labels, [markdown] { return RunLabels(*markdown); });
 }
 CELESTIM_REGISTER_COMMANDS(AddRenderCommands);
 

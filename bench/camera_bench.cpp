@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "camera_drivers/camera_factory.h"
+#include "camera_drivers/aravis_camera.h"
 #include "mocks/fake_gige_camera.h"
 
 namespace {
@@ -77,7 +77,7 @@ struct Row {
 
 Row RunCase(const std::string& name, PixelFormat format, double frame_rate_hz, int frames) {
   celestim::FakeGigeCamera fake({});
-  std::unique_ptr<Camera> camera = celestim::OpenCamera("aravis:127.0.0.1");
+  std::unique_ptr<Camera> camera = celestim::OpenAravisCamera("127.0.0.1", {});
   CameraSettings settings;
   settings.pixel_format = format;
   settings.roi = cv::Rect(0, 0, 1024, 1024);

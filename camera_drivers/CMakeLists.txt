@@ -1,9 +1,9 @@
 # The bench camera: Camera interface (camera.h), Aravis backend (GigE Vision, USB3 Vision), V4L2
-# backend behind a system-call seam (v4l2_system.h), and the factory (camera_factory.h).
+# backend behind a system-call seam (v4l2_system.h), and the options they open with
+# (open_options.h). Cameras are chosen by id in the device registry (hil/device_registry.h).
 set(camera_drivers_sources
     aravis_camera.cpp
     camera.cpp
-    camera_factory.cpp
     gvcp_probe.cpp
     pixel_unpack.cpp
     v4l2_camera.cpp

@@ -2,7 +2,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // The Aravis backend (GigE Vision, USB3 Vision): ArvCamera + ArvStream with a buffer pool.
-// Prefer OpenCamera("aravis:...") (camera_factory.h); these are its parts.
+// Usually opened by id through the device registry (hil/device_registry.h, "aravis:...").
 //
 // Feature names: SFNC names are mapped onto what a camera offers (ExposureTime or
 // ExposureTimeAbs, Gain or GainRaw, BlackLevel or BlackLevelRaw, AcquisitionFrameRate or
@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "camera_drivers/camera.h"
-#include "camera_drivers/camera_factory.h"
+#include "camera_drivers/open_options.h"
 
 namespace celestim {
 

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "camera_drivers/camera.h"
-#include "camera_drivers/camera_factory.h"
+#include "camera_drivers/open_options.h"
 #include "camera_drivers/v4l2_system.h"
 
 namespace celestim {

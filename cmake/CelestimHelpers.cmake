@@ -24,11 +24,24 @@ function(celestim_add_library)
                                          celestim_flags)
 endfunction()
 
-# celestim_add_test(MODULE module SRCS ... LINK_LIBS ...)
-# One GoogleTest executable per module; CTest names are "<module>/<Suite>.<Test>".
+# celestim_add_test(MODULE module [VARIANT name] SRCS ... LINK_LIBS ... [DEFINITIONS ...]
+#                   [DEPENDS target ...] [ENVIRONMENT VAR=value ...] [ADDRESS_SANITIZER])
+# One GoogleTest executable per module, celestim_<module>_tests, with CTest names
+# "<module>/<Suite>.<Test>". A VARIANT is a second executable of the same module's tests
+# (celestim_<module>_<variant>_tests, CTest names "<module>/<variant>.<Suite>.<Test>" for
+# ADDRESS_SANITIZER builds, "<module>/<Suite>.<Test>" otherwise): e.g. sources compiled again
+# under AddressSanitizer, or tests that must run in a process of their own.
 function(celestim_add_test)
-  cmake_parse_arguments(ARG "" "MODULE" "SRCS;LINK_LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "ADDRESS_SANITIZER" "MODULE;VARIANT"
+                        "SRCS;LINK_LIBS;DEFINITIONS;DEPENDS;ENVIRONMENT" ${ARGN})
   set(target celestim_${ARG_MODULE}_tests)
+  set(prefix "${ARG_MODULE}/")
+  if(ARG_VARIANT)
+    set(target celestim_${ARG_MODULE}_${ARG_VARIANT}_tests)
+    if(ARG_ADDRESS_SANITIZER)
+      set(prefix "${ARG_MODULE}/${ARG_VARIANT}.")
+    endif()
+  endif()
   add_executable(${target} ${ARG_SRCS})
   # Shared test helpers are included as "tests/support/<file>.h".
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
@@ -36,7 +49,19 @@ function(celestim_add_test)
                                           celestim_flags)
   target_compile_definitions(
     ${target} PRIVATE CELESTIM_SHARED_DIR="${CELESTIM_SHARED_DIR}"
-                      CELESTIM_BINARY="$<TARGET_FILE:celestim>")
-  gtest_discover_tests(${target} TEST_PREFIX "${ARG_MODULE}/" DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS ${ARG_MODULE})
+                      CELESTIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                      CELESTIM_BINARY="$<TARGET_FILE:celestim>" ${ARG_DEFINITIONS})
+  if(ARG_ADDRESS_SANITIZER)
+    target_compile_options(${target} PRIVATE -fsanitize=address -fno-omit-frame-pointer -g)
+    target_link_options(${target} PRIVATE -fsanitize=address)
+  endif()
+  if(ARG_DEPENDS)
+    add_dependencies(${target} ${ARG_DEPENDS})
+  endif()
+  set(properties LABELS ${ARG_MODULE})
+  if(ARG_ENVIRONMENT)
+    list(APPEND properties ENVIRONMENT "${ARG_ENVIRONMENT}")
+  endif()
+  gtest_discover_tests(${target} TEST_PREFIX "${prefix}" DISCOVERY_TIMEOUT 60
+                       PROPERTIES ${properties})
 endfunction()

@@ -15,6 +15,7 @@ celestim_add_library(
        optics.cpp
        model_io.cpp
        procedural_body.cpp
+       record_json.cpp
        progress.cpp
        reflectance_catalog.cpp
        render_job.cpp

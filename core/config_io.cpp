@@ -12,6 +12,7 @@
 #include "core/json_reader.h"
 #include "core/label_catalog.h"
 #include "core/model_config.h"
+#include "core/record_json.h"
 #include "core/reflectance_catalog.h"
 
 namespace celestim {
@@ -151,14 +152,6 @@ void ReadRenderSettings(const JsonReader& render, RenderSettings& out) {
   out.min_resolved_diameter_px =
       NumberInRange(render, "min_resolved_diameter_px", out.min_resolved_diameter_px, 0.0, 1e6);
   render.CheckAllKeysRead();
-}
-
-Pose ReadPose(const JsonReader& pose) {
-  Pose result;
-  result.position_m = pose.Child("position_m").AsVector3();
-  result.orientation = pose.Child("orientation").AsQuaternion();
-  pose.CheckAllKeysRead();
-  return result;
 }
 
 SunGeometry ReadSunGeometry(const JsonReader& sun) {
@@ -432,14 +425,6 @@ ReflectanceDesc ReadMaterial(const JsonReader& material) {
   return result;
 }
 
-nlohmann::json PoseToJson(const Pose& pose) {
-  const auto& q = pose.orientation;
-  return {{"position_m", {pose.position_m.x(), pose.position_m.y(), pose.position_m.z()}},
-          {"orientation", {q.w(), q.x(), q.y(), q.z()}}};
-}
-
-nlohmann::json VectorToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 std::set<std::string> ReadLabelNames(const JsonReader& labels) {
   std::set<std::string> names;
   const auto& known = KnownLabels();
@@ -530,11 +515,11 @@ GeometryDesc ReadGeometry(const nlohmann::json& json, const std::string& file) {
   for (std::size_t i = 0; i < samples.ArraySize(); ++i) {
     const JsonReader sample = samples.Element(i);
     GeometrySample result;
-    result.camera = ReadPose(sample.Child("camera"));
+    result.camera = ReadPoseJson(sample.Child("camera"));
     const JsonReader bodies = sample.Child("bodies");
     if (bodies.ArraySize() == 0) bodies.Fail("no bodies");
     for (std::size_t b = 0; b < bodies.ArraySize(); ++b) {
-      result.bodies.push_back(ReadPose(bodies.Element(b)));
+      result.bodies.push_back(ReadPoseJson(bodies.Element(b)));
     }
     result.sun = ReadSunGeometry(sample.Child("sun"));
     sample.CheckAllKeysRead();
@@ -640,8 +625,8 @@ nlohmann::json GeometryToJson(const GeometryDesc& geometry) {
     nlohmann::json bodies = nlohmann::json::array();
     for (const Pose& body : s.bodies) bodies.push_back(PoseToJson(body));
     nlohmann::json sun = s.sun.direction
-                             ? nlohmann::json{{"direction", VectorToJson(*s.sun.direction)}}
-                             : nlohmann::json{{"position_m", VectorToJson(*s.sun.position_m)}};
+                             ? nlohmann::json{{"direction", Vector3ToJson(*s.sun.direction)}}
+                             : nlohmann::json{{"position_m", Vector3ToJson(*s.sun.position_m)}};
     samples.push_back({{"camera", PoseToJson(s.camera)}, {"bodies", bodies}, {"sun", sun}});
   }
   return {{"samples", samples}};

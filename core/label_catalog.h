@@ -34,7 +34,7 @@ struct LabelSpec {
   bool per_body = false;        // one map per body, key "<name>/<body name>"
   bool needs_geometry = false;  // reads the surface point, normals or angles at the pixel
   bool needs_lit = false;       // needs the pixel's shadow test towards the Sun
-  std::string description;      // one line, for the docs and error messages
+  std::string description;      // one line (Markdown), for the docs and `celestim labels`
 };
 
 // Every label map, in the order the docs list them ("l1", the per-image JSON, is not a map).
@@ -46,5 +46,8 @@ const LabelMapSpec* FindLabelMap(const std::string& key);
 // Output keys of the labels asked for, given the bodies' names (per-body labels once per body).
 std::vector<std::string> LabelOutputKeys(const std::vector<std::string>& labels,
                                          const std::vector<std::string>& body_names);
+// The docs' label table (docs/config.md, "Labels"), written from the catalogue: `celestim labels
+// --markdown` prints it and a test checks that the docs hold it.
+std::string LabelCatalogMarkdown();
 
 }  // namespace celestim

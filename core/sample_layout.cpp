@@ -5,14 +5,18 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
+#include "core/errors.h"
 #include "core/image_io.h"
+#include "core/json_reader.h"
 
 namespace celestim {
 namespace fs = std::filesystem;
@@ -68,6 +72,84 @@ nlohmann::json ManifestLine(std::size_t index,
     line["labels"] = labels;
   }
   return line;
+}
+
+namespace {
+
+// The last `depth` components of a path.
+fs::path Tail(const fs::path& path, std::size_t depth) {
+  std::vector<fs::path> parts(path.begin(), path.end());
+  fs::path tail;
+  for (std::size_t i = parts.size() - std::min(depth, parts.size()); i < parts.size(); ++i) {
+    tail /= parts[i];
+  }
+  return tail;
+}
+
+std::string ResolveInDataset(const fs::path& dataset,
+                             const std::string& recorded,
+                             std::size_t depth) {
+  if (fs::path(recorded).is_relative()) return (dataset / recorded).string();
+  const fs::path candidate = dataset / Tail(recorded, depth);
+  if (fs::exists(candidate) || !fs::exists(recorded)) return candidate.string();
+  return recorded;
+}
+
+ManifestSample ParseManifestLine(const nlohmann::json& line,
+                                 const std::string& source,
+                                 const fs::path& dataset) {
+  const JsonReader reader(line, source);
+  const JsonReader sample_field = reader.Child("sample");
+  if (!sample_field.value().is_number_unsigned()) sample_field.Fail("expected a sample index");
+  ManifestSample sample;
+  sample.sample = sample_field.value().get<std::size_t>();
+  // Older manifests wrote absolute paths DATASET/<folder>/<file>: two components.
+  const auto path = [&](const char* key) {
+    return reader.Has(key) ? ResolveInDataset(dataset, reader.String(key), 2) : std::string();
+  };
+  sample.files.image_png = path("image_png");
+  sample.files.radiance_tiff = path("radiance_tiff");
+  sample.files.electrons_tiff = path("electrons_tiff");
+  sample.files.l1_json = path("l1");
+  if (const auto labels = reader.OptionalChild("labels")) {
+    for (const auto& [key, value] : labels->value().items()) {
+      // DATASET/labels/<key's folders>/<file>.
+      const std::size_t depth =
+          3 + static_cast<std::size_t>(std::count(key.begin(), key.end(), '/'));
+      sample.files.labels[key] = ResolveInDataset(dataset, labels->String(key), depth);
+    }
+  }
+  if (sample.Image().empty()) {
+    reader.Fail("the sample has no image (image_png, radiance_tiff or electrons_tiff)");
+  }
+  return sample;
+}
+
+}  // namespace
+
+const std::string& ManifestSample::Image() const {
+  if (!files.image_png.empty()) return files.image_png;
+  if (!files.radiance_tiff.empty()) return files.radiance_tiff;
+  return files.electrons_tiff;
+}
+
+bool HasManifest(const std::string& dir) {
+  return fs::is_regular_file(fs::path(dir) / "manifest.jsonl");
+}
+
+std::vector<ManifestSample> ReadManifest(const std::string& dataset_dir) {
+  const fs::path dataset(dataset_dir);
+  const fs::path manifest = dataset / "manifest.jsonl";
+  std::ifstream in(manifest);
+  if (!in) throw InputError(manifest.string() + ": cannot open file");
+  std::vector<ManifestSample> samples;
+  std::string text;
+  for (std::size_t line_number = 1; std::getline(in, text); ++line_number) {
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string source = manifest.string() + ":" + std::to_string(line_number);
+    samples.push_back(ParseManifestLine(ParseJsonText(text, source), source, dataset));
+  }
+  return samples;
 }
 
 void WriteManifest(const std::string& dataset_dir, const std::vector<nlohmann::json>& lines) {

@@ -41,6 +41,21 @@ nlohmann::json ManifestLine(std::size_t index,
 // Writes DATASET/manifest.jsonl atomically from the lines (one per sample).
 void WriteManifest(const std::string& dataset_dir, const std::vector<nlohmann::json>& lines);
 
+// One manifest line read back, with every path resolved to a file in the dataset.
+struct ManifestSample {
+  std::size_t sample = 0;
+  SampleFiles files;
+  // The sample's image: image_png, else radiance_tiff, else electrons_tiff.
+  const std::string& Image() const;
+};
+// True when `dir` holds a manifest.jsonl.
+bool HasManifest(const std::string& dir);
+// Reads DATASET/manifest.jsonl (blank lines skipped). Relative paths are taken in DATASET; an
+// absolute path (manifests of older versions) by its last components in DATASET when that file
+// exists, so a moved dataset still reads. Throws InputError / ConfigError naming the file, the
+// line and the field when the manifest is missing or a line is malformed or names no image.
+std::vector<ManifestSample> ReadManifest(const std::string& dataset_dir);
+
 // "fnv1a64:<16 hex digits>" of `text`: the identity of a dataset's inputs, recorded in the
 // dataset so that a resumed run cannot mix two jobs.
 std::string Fingerprint(const std::string& text);

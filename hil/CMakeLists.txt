@@ -6,6 +6,7 @@ celestim_add_library(
   SRCS bench.cpp
        client.cpp
        dataset_sink.cpp
+       device_registry.cpp
        fake_gige_bench.cpp
        net.cpp
        open_loop.cpp

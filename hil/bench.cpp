@@ -11,11 +11,7 @@
 #include "core/errors.h"
 #include "core/json_reader.h"
 #include "display/display_config.h"
-#include "hil/fake_gige_bench.h"
-#include "mocks/mock_camera.h"
 #include "mocks/synthetic_optics.h"
-
-#include "camera_drivers/camera_factory.h"
 
 namespace celestim {
 namespace fs = std::filesystem;
@@ -37,26 +33,33 @@ cv::Matx33d ReadMatrix3(const JsonReader& node) {
   return m;
 }
 
-DisplayKind ParseDisplayKind(const JsonReader& node) {
-  const std::string type = node.AsString();
-  if (type == "none") return DisplayKind::kNone;
-  if (type == "mock") return DisplayKind::kMock;
-  if (type == "glfw") return DisplayKind::kGlfw;
-  node.Fail("must be \"glfw\", \"mock\" or \"none\"");
+// True when `scheme` is the name of a camera backend opened by id ("aravis", "v4l2").
+bool IsIdScheme(const std::string& scheme) {
+  for (const CameraBackend& row : CameraBackends()) {
+    if (row.name == scheme && row.open_by_id) return true;
+  }
+  return false;
 }
 
-CameraKind ParseCameraKind(const JsonReader& node) {
+// A row of the device registry named by a "type" member; null for a display that opens nothing.
+const DisplayBackend* ParseDisplayType(const JsonReader& node) {
   const std::string type = node.AsString();
-  if (type == "screen") return CameraKind::kScreen;
-  if (type == "mock") return CameraKind::kMock;
-  if (type == "aravis") return CameraKind::kAravis;
-  if (type == "v4l2") return CameraKind::kV4l2;
-  if (type == "fake-gige") return CameraKind::kFakeGige;
-  node.Fail("must be \"aravis\", \"v4l2\", \"mock\", \"fake-gige\" or \"screen\"");
+  for (const DisplayBackend& row : DisplayBackends()) {
+    if (row.name == type) return row.open ? &row : nullptr;
+  }
+  node.Fail("must be " + DisplayBackendNames());
+}
+
+const CameraBackend* ParseCameraType(const JsonReader& node) {
+  const std::string type = node.AsString();
+  for (const CameraBackend& row : CameraBackends()) {
+    if (row.name == type) return &row;
+  }
+  node.Fail("must be " + CameraBackendNames());
 }
 
 void ReadDisplay(const JsonReader& node, const std::string& base_dir, BenchConfig& config) {
-  config.display = ParseDisplayKind(node.Child("type"));
+  config.display = ParseDisplayType(node.Child("type"));
   // Everything else is the display config of docs/display.md (presentation, markers, GLFW),
   // plus the screen of a mock display without synthetic optics.
   nlohmann::json rest = node.value();
@@ -92,14 +95,26 @@ void ReadDisplay(const JsonReader& node, const std::string& base_dir, BenchConfi
 }
 
 void ReadCamera(const JsonReader& node, const std::string& base_dir, BenchConfig& config) {
-  config.camera = ParseCameraKind(node.Child("type"));
+  const CameraBackend& camera = *(config.camera = ParseCameraType(node.Child("type")));
   config.camera_id = node.StringOr("id", "");
-  if ((config.camera == CameraKind::kAravis || config.camera == CameraKind::kV4l2) &&
-      config.camera_id.empty()) {
-    node.FailMember("id", "is required for this camera type (e.g. \"aravis:127.0.0.2\")");
+  if (!camera.id_example.empty()) {
+    if (config.camera_id.empty()) {
+      node.FailMember(
+          "id",
+          "is required for this camera type (e.g. \"" + std::string(camera.id_example) + "\")");
+    }
+    const std::size_t colon = config.camera_id.find(':');
+    if (colon != std::string::npos && config.camera_id.substr(0, colon) != camera.name &&
+        IsIdScheme(config.camera_id.substr(0, colon))) {
+      node.FailMember("id",
+                      "names a camera of type \"" + config.camera_id.substr(0, colon) +
+                          "\", not \"" + std::string(camera.name) + "\"");
+    }
+  } else if (node.Has("id")) {
+    node.FailMember("id", "is for cameras opened by id (\"aravis\", \"v4l2\")");
   }
   if (node.Has("address")) {
-    if (config.camera != CameraKind::kFakeGige) {
+    if (!camera.takes_address) {
       node.FailMember("address", "is for camera type \"fake-gige\" (others take \"id\")");
     }
     config.fake_gige_address = node.String("address");
@@ -108,8 +123,7 @@ void ReadCamera(const JsonReader& node, const std::string& base_dir, BenchConfig
     }
   }
   if (node.Has("optics")) config.optics_file = Resolve(base_dir, node.String("optics"));
-  if ((config.camera == CameraKind::kMock || config.camera == CameraKind::kFakeGige) &&
-      !config.optics_file) {
+  if (camera.needs_optics && !config.optics_file) {
     node.FailMember("optics", "is required: the synthetic optics JSON (docs/calibration.md)");
   }
   if (node.Has("exposure_s")) {
@@ -198,40 +212,16 @@ void ReadVerification(const JsonReader& node, RetryPolicy& retry) {
   node.CheckAllKeysRead();
 }
 
-std::unique_ptr<Camera> OpenBenchCamera(const BenchConfig& config,
-                                        const Display& display,
-                                        const MockDisplay* mock_display,
-                                        const SyntheticOpticsOptions* optics) {
-  switch (config.camera) {
-    case CameraKind::kScreen:
-      return MakeScreenCamera(display);
-    case CameraKind::kMock:
-      if (!mock_display)
-        throw InputError(config.source_file +
-                         ": /camera/type: \"mock\" needs "
-                         "the mock display (/display/type \"mock\")");
-      return std::make_unique<MockCamera>(*mock_display, *optics);
-    case CameraKind::kAravis:
-    case CameraKind::kV4l2:
-      return OpenCamera(config.camera_id);
-    case CameraKind::kFakeGige:  // built with its display: MakeFakeGigeBench
-    case CameraKind::kNone:
-      break;
-  }
-  throw InputError(config.source_file + ": /camera: a display needs a camera");
-}
-
 void ConfigureCamera(Camera& camera,
                      const BenchConfig& config,
                      const SyntheticOpticsOptions* optics) {
   CameraSettings settings;
-  if (config.camera == CameraKind::kFakeGige && optics) {
-    // The fake's sensor is larger than the simulated camera: read out only the camera's pixels.
+  if (config.camera->roi_from_optics && optics) {
     settings.roi = cv::Rect(0, 0, optics->camera.width(), optics->camera.height());
   }
   if (config.exposure_s) settings.exposure_s = config.exposure_s;
   if (config.pixel_format) settings.pixel_format = ParsePixelFormat(*config.pixel_format);
-  if (config.software_trigger && config.camera != CameraKind::kScreen) {
+  if (config.software_trigger && config.camera->software_trigger) {
     TriggerSettings trigger;
     trigger.mode = TriggerMode::kSoftware;
     settings.trigger = trigger;
@@ -259,15 +249,13 @@ BenchConfig ParseBenchConfig(const nlohmann::json& json, const std::string& sour
   }
   if (const auto display = root.OptionalChild("display")) ReadDisplay(*display, base_dir, config);
   if (const auto camera = root.OptionalChild("camera")) ReadCamera(*camera, base_dir, config);
-  if (config.display != DisplayKind::kNone && config.camera == CameraKind::kNone) {
-    root.FailMember("camera", "is required with a display");
-  }
-  if (config.display == DisplayKind::kNone && config.camera != CameraKind::kNone) {
+  if (config.display && !config.camera) root.FailMember("camera", "is required with a display");
+  if (!config.display && config.camera) {
     root.FailMember("display", "is required with a camera");
   }
   if (root.Has("calibration")) ReadCalibration(root, base_dir, config);
   if (const auto noise = root.OptionalChild("noise")) {
-    if (config.display != DisplayKind::kNone) {
+    if (config.display) {
       root.FailMember("noise", "is for the noise-only bench (no display): the camera is real");
     }
     config.noise = noise->value().is_string()
@@ -278,7 +266,7 @@ BenchConfig ParseBenchConfig(const nlohmann::json& json, const std::string& sour
     config.postproc = ReadPostprocOptions(*postproc);
     // The L1 labels are in rendered pixels; only a calibrated bench (or the noise model) gives
     // images in those pixels.
-    if (config.display != DisplayKind::kNone && !config.calibration_folder) {
+    if (config.display && !config.calibration_folder) {
       root.FailMember("postproc",
                       "needs the bench's images in rendered pixels: give a calibration folder");
     }
@@ -307,7 +295,7 @@ BenchConfig ParseBenchConfig(const nlohmann::json& json, const std::string& sour
     root.FailMember("pipeline_depth", "must be 1 … 16");
   }
   config.render_threads = root.IntOr("render_threads", config.render_threads);
-  if (config.display != DisplayKind::kNone && config.retry.verify_markers &&
+  if (config.display && config.retry.verify_markers &&
       !config.display_options.presentation.markers.enabled) {
     // Verification needs markers: enable them with their defaults rather than fail.
     config.display_options.presentation.markers.enabled = true;
@@ -336,41 +324,29 @@ std::string Bench::Describe() const {
 }
 
 OpenedBench OpenBenchDevices(const BenchConfig& config) {
-  if (config.display == DisplayKind::kNone) {
+  if (!config.display || !config.camera) {
     throw InputError(config.source_file + ": the bench has no display (noise model only)");
+  }
+  const DisplayBackend& display_row = *config.display;
+  const CameraBackend& camera_row = *config.camera;
+  if (!camera_row.needs_display.empty() && camera_row.needs_display != display_row.name) {
+    throw InputError(config.source_file + ": /camera/type: \"" + std::string(camera_row.name) +
+                     "\" needs the " + std::string(camera_row.needs_display) +
+                     " display (/display/type \"" + std::string(camera_row.needs_display) + "\")");
   }
   OpenedBench opened;
   if (config.optics_file) opened.optics = LoadSyntheticOptics(*config.optics_file);
   const SyntheticOpticsOptions* optics = opened.optics ? &*opened.optics : nullptr;
-  const MockDisplay* mock_display = nullptr;
-  if (config.display == DisplayKind::kMock) {
-    MockDisplayOptions options = optics ? optics->screen : config.mock_display_options;
-    options.presentation = config.display_options.presentation;
-    auto mock = std::make_unique<MockDisplay>(options);
-    mock_display = mock.get();
-    opened.display = std::move(mock);
-  } else {
-    DisplayOptions options = config.display_options;
-    if (config.camera == CameraKind::kScreen) options.capture = CaptureSource::kBackBuffer;
-    if (config.camera == CameraKind::kFakeGige && options.capture == CaptureSource::kNone) {
-      // What the X server shows after the swap, as a camera in front of the screen would see.
-      options.capture = CaptureSource::kXScreen;
-      options.capture_region = cv::Rect();
-    }
-    opened.display = OpenGlfwDisplay(options);
+  if (camera_row.needs_optics && !optics) {
+    throw InputError(config.source_file + ": /camera/optics: camera type \"" +
+                     std::string(camera_row.name) + "\" needs the synthetic optics JSON");
   }
-  if (config.camera == CameraKind::kFakeGige) {
-    FakeGigeBench fake =
-        MakeFakeGigeBench(std::move(opened.display), *optics, config.fake_gige_address);
-    opened.display = std::move(fake.display);
-    opened.camera = std::move(fake.camera);
-    opened.set_mount = std::move(fake.set_mount);
-  } else {
-    opened.camera = OpenBenchCamera(config, *opened.display, mock_display, optics);
-    if (auto* mock = dynamic_cast<MockCamera*>(opened.camera.get())) {
-      opened.set_mount = [mock](const MountAttitude& mount) { mock->SetMount(mount); };
-    }
-  }
+  opened.display = display_row.open({config, optics, camera_row.display_capture});
+  CameraRequest request{
+      config, optics, opened.display, dynamic_cast<const MockDisplay*>(opened.display.get())};
+  OpenedCamera camera = camera_row.open(request);
+  opened.camera = std::move(camera.camera);
+  opened.set_mount = std::move(camera.set_mount);
   ConfigureCamera(*opened.camera, config, optics);
   return opened;
 }
@@ -381,7 +357,7 @@ Bench BuildBench(const BenchConfig& config, const RenderJob& job) {
   bench.render = MakeJobRenderStage(job, config.render_threads);
   if (config.postproc)
     bench.postproc = std::make_unique<PostprocStage>(*config.postproc, config.seed);
-  if (config.display == DisplayKind::kNone) {
+  if (!config.display) {
     bench.path = MakeNoiseOnlyPath(config.noise, job.scene, config.seed);
     return bench;
   }
@@ -409,7 +385,7 @@ Bench BuildBench(const BenchConfig& config, const RenderJob& job) {
   } else {
     warp = MakePlacementWarp(rendered_size, *display, cv::Matx33d::eye());
   }
-  const bool main_thread = config.display == DisplayKind::kGlfw;
+  const bool main_thread = config.display->presents_on_monitor;
   bench.path = MakeDisplayCameraPath(
       std::move(display), std::move(camera), std::move(warp), config.retry, main_thread);
   return bench;

@@ -16,6 +16,7 @@
 #include "camera_drivers/camera.h"
 #include "core/render_job.h"
 #include "display/display.h"
+#include "hil/device_registry.h"
 #include "hil/postproc_stage.h"
 #include "hil/stages.h"
 #include "mocks/mock_display.h"
@@ -24,18 +25,16 @@
 
 namespace celestim {
 
-enum class DisplayKind { kNone, kMock, kGlfw };
-enum class CameraKind { kNone, kScreen, kMock, kAravis, kV4l2, kFakeGige };
-
 struct BenchConfig {
   std::string source_file;
   // The scene and bodies rendered for each pose set; absent: the embedded demo scene.
   std::optional<RenderJobFiles> scene_files;
-  DisplayKind display = DisplayKind::kNone;
+  // The rows of the device registry (hil/device_registry.h); null: none (the noise-only bench).
+  const DisplayBackend* display = nullptr;
   DisplayOptions display_options;           // GLFW display (and the presentation of a mock one)
   MockDisplayOptions mock_display_options;  // mock display without synthetic optics
-  CameraKind camera = CameraKind::kNone;
-  std::string camera_id;                        // aravis / v4l2: the id OpenCamera takes
+  const CameraBackend* camera = nullptr;
+  std::string camera_id;                        // cameras opened by id: "aravis:127.0.0.2"
   std::string fake_gige_address = "127.0.0.1";  // fake-gige: the fake's loopback address
   std::optional<std::string> optics_file;       // mock / fake-gige: synthetic optics JSON
   std::optional<double> exposure_s;             // applied to the camera when given

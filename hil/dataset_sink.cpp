@@ -14,6 +14,7 @@
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/json_reader.h"
+#include "core/record_json.h"
 #include "core/sample_layout.h"
 
 namespace celestim {
@@ -41,12 +42,6 @@ std::vector<unsigned char> Png(const cv::Mat& image, int compression) {
     throw InputError("cannot encode a PNG");
   }
   return bytes;
-}
-
-nlohmann::json PoseJson(const Pose& pose) {
-  const Eigen::Quaterniond& q = pose.orientation;
-  return {{"position_m", {pose.position_m.x(), pose.position_m.y(), pose.position_m.z()}},
-          {"orientation_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
 }
 
 }  // namespace
@@ -132,9 +127,9 @@ double DatasetSink::Write(const RenderedImage& rendered, const AcquiredImage& ac
   transform["sample"] = rendered.index;
   transform["frame_id"] = acquired.frame_id;
   transform["attempts"] = acquired.attempts;
-  transform["camera"] = PoseJson(rendered.sample.camera);
+  transform["camera"] = PoseToJson(rendered.sample.camera);
   nlohmann::json bodies = nlohmann::json::array();
-  for (const Pose& b : rendered.sample.bodies) bodies.push_back(PoseJson(b));
+  for (const Pose& b : rendered.sample.bodies) bodies.push_back(PoseToJson(b));
   transform["bodies"] = bodies;
   nlohmann::json timings = acquired.timings_s;
   timings["render"] = rendered.render_s;

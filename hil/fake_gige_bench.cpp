@@ -4,7 +4,7 @@
 
 #include <mutex>
 
-#include "camera_drivers/camera_factory.h"
+#include "camera_drivers/aravis_camera.h"
 #include "core/errors.h"
 #include "mocks/fake_gige_camera.h"
 #include "mocks/mock_camera.h"
@@ -154,7 +154,7 @@ FakeGigeBench MakeFakeGigeBench(std::unique_ptr<Display> display,
     fill_target->Fill(request, image);
   };
   auto fake = std::make_unique<FakeGigeCamera>(fake_options);
-  std::unique_ptr<Camera> aravis = OpenCamera("aravis:" + address);
+  std::unique_ptr<Camera> aravis = OpenAravisCamera(address, {});
   FakeGigeBench bench;
   bench.set_mount = [fill_target](const MountAttitude& mount) { fill_target->SetMount(mount); };
   bench.display = std::make_unique<MirroringDisplay>(std::move(display), mirror);

@@ -7,7 +7,7 @@
 // (DisplayOptions::capture) and mirrored into a MockDisplay; a fake GigE Vision camera
 // (mocks/fake_gige_camera.h), in this process on its own loopback address, answers each
 // trigger with the synthetic optics' view of the mirror (a MockCamera looking at it); the run
-// grabs it through the Aravis backend (OpenCamera("aravis:ADDRESS")), packets and all.
+// grabs it through the Aravis backend (OpenAravisCamera(ADDRESS)), packets and all.
 //
 //   Display::Show ─► LastFrame() codes ─► mirror MockDisplay ◄─ MockCamera (fill thread)
 //                                                                 │ GVSP over loopback

@@ -10,6 +10,7 @@
 #include "core/corto_import.h"
 #include "core/errors.h"
 #include "core/json_reader.h"
+#include "core/record_json.h"
 
 namespace celestim {
 namespace {
@@ -40,17 +41,6 @@ void CheckMagic(std::span<const std::uint8_t> bytes,
                               std::string(magic.begin(), magic.end()) + "\")");
     }
   }
-}
-
-nlohmann::json Vector3Json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-nlohmann::json QuaternionJson(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
-
-Pose ReadPose(const JsonReader& node) {
-  Pose pose;
-  pose.position_m = node.Child("position_m").AsVector3();
-  pose.orientation = node.Child("orientation_wxyz").AsQuaternion();
-  node.CheckAllKeysRead();
-  return pose;
 }
 
 RequestOptions ReadOptions(const JsonReader& node) {
@@ -175,15 +165,12 @@ nlohmann::json RequestToJson(const RenderRequest& request) {
   const GeometrySample& s = request.sample;
   nlohmann::json bodies = nlohmann::json::array();
   for (const Pose& body : s.bodies) {
-    bodies.push_back({{"position_m", Vector3Json(body.position_m)},
-                      {"orientation_wxyz", QuaternionJson(body.orientation)}});
+    bodies.push_back(PoseToJson(body));
   }
   nlohmann::json sun;
-  if (s.sun.direction) sun["direction"] = Vector3Json(*s.sun.direction);
-  if (s.sun.position_m) sun["position_m"] = Vector3Json(*s.sun.position_m);
-  return {{"camera",
-           {{"position_m", Vector3Json(s.camera.position_m)},
-            {"orientation_wxyz", QuaternionJson(s.camera.orientation)}}},
+  if (s.sun.direction) sun["direction"] = Vector3ToJson(*s.sun.direction);
+  if (s.sun.position_m) sun["position_m"] = Vector3ToJson(*s.sun.position_m);
+  return {{"camera", PoseToJson(s.camera)},
           {"bodies", bodies},
           {"sun", sun},
           {"options",
@@ -212,14 +199,14 @@ RenderRequest ParseRenderRequest(const std::string& json_text,
     const JsonReader root(json, "request");
     RenderRequest request;
     request.request_id = request_id;
-    request.sample.camera = ReadPose(root.Child("camera"));
+    request.sample.camera = ReadPoseJson(root.Child("camera"));
     const JsonReader bodies = root.Child("bodies");
     if (bodies.ArraySize() != num_bodies) {
       bodies.Fail("has " + std::to_string(bodies.ArraySize()) + " poses; the bench has " +
                   std::to_string(num_bodies) + " bodies");
     }
     for (std::size_t i = 0; i < num_bodies; ++i) {
-      request.sample.bodies.push_back(ReadPose(bodies.Element(i)));
+      request.sample.bodies.push_back(ReadPoseJson(bodies.Element(i)));
     }
     const JsonReader sun = root.Child("sun");
     if (sun.Has("direction")) request.sample.sun.direction = sun.Child("direction").AsDirection();

@@ -7,6 +7,7 @@
 #include "core/errors.h"
 #include "core/json_reader.h"
 #include "core/label_catalog.h"
+#include "core/record_json.h"
 #include "postproc/resample.h"
 
 namespace celestim {
@@ -175,7 +176,7 @@ nlohmann::json PointLabelsToJson(const PointLabels& labels) {
       {"space", labels.in_s2 ? "S2" : "S0"},
       {"cob_px", PointJson(labels.cob_px)},
       {"cob_render_px", PointJson(labels.cob_render_px)},
-      {"camera", labels.camera ? CameraIntrinsicsJson(*labels.camera) : nlohmann::json(nullptr)},
+      {"camera", labels.camera ? CameraIntrinsicsToJson(*labels.camera) : nlohmann::json(nullptr)},
       {"bodies", bodies}};
 }
 

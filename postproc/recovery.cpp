@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/json_reader.h"
+#include "core/record_json.h"
 
 namespace celestim {
 
@@ -81,39 +82,7 @@ CameraModel CameraInS0(const CameraModel& camera_s2, const PostprocTransform& tr
 }
 
 CameraModel CameraFromL1(const nlohmann::json& l1, const std::string& file) {
-  const JsonReader intrinsics = JsonReader(l1, file).Child("camera").Child("intrinsics");
-  BrownConrady d;
-  if (const auto distortion = intrinsics.OptionalChild("distortion")) {
-    d.k1 = distortion->NumberOr("k1", 0);
-    d.k2 = distortion->NumberOr("k2", 0);
-    d.k3 = distortion->NumberOr("k3", 0);
-    d.p1 = distortion->NumberOr("p1", 0);
-    d.p2 = distortion->NumberOr("p2", 0);
-  }
-  const double fx = intrinsics.Number("fx_px"), fy = intrinsics.Number("fy_px");
-  if (!(fx > 0)) intrinsics.FailMember("fx_px", "must be > 0");
-  if (!(fy > 0)) intrinsics.FailMember("fy_px", "must be > 0");
-  return CameraModel(intrinsics.Int("width_px"),
-                     intrinsics.Int("height_px"),
-                     fx,
-                     fy,
-                     intrinsics.Number("cx_px"),
-                     intrinsics.Number("cy_px"),
-                     d);
-}
-
-nlohmann::json CameraIntrinsicsJson(const CameraModel& c) {
-  const BrownConrady& d = c.distortion();
-  return {
-      {"width_px", c.width()},
-      {"height_px", c.height()},
-      {"fx_px", c.fx()},
-      {"fy_px", c.fy()},
-      {"cx_px", c.cx()},
-      {"cy_px", c.cy()},
-      {"distortion", {{"k1", d.k1}, {"k2", d.k2}, {"k3", d.k3}, {"p1", d.p1}, {"p2", d.p2}}},
-      {"pixel_centre", "pixel (col, row) is centred at (col + 0.5, row + 0.5)"},
-      {"K_opencv", {{c.fx(), 0.0, c.cx() - 0.5}, {0.0, c.fy(), c.cy() - 0.5}, {0.0, 0.0, 1.0}}}};
+  return ReadCameraIntrinsicsJson(JsonReader(l1, file).Child("camera").Child("intrinsics"));
 }
 
 }  // namespace celestim

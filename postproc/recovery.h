@@ -73,10 +73,8 @@ CameraModel CameraInS2(const CameraModel& camera_s0, const PostprocTransform& tr
 // The inverse: the S0 camera from the S2 one.
 CameraModel CameraInS0(const CameraModel& camera_s2, const PostprocTransform& transform);
 
-// The camera of an L1 record's "camera.intrinsics" (celestim convention). Throws ConfigError
+// The camera of an L1 record's "camera.intrinsics" (core/record_json.h). Throws ConfigError
 // naming `file` and the field.
 CameraModel CameraFromL1(const nlohmann::json& l1, const std::string& file);
-// The same fields as the L1 record writes, for a camera.
-nlohmann::json CameraIntrinsicsJson(const CameraModel& camera);
 
 }  // namespace celestim

@@ -35,28 +35,6 @@ struct InputSample {
   std::map<std::string, std::pair<std::string, std::string>> labels;
 };
 
-// The last `depth` components of a path.
-fs::path Tail(const fs::path& path, std::size_t depth) {
-  std::vector<fs::path> parts(path.begin(), path.end());
-  fs::path tail;
-  for (std::size_t i = parts.size() - std::min(depth, parts.size()); i < parts.size(); ++i) {
-    tail /= parts[i];
-  }
-  return tail;
-}
-
-// A manifest path: relative paths (core/sample_layout.h) are relative to the dataset; an absolute
-// path (older manifests) is taken by its last `depth` components in the dataset (so a moved
-// dataset still reads), else as recorded.
-std::string ResolveInDataset(const fs::path& dataset,
-                             const std::string& recorded,
-                             std::size_t depth) {
-  if (fs::path(recorded).is_relative()) return (dataset / recorded).string();
-  const fs::path candidate = dataset / Tail(recorded, depth);
-  if (fs::exists(candidate) || !fs::exists(recorded)) return candidate.string();
-  return recorded;
-}
-
 std::string FindImageIn(const fs::path& dir, const std::string& stem) {
   for (const char* ext : {".png", ".tiff", ".tif"}) {
     const fs::path candidate = dir / (stem + ext);
@@ -70,43 +48,15 @@ void AddLabel(InputSample& sample, const std::string& key, const fs::path& path)
   sample.labels[key] = {path.string(), LabelFolder(key)};
 }
 
-InputSample ParseManifestLine(const nlohmann::json& line,
-                              const std::string& source,
-                              const fs::path& dataset) {
-  const JsonReader reader(line, source);
-  const JsonReader sample_field = reader.Child("sample");
-  if (!sample_field.value().is_number_unsigned()) sample_field.Fail("expected a sample index");
-  InputSample sample;
-  sample.sample = sample_field.value().get<std::uint64_t>();
-  for (const char* key : {"image_png", "radiance_tiff", "electrons_tiff"}) {
-    if (reader.Has(key)) {
-      sample.image = ResolveInDataset(dataset, reader.String(key), 2);
-      break;
-    }
-  }
-  if (reader.Has("l1")) sample.l1 = ResolveInDataset(dataset, reader.String("l1"), 2);
-  if (const auto labels = reader.OptionalChild("labels")) {
-    for (const auto& [key, value] : labels->value().items()) {
-      const std::string recorded = labels->String(key);
-      const std::size_t depth =
-          2 + static_cast<std::size_t>(std::count(key.begin(), key.end(), '/'));
-      AddLabel(sample, key, ResolveInDataset(dataset, recorded, depth));
-    }
-  }
-  if (sample.image.empty()) reader.Fail("the sample has no image (image_png or radiance_tiff)");
-  return sample;
-}
-
-std::vector<InputSample> ReadManifest(const fs::path& dataset) {
-  const fs::path manifest = dataset / "manifest.jsonl";
-  std::ifstream in(manifest);
-  if (!in) throw InputError(manifest.string() + ": cannot open file");
+std::vector<InputSample> ReadManifestSamples(const fs::path& dataset) {
   std::vector<InputSample> samples;
-  std::string text;
-  for (std::size_t line_number = 1; std::getline(in, text); ++line_number) {
-    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string source = manifest.string() + ":" + std::to_string(line_number);
-    samples.push_back(ParseManifestLine(ParseJsonText(text, source), source, dataset));
+  for (const ManifestSample& line : ReadManifest(dataset.string())) {
+    InputSample sample;
+    sample.sample = line.sample;
+    sample.image = line.Image();
+    sample.l1 = line.files.l1_json;
+    for (const auto& [key, path] : line.files.labels) AddLabel(sample, key, path);
+    samples.push_back(std::move(sample));
   }
   return samples;
 }
@@ -361,7 +311,7 @@ PostprocRunResult RunPostproc(const PostprocOptions& options) {
     throw InputError(options.output_dir + ": the output must not be the input dataset");
   }
   std::vector<InputSample> inputs =
-      fs::exists(in / "manifest.jsonl") ? ReadManifest(in) : ScanDataset(in);
+      HasManifest(in.string()) ? ReadManifestSamples(in) : ScanDataset(in);
   std::set<std::uint64_t> seen;
   for (InputSample& input : inputs) {
     if (!seen.insert(input.sample).second) {

@@ -19,6 +19,7 @@
 #include <stdexcept>
 
 #include "core/label_catalog.h"
+#include "core/record_json.h"
 #include "render/render_scene.h"
 
 namespace celestim::render_detail {
@@ -383,32 +384,14 @@ void FrameTracer::ComputeLabelMaps(const std::set<std::string>& wanted,
   }
 }
 
-nlohmann::json FrameTracer::Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-nlohmann::json FrameTracer::Quat(const Eigen::Quaterniond& q) {
-  return {q.w(), q.x(), q.y(), q.z()};
-}
-
 nlohmann::json FrameTracer::Angle(double rad) {
   return {{"rad", rad}, {"deg", rad * 180.0 / std::numbers::pi}};
 }
 
 nlohmann::json FrameTracer::CameraJson(const Pose& camera_pose) const {
-  const CameraModel& c = scene->camera;
-  const BrownConrady& d = c.distortion();
-  return {{"position_m", Vec(camera_pose.position_m)},
-          {"orientation", Quat(camera_pose.orientation)},
-          {"intrinsics",
-           {{"width_px", c.width()},
-            {"height_px", c.height()},
-            {"fx_px", c.fx()},
-            {"fy_px", c.fy()},
-            {"cx_px", c.cx()},
-            {"cy_px", c.cy()},
-            {"distortion", {{"k1", d.k1}, {"k2", d.k2}, {"k3", d.k3}, {"p1", d.p1}, {"p2", d.p2}}},
-            {"pixel_centre", "pixel (col, row) is centred at (col + 0.5, row + 0.5)"},
-            {"K_opencv",
-             {{c.fx(), 0.0, c.cx() - 0.5}, {0.0, c.fy(), c.cy() - 0.5}, {0.0, 0.0, 1.0}}}}}};
+  nlohmann::json camera = PoseToJson(camera_pose);
+  camera["intrinsics"] = CameraIntrinsicsToJson(scene->camera);
+  return camera;
 }
 
 // Per-body L1 record; `records` gives the bounding boxes and pixel counts.
@@ -423,14 +406,15 @@ nlohmann::json FrameTracer::BodyL1(std::size_t b,
   nlohmann::json body = {
       {"name", bodies[b].name},
       {"pass_index", bodies[b].pass_index},
-      {"position_m", Vec(body_pose.position_m)},
-      {"orientation", Quat(body_pose.orientation)},
-      {"position_in_camera_m", Vec(t)},
-      {"orientation_camera_from_body", Quat(Eigen::Quaterniond(p.camera_from_body.rotation))},
-      {"camera_position_in_body_m", Vec(p.camera_from_body.Inverse().translation)},
+      {"position_m", Vector3ToJson(body_pose.position_m)},
+      {"orientation", QuaternionToJson(body_pose.orientation)},
+      {"position_in_camera_m", Vector3ToJson(t)},
+      {"orientation_camera_from_body",
+       QuaternionToJson(Eigen::Quaterniond(p.camera_from_body.rotation))},
+      {"camera_position_in_body_m", Vector3ToJson(p.camera_from_body.Inverse().translation)},
       {"range_m", range_m},
-      {"sun_direction_camera", Vec(p.sun_dir)},
-      {"sun_direction_body", Vec(p.camera_from_body.rotation.transpose() * p.sun_dir)},
+      {"sun_direction_camera", Vector3ToJson(p.sun_dir)},
+      {"sun_direction_body", Vector3ToJson(p.camera_from_body.rotation.transpose() * p.sun_dir)},
       {"solar_irradiance_W_m2", p.irradiance_W_m2},
       {"phase_angle", Angle(std::acos(std::clamp(p.sun_dir.dot(to_camera), -1.0, 1.0)))},
       {"resolved", p.resolved}};

@@ -283,8 +283,6 @@ class FrameTracer {
   void ComputeLabelMaps(const std::set<std::string>& wanted,
                         const std::vector<PixelRecord>& records,
                         RenderedFrame& frame);
-  static nlohmann::json Vec(const Eigen::Vector3d& v);
-  static nlohmann::json Quat(const Eigen::Quaterniond& q);
   static nlohmann::json Angle(double rad);
   nlohmann::json CameraJson(const Pose& camera_pose) const;
   // Per-body L1 record; `records` gives the bounding boxes and pixel counts.

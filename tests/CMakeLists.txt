@@ -1,12 +1,11 @@
-# Each module's tests are the *_test.cpp files of tests/<module>/.
-file(GLOB core_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cpp)
-file(GLOB render_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*_test.cpp)
-file(GLOB noise_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/noise/*_test.cpp)
-file(GLOB postproc_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/postproc/*_test.cpp)
-file(GLOB validation_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validation/*_test.cpp)
-file(GLOB display_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/display/*_test.cpp)
-file(GLOB mocks_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mocks/*_test.cpp)
-file(GLOB apps_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*_test.cpp)
+# Every module's tests are the *_test.cpp files of tests/<module>/, one GoogleTest executable per
+# module registered by celestim_add_test (cmake/CelestimHelpers.cmake); a module links only what
+# its tests use. Variants (sources compiled again under AddressSanitizer, tests that need a
+# process of their own) are registered the same way.
+foreach(module core render noise postproc validation display mocks apps camera_drivers calibration
+               mission dataset hil)
+  file(GLOB ${module}_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
+endforeach()
 
 celestim_add_test(
   MODULE core
@@ -20,14 +19,12 @@ celestim_add_test(
 
 # Concurrent Render calls again, with the renderer compiled under AddressSanitizer: two threads
 # on one Renderer must not touch each other's frame state.
-add_executable(celestim_render_asan_tests ${CELESTIM_RENDER_SOURCES}
-                                          ${CMAKE_CURRENT_SOURCE_DIR}/render/concurrent_render_test.cpp)
-target_compile_options(celestim_render_asan_tests PRIVATE -fsanitize=address -fno-omit-frame-pointer)
-target_link_options(celestim_render_asan_tests PRIVATE -fsanitize=address)
-target_link_libraries(celestim_render_asan_tests PRIVATE celestim::core embree TBB::tbb spdlog::spdlog
-                      opencv_imgproc GTest::gtest_main celestim_flags)
-gtest_discover_tests(celestim_render_asan_tests TEST_PREFIX "render/asan." DISCOVERY_TIMEOUT 60
-                     PROPERTIES LABELS render)
+celestim_add_test(
+  MODULE render
+  VARIANT asan
+  ADDRESS_SANITIZER
+  SRCS ${CELESTIM_RENDER_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/render/concurrent_render_test.cpp
+  LINK_LIBS celestim::core embree TBB::tbb spdlog::spdlog opencv_imgproc)
 
 celestim_add_test(
   MODULE noise
@@ -54,13 +51,78 @@ celestim_add_test(
   SRCS ${mocks_test_sources}
   LINK_LIBS celestim::mocks opencv_imgproc)
 
+# The CLI tests run the celestim command and the fake GigE Vision camera process.
 celestim_add_test(
   MODULE apps
   SRCS ${apps_test_sources}
-  LINK_LIBS opencv_imgcodecs opencv_imgproc)
-add_dependencies(celestim_apps_tests celestim celestim-fake-gige)
+  LINK_LIBS opencv_imgcodecs opencv_imgproc
+  DEPENDS celestim celestim-fake-gige)
 
-# Modules whose tests are listed in their own folder.
-foreach(module camera_drivers calibration mission dataset hil)
-  add_subdirectory(${module})
-endforeach()
+# The Aravis backend against the fake GigE Vision camera (in-process and as a process that is
+# killed), the V4L2 backend against the fake V4L2 device, pixel unpacking. GigE Vision tests run
+# in a private network namespace (camera_drivers/private_network.h).
+set(fake_gige_definition CELESTIM_FAKE_GIGE="$<TARGET_FILE:celestim-fake-gige>")
+celestim_add_test(
+  MODULE camera_drivers
+  SRCS ${camera_drivers_test_sources} ${CMAKE_CURRENT_SOURCE_DIR}/camera_drivers/private_network.cpp
+  LINK_LIBS celestim::camera_drivers celestim::mocks opencv_imgcodecs opencv_imgproc
+  DEFINITIONS ${fake_gige_definition}
+  DEPENDS celestim-fake-gige)
+
+# The fault tests again, with the driver and the fakes compiled under AddressSanitizer (leak
+# checking on): a vanished camera must not crash or leak.
+celestim_add_test(
+  MODULE camera_drivers
+  VARIANT asan
+  ADDRESS_SANITIZER
+  SRCS ${CELESTIM_CAMERA_DRIVERS_SOURCES} ${PROJECT_SOURCE_DIR}/mocks/fake_gige_camera.cpp
+       ${PROJECT_SOURCE_DIR}/mocks/fake_v4l2_device.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/camera_drivers/gige_fault_test.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/camera_drivers/private_network.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/camera_drivers/v4l2_camera_test.cpp
+  LINK_LIBS celestim::core opencv_core opencv_imgproc opencv_imgcodecs PkgConfig::ARAVIS
+            PkgConfig::LIBV4L2
+  DEFINITIONS ${fake_gige_definition}
+  DEPENDS celestim-fake-gige
+  ENVIRONMENT ASAN_OPTIONS=detect_leaks=1)
+
+# Calibration against the synthetic optics' ground truth (mocks link only here).
+celestim_add_test(
+  MODULE calibration
+  SRCS ${calibration_test_sources}
+  LINK_LIBS celestim::calibration celestim::mocks celestim::validation opencv_imgproc
+            opencv_imgcodecs)
+
+# Mission readers on self-written small and malformed files and on the real frames and models of
+# the shared data (skipped when it is absent, unless required).
+celestim_add_test(
+  MODULE mission
+  SRCS ${mission_test_sources}
+  LINK_LIBS celestim::mission celestim::render PkgConfig::CFITSIO GDAL::GDAL opencv_imgcodecs
+            opencv_imgproc)
+
+# The SIGKILL and Slurm tests run the celestim command.
+celestim_add_test(
+  MODULE dataset
+  SRCS ${dataset_test_sources}
+  LINK_LIBS celestim::dataset opencv_imgcodecs
+  DEPENDS celestim)
+
+# hil: protocol, server and clients, the device registry, the runner on the noise-only and mock
+# benches. The fake GigE Vision bench runs in a program of its own: it enters a private network
+# namespace before any test starts, which the server tests and the CLI runs of the other program
+# do not need.
+list(FILTER hil_test_sources EXCLUDE REGEX "fake_gige_bench_test\\.cpp$")
+celestim_add_test(
+  MODULE hil
+  SRCS ${hil_test_sources}
+  LINK_LIBS celestim::hil celestim::validation celestim::calibration opencv_imgproc
+            opencv_imgcodecs
+  DEPENDS celestim)
+celestim_add_test(
+  MODULE hil
+  VARIANT gige
+  SRCS ${CMAKE_CURRENT_SOURCE_DIR}/hil/fake_gige_bench_test.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/camera_drivers/private_network.cpp
+  LINK_LIBS celestim::hil celestim::validation opencv_calib3d opencv_imgcodecs
+  DEPENDS celestim)

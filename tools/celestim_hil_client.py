@@ -107,8 +107,8 @@ class Client:
         """bodies: list of (position_m, q_wxyz). Returns (metadata dict, Image or PNG bytes)."""
         payload = {
             "camera": {"position_m": list(camera_position_m),
-                       "orientation_wxyz": list(camera_q_wxyz)},
-            "bodies": [{"position_m": list(p), "orientation_wxyz": list(q)} for p, q in bodies],
+                       "orientation": list(camera_q_wxyz)},
+            "bodies": [{"position_m": list(p), "orientation": list(q)} for p, q in bodies],
             "sun": {"direction": list(sun_direction)},
             "options": {"bit_depth": bit_depth, "encoding": encoding, "labels": labels},
         }

@@ -13,6 +13,7 @@
 #include "core/image_io.h"
 #include "core/json_reader.h"
 #include "core/reflectance_catalog.h"
+#include "core/sample_layout.h"
 #include "render/renderer.h"
 #include "render/scene_builder.h"
 
@@ -40,6 +41,17 @@ TemplateSource FileTemplate(const std::string& path) {
 
 std::vector<TemplateSource> TemplatesFromFiles(const std::string& folder_or_glob) {
   std::vector<std::string> paths;
+  if (HasManifest(folder_or_glob)) {
+    // A dataset (`celestim render`, `hil run`, `dataset generate`, `celestim postproc`): its
+    // samples' images in sample order, wherever the layout keeps them.
+    std::vector<TemplateSource> templates;
+    for (const ManifestSample& sample : ReadManifest(folder_or_glob)) {
+      templates.push_back(FileTemplate(sample.Image()));
+    }
+    if (templates.empty())
+      throw InputError(folder_or_glob + ": the dataset's manifest lists no sample");
+    return templates;
+  }
   if (std::filesystem::is_directory(folder_or_glob)) {
     for (const auto& entry : std::filesystem::directory_iterator(folder_or_glob)) {
       if (entry.is_regular_file() && IsImageFile(entry.path()))

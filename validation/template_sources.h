@@ -14,8 +14,9 @@
 
 namespace celestim {
 
-// Every image file in a folder (sorted), or the files a glob pattern names. Throws InputError
-// when nothing matches.
+// The samples' images of a dataset folder (one with a manifest.jsonl: a render, HIL, generated or
+// post-processed dataset, core/sample_layout.h) in sample order; else every image file in a
+// folder (sorted), or the files a glob pattern names. Throws InputError when nothing matches.
 std::vector<TemplateSource> TemplatesFromFiles(const std::string& folder_or_glob);
 
 // A sweep file:

@@ -17,7 +17,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "camera_drivers/camera_factory.h"
+#include "camera_drivers/aravis_camera.h"
 #include "core/errors.h"
 #include "mocks/fake_gige_camera.h"
 #include "private_network.h"
@@ -78,7 +78,7 @@ TEST_P(FakeGigeGrab, EveryCompleteFrameIsWhatTheFakeServedForItsId) {
   fake_options.address = c.address;
   fake_options.fill = requests.Recorder();
   FakeGigeCamera fake(fake_options);
-  std::unique_ptr<Camera> camera = OpenCamera(std::string("aravis:") + c.address);
+  std::unique_ptr<Camera> camera = OpenAravisCamera(c.address, {});
   EXPECT_EQ(camera->info().transport, "GigE Vision");
   EXPECT_EQ(camera->info().serial, fake_options.serial);
 
@@ -198,7 +198,7 @@ class FakeGige : public ::testing::Test {
     options.address = address;
     options.lost_packet_ratio = lost_packet_ratio;
     fake_ = std::make_unique<FakeGigeCamera>(options);
-    camera_ = OpenCamera("aravis:" + address);
+    camera_ = OpenAravisCamera(address, {});
   }
   std::string address_;
   std::unique_ptr<FakeGigeCamera> fake_;
@@ -354,16 +354,15 @@ TEST_F(FakeGige, FeaturesListTheCamerasRanges) {
   EXPECT_TRUE(pixel_format);
 }
 
-TEST(CameraFactory, RejectsMalformedIdsAndSilentAddresses) {
-  EXPECT_THROW(OpenCamera("nonsense"), InputError);
-  EXPECT_THROW(OpenCamera("aravis:"), InputError);
-  EXPECT_THROW(OpenCamera("v4l2:"), InputError);
+// Malformed ids are refused by the device registry (tests/hil/device_registry_test.cpp).
+TEST(AravisBackend, RejectsAnEmptyDeviceAndSilentAddresses) {
+  EXPECT_THROW(OpenAravisCamera("", {}), InputError);
   if (!testing::PrivateNetworkProblem().empty()) {
     CELESTIM_SKIP_UNLESS_REQUIRED("CELESTIM_REQUIRE_GIGE", testing::PrivateNetworkProblem());
   }
   const auto start = Clock::now();
   try {
-    OpenCamera("aravis:127.0.0.99");
+    OpenAravisCamera("127.0.0.99", {});
     FAIL() << "opened a camera where none listens";
   } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("no GigE Vision camera answers"), std::string::npos)

@@ -11,7 +11,7 @@
 #include <chrono>
 #include <string>
 
-#include "camera_drivers/camera_factory.h"
+#include "camera_drivers/aravis_camera.h"
 #include "fake_gige_process.h"
 #include "mocks/fake_gige_camera.h"
 #include "private_network.h"
@@ -68,7 +68,7 @@ TEST(GigeFault, CameraKilledMidStreamIsDisconnectedWithinTheTimeoutAndReconnects
   CELESTIM_REQUIRE_LOOPBACK_ADDRESS(address);
   testing::FakeGigeProcess process;
   ASSERT_EQ(process.Start(address, "KILL41"), "");
-  std::unique_ptr<Camera> camera = OpenCamera("aravis:" + address);
+  std::unique_ptr<Camera> camera = OpenAravisCamera(address, {});
   camera->Configure(StreamSettings());
   camera->Start();
   ExpectPatternFrames(*camera, 10);
@@ -104,7 +104,7 @@ TEST(GigeFault, ANewCameraObjectOpensWhenTheCameraReturns) {
   CELESTIM_REQUIRE_LOOPBACK_ADDRESS(address);
   testing::FakeGigeProcess process;
   ASSERT_EQ(process.Start(address, "KILL42"), "");
-  std::unique_ptr<Camera> camera = OpenCamera("aravis:" + address);
+  std::unique_ptr<Camera> camera = OpenAravisCamera(address, {});
   camera->Configure(StreamSettings());
   camera->Start();
   ExpectPatternFrames(*camera, 5);
@@ -113,7 +113,7 @@ TEST(GigeFault, ANewCameraObjectOpensWhenTheCameraReturns) {
   EXPECT_EQ(GrabUntilGone(*camera, 1.0, call_s).status, GrabStatus::kDisconnected);
   ASSERT_EQ(process.Start(address, "KILL42"), "");
   camera.reset();  // the old handles let go of the camera that came back
-  camera = OpenCamera("aravis:" + address);
+  camera = OpenAravisCamera(address, {});
   camera->Configure(StreamSettings());
   camera->Start();
   ExpectPatternFrames(*camera, 5);
@@ -125,7 +125,7 @@ TEST(GigeFault, InProcessFakeDestroyedMidStream) {
   FakeGigeOptions options;
   options.address = address;
   auto fake = std::make_unique<FakeGigeCamera>(options);
-  std::unique_ptr<Camera> camera = OpenCamera("aravis:" + address);
+  std::unique_ptr<Camera> camera = OpenAravisCamera(address, {});
   camera->Configure(StreamSettings());
   camera->Start();
   ExpectPatternFrames(*camera, 5);

@@ -11,7 +11,6 @@
 #include <chrono>
 #include <opencv2/imgcodecs.hpp>
 
-#include "camera_drivers/camera_factory.h"
 #include "camera_drivers/v4l2_camera.h"
 #include "core/errors.h"
 #include "mocks/fake_v4l2_device.h"
@@ -25,7 +24,7 @@ std::unique_ptr<Camera> Open(const std::shared_ptr<FakeV4l2Device>& device, int 
   CameraOpenOptions options;
   options.v4l2_system = device;
   options.buffer_count = buffers;
-  return OpenCamera("v4l2:/dev/video0", options);
+  return OpenV4l2Camera("/dev/video0", options.v4l2_system, options);
 }
 
 std::shared_ptr<FakeV4l2Device> Device(std::vector<std::uint32_t> formats,
@@ -244,7 +243,8 @@ TEST(V4l2RealDevice, StreamsWhenADeviceIsPresent) {
   const std::shared_ptr<V4l2System> system = LibV4l2System();
   const std::vector<CameraInfo> cameras = ListV4l2Cameras(*system);
   if (cameras.empty()) GTEST_SKIP() << "no V4L2 capture device (/dev/video*) on this machine";
-  auto camera = OpenCamera(cameras.front().id);
+  const std::string& id = cameras.front().id;  // "v4l2:/dev/videoN"
+  auto camera = OpenV4l2Camera(id.substr(id.find(':') + 1), system, {});
   camera->Start();
   const Frame frame = camera->Grab(5.0);
   EXPECT_EQ(frame.status, GrabStatus::kComplete) << frame.detail;

@@ -33,7 +33,7 @@
 #include "killed_run.h"
 #include "mocks/mock_camera.h"
 #include "mocks/synthetic_optics.h"
-#include "private_network.h"
+#include "tests/camera_drivers/private_network.h"
 #include "render/job_runner.h"
 #include "validation/metrics.h"
 

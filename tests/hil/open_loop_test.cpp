@@ -15,6 +15,7 @@
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/json_reader.h"
+#include "core/sample_layout.h"
 #include "display/frame_marker.h"
 #include "hil/open_loop.h"
 #include "hil_test_scene.h"
@@ -22,6 +23,8 @@
 #include "postproc/runner.h"
 #include "render/job_runner.h"
 #include "tests/support/generated_body.h"
+#include "validation/pipeline.h"
+#include "validation/template_sources.h"
 
 namespace celestim {
 namespace {
@@ -461,6 +464,40 @@ TEST(OpenLoop, PostprocReadsAHilDatasetAsItReadsTheRenderDataset) {
   }
   // Per sample: the image, the transform, the S2 point labels and two maps.
   EXPECT_EQ(files, 4u * 5);
+}
+
+// `celestim validate --templates DATASET` takes a HIL dataset's samples as it takes a render
+// dataset's: the same images, in sample order, and the real frame is found among them.
+TEST(OpenLoop, ValidationReadsAHilDatasetAsItReadsTheRenderDataset) {
+  testing::TempDir dir("validate-hil");
+  const RenderJob job = testing::ApproachJob(96, 4);
+  JobRunOptions render_options;
+  render_options.output_dir = (dir / "render").string();
+  render_options.progress = false;
+  RunRenderJob(job, render_options);
+  Bench bench = BuildBench(BenchConfig{}, job);
+  OpenLoopOptions hil_options;
+  hil_options.output_dir = (dir / "hil").string();
+  hil_options.progress = false;
+  RunOpenLoop(bench, job, hil_options);
+  const std::vector<TemplateSource> rendered = TemplatesFromFiles(render_options.output_dir);
+  const std::vector<TemplateSource> acquired = TemplatesFromFiles(hil_options.output_dir);
+  ASSERT_EQ(rendered.size(), 4u);
+  ASSERT_EQ(acquired.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_NE(acquired[i].id.find(SampleName(i)), std::string::npos) << acquired[i].id;
+    EXPECT_EQ(cv::norm(rendered[i].load(), acquired[i].load(), cv::NORM_INF), 0.0) << i;
+  }
+  ValidationOptions options;
+  options.gaussian_means = {0.01};
+  options.gaussian_variances = {1e-5};
+  options.blur_sigmas_px = {0.6};
+  options.brightness_gains = {1.0};
+  options.top_m = 4;
+  options.top_l = 1;
+  const ValidationReport report = RunValidation(rendered[2].load(), acquired, options);
+  ASSERT_EQ(report.best.size(), 1u);
+  EXPECT_EQ(report.best[0].id, acquired[2].id);
 }
 
 }  // namespace

@@ -131,6 +131,43 @@ TEST(Protocol, MalformedRequestsNameTheField) {
   EXPECT_NE(message.find("colour"), std::string::npos) << message;
 }
 
+// Poses are spelled as in scene files; the v1 clients' "orientation_wxyz" still reads, and a pose
+// that names its quaternion twice is refused.
+TEST(Protocol, PosesReadInTheSceneSpellingAndTheV1One) {
+  const auto request_with = [](const std::string& camera_pose) {
+    const std::string body = R"({"position_m": [0, 0, 0], "orientation": [1, 0, 0, 0]})";
+    return R"({"camera": )" + camera_pose + R"(, "bodies": [)" + body +
+           R"(], "sun": {"direction": [1, 0, 0]}})";
+  };
+  const double h = std::sqrt(0.5);
+  for (const char* key : {"orientation", "orientation_wxyz"}) {
+    const std::string pose = std::string(R"({"position_m": [1, 2, 3], ")") + key +
+                             R"(": [0.7071067811865476, 0, 0.7071067811865476, 0]})";
+    const RenderRequest request = ParseRenderRequest(request_with(pose), 1, 1);
+    EXPECT_EQ(request.sample.camera.position_m, Eigen::Vector3d(1, 2, 3)) << key;
+    EXPECT_NEAR(request.sample.camera.orientation.angularDistance(Eigen::Quaterniond(h, 0, h, 0)),
+                0.0,
+                1e-12)
+        << key;
+  }
+  const std::string both =
+      R"({"position_m": [0, 0, 0], "orientation": [1, 0, 0, 0], "orientation_wxyz": [1, 0, 0, 0]})";
+  try {
+    ParseRenderRequest(request_with(both), 1, 1);
+    ADD_FAILURE() << "a pose with two quaternions was accepted";
+  } catch (const ProtocolError& e) {
+    EXPECT_EQ(e.status(), ReplyStatus::kMalformed);
+    EXPECT_NE(std::string(e.what()).find("/camera/orientation_wxyz"), std::string::npos)
+        << e.what();
+  }
+  // What RequestToJson writes is the scene spelling.
+  const std::string scene_spelling = R"({"position_m": [0, 0, 0], "orientation": [1, 0, 0, 0]})";
+  const nlohmann::json written =
+      RequestToJson(ParseRenderRequest(request_with(scene_spelling), 1, 1));
+  EXPECT_TRUE(written["camera"].contains("orientation"));
+  EXPECT_FALSE(written["camera"].contains("orientation_wxyz"));
+}
+
 TEST(Protocol, RawAndPngRepliesDecodeToTheSamePixels) {
   cv::Mat image(3, 5, CV_16UC1);
   for (int i = 0; i < 15; ++i)
