@@ -10,18 +10,12 @@
 #include "core/errors.h"
 #include "core/sample_layout.h"
 #include "mesh_test_support.h"
+#include "tests/support/error_message.h"
 
 namespace celestim {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::InputErrorMessage;
 
 TEST(RecordJson, PoseRoundTripsInTheSceneSpelling) {
   Pose pose;
@@ -37,11 +31,11 @@ TEST(RecordJson, PoseRoundTripsInTheSceneSpelling) {
 TEST(RecordJson, PoseRefusesTwoQuaternionsAndUnknownKeys) {
   const nlohmann::json both = {
       {"position_m", {0, 0, 0}}, {"orientation", {1, 0, 0, 0}}, {"orientation_wxyz", {1, 0, 0, 0}}};
-  const std::string twice = ErrorOf([&] { ReadPoseJson(JsonReader(both, "a.json")); });
+  const std::string twice = InputErrorMessage([&] { ReadPoseJson(JsonReader(both, "a.json")); });
   EXPECT_NE(twice.find("a.json"), std::string::npos) << twice;
   EXPECT_NE(twice.find("/orientation_wxyz"), std::string::npos) << twice;
   const nlohmann::json extra = {{"position_m", {0, 0, 0}}, {"orientation", {1, 0, 0, 0}}, {"q", 1}};
-  EXPECT_NE(ErrorOf([&] { ReadPoseJson(JsonReader(extra, "b.json")); }).find("/q"),
+  EXPECT_NE(InputErrorMessage([&] { ReadPoseJson(JsonReader(extra, "b.json")); }).find("/q"),
             std::string::npos);
 }
 
@@ -66,7 +60,7 @@ TEST(RecordJson, IntrinsicsRoundTripAndStateBothPixelConventions) {
   nlohmann::json bad = json;
   bad["fy_px"] = 0;
   const std::string message =
-      ErrorOf([&] { ReadCameraIntrinsicsJson(JsonReader(bad, "l1.json")); });
+      InputErrorMessage([&] { ReadCameraIntrinsicsJson(JsonReader(bad, "l1.json")); });
   EXPECT_NE(message.find("/fy_px"), std::string::npos) << message;
 }
 
@@ -104,7 +98,7 @@ TEST(SampleLayout, AManifestLineWithoutAnImageNamesTheLine) {
             "\n"
             R"({"sample": 1, "l1": "l1/000001.json"})"
             "\n");
-  const std::string message = ErrorOf([&] { ReadManifest(dir.File("")); });
+  const std::string message = InputErrorMessage([&] { ReadManifest(dir.File("")); });
   EXPECT_NE(message.find("manifest.jsonl:2"), std::string::npos) << message;
   EXPECT_NE(message.find("no image"), std::string::npos) << message;
   EXPECT_FALSE(HasManifest(dir.File("img")));

@@ -12,18 +12,12 @@
 #include "core/errors.h"
 #include "hil/bench.h"
 #include "mocks/fake_v4l2_device.h"
+#include "tests/support/error_message.h"
 
 namespace celestim {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::InputErrorMessage;
 
 TEST(DeviceRegistry, NamesAreUniqueAndEveryBackendHasADescriptionAndAWayToOpen) {
   std::set<std::string_view> displays, cameras;
@@ -58,24 +52,24 @@ TEST(DeviceRegistry, BenchJsonTypesAndTheirErrorsComeFromTheRows) {
     ASSERT_NE(config.display, nullptr);
     EXPECT_EQ(config.display->name, display);
   }
-  const std::string unknown = ErrorOf([] {
+  const std::string unknown = InputErrorMessage([] {
     ParseBenchConfig({{"display", {{"type", "crt"}}}}, "bench.json");
   });
   EXPECT_NE(unknown.find("/display/type"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find(DisplayBackendNames()), std::string::npos) << unknown;
-  const std::string unknown_camera = ErrorOf([] {
+  const std::string unknown_camera = InputErrorMessage([] {
     ParseBenchConfig({{"display", {{"type", "mock"}}}, {"camera", {{"type", "webcam"}}}},
                      "bench.json");
   });
   EXPECT_NE(unknown_camera.find(CameraBackendNames()), std::string::npos) << unknown_camera;
   // An id of another backend, and an id for a camera that is not opened by one.
-  const std::string crossed = ErrorOf([] {
+  const std::string crossed = InputErrorMessage([] {
     ParseBenchConfig({{"display", {{"type", "glfw"}}},
                       {"camera", {{"type", "aravis"}, {"id", "v4l2:/dev/video0"}}}},
                      "bench.json");
   });
   EXPECT_NE(crossed.find("/camera/id"), std::string::npos) << crossed;
-  const std::string stray = ErrorOf([] {
+  const std::string stray = InputErrorMessage([] {
     ParseBenchConfig(
         {{"display", {{"type", "mock"}}},
          {"camera", {{"type", "mock"}, {"optics", "o.json"}, {"id", "aravis:127.0.0.2"}}}},
@@ -86,11 +80,13 @@ TEST(DeviceRegistry, BenchJsonTypesAndTheirErrorsComeFromTheRows) {
 
 TEST(DeviceRegistry, MalformedIdsNameTheFormsIdsTake) {
   for (const char* id : {"nonsense", "aravis:", "v4l2:", "mock:x", "screen:0"}) {
-    const std::string message = ErrorOf([id] { ParseCameraId(id); });
+    const std::string message = InputErrorMessage([id] { ParseCameraId(id); });
     EXPECT_NE(message.find(std::string("'") + id + "'"), std::string::npos) << message;
     EXPECT_THROW(OpenCamera(id), InputError) << id;
   }
-  EXPECT_NE(ErrorOf([] { ParseCameraId("nonsense"); }).find("aravis:127.0.0.2 or v4l2:/dev/video0"),
+  EXPECT_NE(InputErrorMessage([] {
+              ParseCameraId("nonsense");
+            }).find("aravis:127.0.0.2 or v4l2:/dev/video0"),
             std::string::npos);
   const ParsedCameraId parsed = ParseCameraId("v4l2:/dev/video3");
   EXPECT_EQ(parsed.backend->name, "v4l2");
@@ -112,7 +108,7 @@ TEST(DeviceRegistry, OpensAndListsAV4l2CameraThroughItsRow) {
   EXPECT_EQ(camera->info().backend, "v4l2");
   EXPECT_EQ(camera->applied().roi.size(), fake.size);
   list.backends = {"mock"};
-  EXPECT_NE(ErrorOf([&] { ListCameras(list); }).find("cannot list"), std::string::npos);
+  EXPECT_NE(InputErrorMessage([&] { ListCameras(list); }).find("cannot list"), std::string::npos);
 }
 
 }  // namespace

@@ -419,20 +419,28 @@ TEST(OpenLoop, GeneratedBodyKeepsItsBouldersAndCraterRims) {
   EXPECT_GT(cv::countNonZero(cv::abs(image - bare) > 4), 50);
 }
 
-TEST(OpenLoop, PostprocReadsAHilDatasetAsItReadsTheRenderDataset) {
-  testing::TempDir dir("postproc-hil");
-  RenderJob job = testing::ApproachJob(120, 4);
-  job.scene.outputs.labels = {"l1", "depth_range", "mask_lit"};
+// The job as `celestim render` writes it into `render_dir` and as `hil run` on the noise-only
+// bench (no noise) writes it into `hil_dir`.
+void RenderAndRunOnTheNoiseOnlyBench(const RenderJob& job,
+                                     const fs::path& render_dir,
+                                     const fs::path& hil_dir) {
   JobRunOptions render_options;
-  render_options.output_dir = (dir / "render").string();
+  render_options.output_dir = render_dir.string();
   render_options.progress = false;
   RunRenderJob(job, render_options);
   Bench bench = BuildBench(BenchConfig{}, job);
   OpenLoopOptions hil_options;
-  hil_options.output_dir = (dir / "hil").string();
+  hil_options.output_dir = hil_dir.string();
   hil_options.progress = false;
   RunOpenLoop(bench, job, hil_options);
-  ASSERT_TRUE(fs::exists(fs::path(hil_options.output_dir) / "manifest.jsonl"));
+}
+
+TEST(OpenLoop, PostprocReadsAHilDatasetAsItReadsTheRenderDataset) {
+  testing::TempDir dir("postproc-hil");
+  RenderJob job = testing::ApproachJob(120, 4);
+  job.scene.outputs.labels = {"l1", "depth_range", "mask_lit"};
+  RenderAndRunOnTheNoiseOnlyBench(job, dir / "render", dir / "hil");
+  ASSERT_TRUE(fs::exists(dir / "hil" / "manifest.jsonl"));
   std::map<std::string, std::string> outputs;
   for (const char* input : {"render", "hil"}) {
     PostprocOptions options;
@@ -471,17 +479,9 @@ TEST(OpenLoop, PostprocReadsAHilDatasetAsItReadsTheRenderDataset) {
 TEST(OpenLoop, ValidationReadsAHilDatasetAsItReadsTheRenderDataset) {
   testing::TempDir dir("validate-hil");
   const RenderJob job = testing::ApproachJob(96, 4);
-  JobRunOptions render_options;
-  render_options.output_dir = (dir / "render").string();
-  render_options.progress = false;
-  RunRenderJob(job, render_options);
-  Bench bench = BuildBench(BenchConfig{}, job);
-  OpenLoopOptions hil_options;
-  hil_options.output_dir = (dir / "hil").string();
-  hil_options.progress = false;
-  RunOpenLoop(bench, job, hil_options);
-  const std::vector<TemplateSource> rendered = TemplatesFromFiles(render_options.output_dir);
-  const std::vector<TemplateSource> acquired = TemplatesFromFiles(hil_options.output_dir);
+  RenderAndRunOnTheNoiseOnlyBench(job, dir / "render", dir / "hil");
+  const std::vector<TemplateSource> rendered = TemplatesFromFiles((dir / "render").string());
+  const std::vector<TemplateSource> acquired = TemplatesFromFiles((dir / "hil").string());
   ASSERT_EQ(rendered.size(), 4u);
   ASSERT_EQ(acquired.size(), 4u);
   for (std::size_t i = 0; i < 4; ++i) {
