@@ -195,6 +195,107 @@ class HomographyWarp final : public ScreenWarp {
 
 // ---- display → camera -----------------------------------------------------------------------
 
+const char* CornerJsonName(Corner corner) {
+  switch (corner) {
+    case Corner::kTopLeft:
+      return "top_left";
+    case Corner::kTopRight:
+      return "top_right";
+    case Corner::kBottomLeft:
+      return "bottom_left";
+    case Corner::kBottomRight:
+      return "bottom_right";
+  }
+  return "top_left";
+}
+
+// Why the camera cannot read a marker `patch` on the screen through `warp`, or "" when it can:
+// every cell centre must land in the camera image with half a cell (in camera pixels) to spare.
+std::string MarkerViewProblem(const cv::Rect& patch,
+                              const ScreenWarp& warp,
+                              const cv::Size& camera_size) {
+  const double cell_px = static_cast<double>(patch.width) / kMarkerCols;
+  const auto camera_of = [&](double col, double row) {
+    return warp.CameraFromScreen(
+        {patch.x + (col + 0.5) * cell_px, patch.y + (row + 0.5) * cell_px});
+  };
+  for (int row = 0; row < kMarkerRows; ++row) {
+    for (int col = 0; col < kMarkerCols; ++col) {
+      const cv::Point2d c = camera_of(col, row);
+      const cv::Point2d right = camera_of(col + 1, row), below = camera_of(col, row + 1);
+      const double half_cell = 0.5 * std::max(cv::norm(right - c), cv::norm(below - c));
+      const bool inside = std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(half_cell) &&
+                          c.x - half_cell >= 0 && c.y - half_cell >= 0 &&
+                          c.x + half_cell <= camera_size.width &&
+                          c.y + half_cell <= camera_size.height;
+      if (!inside) {
+        char text[160];
+        std::snprintf(text,
+                      sizeof(text),
+                      "cell (row %d, column %d) lands at camera pixel (%.1f, %.1f)",
+                      row,
+                      col,
+                      c.x,
+                      c.y);
+        return text;
+      }
+    }
+  }
+  return "";
+}
+
+// Refuses, before the first frame, a bench whose camera cannot see its frame markers (every frame
+// would be dropped), naming the setting to change and a value that works where one exists.
+void CheckMarkersInView(const cv::Size& screen_size,
+                        const FrameMarkerOptions& markers,
+                        const ScreenWarp& warp,
+                        const cv::Size& camera_size) {
+  const cv::Rect patch = MarkerRect(screen_size, markers);
+  const std::string problem = MarkerViewProblem(patch, warp, camera_size);
+  if (problem.empty()) return;
+  std::string advice;
+  // The same corner first, then the others; the smallest margin that works.
+  std::vector<Corner> corners = {markers.corner};
+  for (Corner c :
+       {Corner::kTopLeft, Corner::kTopRight, Corner::kBottomLeft, Corner::kBottomRight}) {
+    if (c != markers.corner) corners.push_back(c);
+  }
+  for (Corner corner : corners) {
+    for (int margin = 0;
+         margin <= std::min(screen_size.width, screen_size.height) / 2 && advice.empty();
+         margin += markers.cell_px) {
+      FrameMarkerOptions candidate = markers;
+      candidate.corner = corner;
+      candidate.margin_px = margin;
+      cv::Rect moved;
+      try {
+        moved = MarkerRect(screen_size, candidate);
+      } catch (const InputError&) {
+        break;
+      }
+      if (MarkerViewProblem(moved, warp, camera_size).empty()) {
+        advice = "set display.frame_markers to {\"corner\": \"" +
+                 std::string(CornerJsonName(corner)) +
+                 "\", \"margin_px\": " + std::to_string(margin) + "}, which the camera sees";
+      }
+    }
+    if (!advice.empty()) break;
+  }
+  if (advice.empty()) {
+    advice =
+        "no corner and margin puts the marker in the camera's view: check the calibration "
+        "(`celestim calibrate check`: the bench may have moved) or the optics";
+  }
+  throw InputError("the camera cannot see the frame marker, so every frame would be dropped: the " +
+                   std::to_string(patch.width) + "x" + std::to_string(patch.height) +
+                   " px patch at screen (" + std::to_string(patch.x) + ", " +
+                   std::to_string(patch.y) + ") (display.frame_markers corner \"" +
+                   CornerJsonName(markers.corner) + "\", margin_px " +
+                   std::to_string(markers.margin_px) + ") is outside the camera's " +
+                   std::to_string(camera_size.width) + "x" + std::to_string(camera_size.height) +
+                   " view (" + problem + "); " + advice);
+}
+
 class DisplayCameraPath final : public ImagePath {
  public:
   DisplayCameraPath(std::unique_ptr<Display> display,
@@ -212,6 +313,10 @@ class DisplayCameraPath final : public ImagePath {
     }
     if (policy_.verify_markers) {
       marker_patch_ = MarkerRect(display_->size(), display_->presentation().markers);
+      CheckMarkersInView(display_->size(),
+                         display_->presentation().markers,
+                         *warp_,
+                         camera_->applied().roi.size());
     }
     if (!camera_->streaming()) camera_->Start();
   }

@@ -22,6 +22,7 @@
 #include "killed_run.h"
 #include "postproc/runner.h"
 #include "render/job_runner.h"
+#include "tests/support/error_message.h"
 #include "tests/support/generated_body.h"
 #include "validation/pipeline.h"
 #include "validation/template_sources.h"
@@ -136,6 +137,29 @@ nlohmann::json ScreenBenchJson(int screen_px) {
             {"height_px", screen_px},
             {"frame_markers", {{"corner", "top_left"}, {"cell_px", 3}}}}},
           {"camera", {{"type", "screen"}}}};
+}
+
+// A camera that sees the screen 100 px to the left of where the bench assumes cannot read a
+// marker in the top-left corner: the bench is refused before the first frame, with the margin
+// that would work (cell centres 0.5 cell inside the view: 102 px for 6-px cells).
+TEST(OpenLoop, AMarkerOutsideTheCameraViewIsRefusedBeforeTheFirstFrame) {
+  TempDir dir("marker-outside");
+  const RenderJob job = ApproachJob(128, 3);
+  nlohmann::json json = ScreenBenchJson(240);
+  json["display"]["frame_markers"] = {{"corner", "top_left"}, {"cell_px", 6}};
+  json["calibration"] = {{"camera_from_screen", {{1, 0, -100}, {0, 1, 0}, {0, 0, 1}}}};
+  const BenchConfig config = ParseBenchConfig(json, (dir / "bench.json").string());
+  const std::string message = testing::InputErrorMessage([&] { BuildBench(config, job); });
+  EXPECT_NE(message.find("cannot see the frame marker"), std::string::npos) << message;
+  EXPECT_NE(message.find("outside the camera's 240x240 view"), std::string::npos) << message;
+  EXPECT_NE(
+      message.find(R"(set display.frame_markers to {"corner": "top_left", "margin_px": 102})"),
+      std::string::npos)
+      << message;
+  // With that setting the check passes (the screen camera here does not really see the shifted
+  // view, so the run itself is tested on the mock bench of the docs' example).
+  json["display"]["frame_markers"]["margin_px"] = 102;
+  EXPECT_NO_THROW(BuildBench(ParseBenchConfig(json, (dir / "bench.json").string()), job));
 }
 
 TEST(OpenLoop, MockDisplayThroughScreenCameraIsVerifiedFrameByFrame) {
