@@ -27,6 +27,7 @@
 #include "calibration/calibration_file.h"
 #include "calibration/geometric.h"
 #include "calibration/photometric.h"
+#include "calibration/quality.h"
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "display/display.h"
@@ -60,6 +61,8 @@ struct CalibrateArgs {
   int frames = 1;
   int levels = 17;
   double max_rms_px = 0.1;
+  CalibrationGates gates;
+  bool accept_poor = false;
 };
 
 // The bench: mock (display and camera through the synthetic optics), real devices, or the
@@ -177,6 +180,67 @@ void WriteFlatPng(const std::string& path, const cv::Mat& flat) {
   WritePng(path, png);
 }
 
+// Prints the verdict of the quality gates. A calibration below them is kept only with
+// --accept-poor (and says so wherever it is used); otherwise nothing is written.
+bool KeepDespiteGates(const char* part,
+                      const QualityVerdict& verdict,
+                      const CalibrateArgs& args,
+                      const CommonOptions& common) {
+  if (!common.quiet) std::printf("%s calibration quality:\n%s", part, verdict.Describe().c_str());
+  if (verdict.passed()) return true;
+  if (args.accept_poor) {
+    std::fprintf(stderr,
+                 "celestim: the %s calibration is below its quality gates and is kept "
+                 "(--accept-poor): every run that uses it will say so\n",
+                 part);
+    return true;
+  }
+  std::fprintf(stderr,
+               "celestim: the %s calibration is below its quality gates and was not written to "
+               "%s:\n",
+               part,
+               args.output_dir.c_str());
+  for (const std::string& failure : verdict.Failures())
+    std::fprintf(stderr, "  %s\n", failure.c_str());
+  std::fprintf(stderr,
+               "fix the bench and calibrate again, or keep it with --accept-poor (exit code %d)\n",
+               kExitPoorCalibration);
+  return false;
+}
+
+void AddGateOptions(CLI::App* command, CalibrateArgs& args, bool geometric) {
+  CalibrationGates& g = args.gates;
+  if (geometric) {
+    command->add_option("--max-bench-rms-px", g.max_bench_rms_px, "gate: bench adjustment RMS, px")
+        ->capture_default_str();
+    command
+        ->add_option(
+            "--max-parametric-rms-px", g.max_parametric_rms_px, "gate: parametric model RMS, px")
+        ->capture_default_str();
+    command
+        ->add_option(
+            "--max-parametric-px", g.max_parametric_max_px, "gate: parametric model max, px")
+        ->capture_default_str();
+    command
+        ->add_option(
+            "--max-dense-rms-px", g.max_dense_rms_px, "gate: dense map vs ChArUco corners RMS, px")
+        ->capture_default_str();
+    command
+        ->add_option("--min-corner-coverage",
+                     g.min_corner_coverage,
+                     "gate: fraction of the camera view inside the board's corners")
+        ->capture_default_str();
+  } else {
+    command->add_option("--min-contrast-dn", g.min_contrast_dn, "gate: white - black, camera DN")
+        ->capture_default_str();
+    command->add_option("--min-flat-floor", g.min_flat_floor, "gate: darkest / brightest field")
+        ->capture_default_str();
+  }
+  command->add_flag("--accept-poor",
+                    args.accept_poor,
+                    "keep a calibration below its quality gates (runs that use it say so)");
+}
+
 int RunGeometric(const CalibrateArgs& args, const CommonOptions& common) {
   Bench bench = OpenBench(args.devices);
   const GeometricOptions options = MakeGeometricOptions(args, bench, common);
@@ -194,14 +258,21 @@ int RunGeometric(const CalibrateArgs& args, const CommonOptions& common) {
     std::getline(std::cin, line);
   };
   GeometricCalibration g = CalibrateGeometry(bench.display(), bench.camera(), options, set_view);
+  const QualityVerdict verdict = CheckGeometricQuality(g, args.gates);
+  if (!KeepDespiteGates("geometric", verdict, args, common)) return kExitPoorCalibration;
   Calibration c = ExistingFor(args.output_dir, bench.Devices());
   c.devices = bench.Devices();
   c.geometric = g;
   c.geometric_date_utc = UtcNow();
+  c.geometric_below_gates = verdict.Failures();
   SaveCalibration(args.output_dir, c);
-  // Residual plot of the parametric model at the phase-shift samples of the home view.
-  const ViewCorners samples = SampleCorrespondences(
-      g.camera_to_screen_x, g.camera_to_screen_y, std::max(8, g.camera.width() / 32), 2);
+  // Residual plot of the parametric model at the phase-shift samples of the home view (4 px inside
+  // the screen, as the reported residuals).
+  const ViewCorners samples = SampleCorrespondences(g.camera_to_screen_x,
+                                                    g.camera_to_screen_y,
+                                                    std::max(8, g.camera.width() / 32),
+                                                    2,
+                                                    bench.display().size());
   const double magnification = std::max(10.0, 20.0 / std::max(1e-3, g.parametric_residuals.max_px));
   WriteResidualPlot((fs::path(args.output_dir) / "geometric_residuals.png").string(),
                     {g.camera.width(), g.camera.height()},
@@ -243,10 +314,13 @@ int RunPhotometric(const CalibrateArgs& args, const CommonOptions& common) {
       args.devices.settle_frames >= 0 ? args.devices.settle_frames : bench.DefaultSettleFrames();
   options.progress = !common.no_progress && !common.quiet;
   PhotometricCalibration p = CalibratePhotometry(bench.display(), bench.camera(), options);
+  const QualityVerdict verdict = CheckPhotometricQuality(p, args.gates);
+  if (!KeepDespiteGates("photometric", verdict, args, common)) return kExitPoorCalibration;
   Calibration c = ExistingFor(args.output_dir, bench.Devices());
   c.devices = bench.Devices();
   c.photometric = p;
   c.photometric_date_utc = UtcNow();
+  c.photometric_below_gates = verdict.Failures();
   SaveCalibration(args.output_dir, c);
   WriteResponsePlot((fs::path(args.output_dir) / "photometric_response.png").string(), p);
   WriteFlatPng((fs::path(args.output_dir) / "flat_field.png").string(), p.flat);
@@ -336,6 +410,7 @@ void AddCalibrateCommands(CLI::App& app, const CommonOptions& common, CommandTab
       ->capture_default_str();
   geometric->add_option("--view-angle-deg", geo->view_angle_deg, "stage rotation of the views, °")
       ->capture_default_str();
+  AddGateOptions(geometric, *geo, true);
   table.Add(geometric, [geo, &common] { return RunGeometric(*geo, common); });
 
   auto photo = std::make_shared<CalibrateArgs>();
@@ -347,6 +422,7 @@ void AddCalibrateCommands(CLI::App& app, const CommonOptions& common, CommandTab
   photometric->add_option("--levels", photo->levels, "gray levels shown")->capture_default_str();
   photometric->add_option("--frames", photo->frames, "grabs averaged per level")
       ->capture_default_str();
+  AddGateOptions(photometric, *photo, false);
   table.Add(photometric, [photo, &common] { return RunPhotometric(*photo, common); });
 
   auto chk = std::make_shared<CalibrateArgs>();

@@ -6,8 +6,10 @@ celestim_add_library(
   SRCS calibration_file.cpp
        geometric.cpp
        patterns.cpp
+       plot_axes.cpp
        photometric.cpp
        prewarp.cpp
+       quality.cpp
   PUBLIC_LINK_LIBS celestim::display celestim::camera_drivers celestim::core opencv_core
                    opencv_imgproc
   PRIVATE_LINK_LIBS opencv_calib3d opencv_aruco opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -190,6 +190,16 @@ std::string SizeText(cv::Size s) {
   return std::to_string(s.width) + "x" + std::to_string(s.height);
 }
 
+// "below_quality_gates": the gates a part failed when it was accepted anyway.
+std::vector<std::string> BelowGates(const JsonReader& part) {
+  std::vector<std::string> failures;
+  if (const auto list = part.OptionalChild("below_quality_gates")) {
+    for (std::size_t i = 0; i < list->ArraySize(); ++i)
+      failures.push_back(list->Element(i).AsString());
+  }
+  return failures;
+}
+
 }  // namespace
 
 std::string UtcNow() {
@@ -218,6 +228,9 @@ void SaveCalibration(const std::string& folder, const Calibration& c) {
     const GeometricCalibration& g = *c.geometric;
     j["geometric"] = GeometricJson(g);
     j["geometric"]["date_utc"] = c.geometric_date_utc;
+    if (!c.geometric_below_gates.empty()) {
+      j["geometric"]["below_quality_gates"] = c.geometric_below_gates;
+    }
     if (!g.screen_to_camera_x.empty()) {
       WriteFloatTiff((dir / "screen_to_camera_x.tiff").string(), g.screen_to_camera_x);
       WriteFloatTiff((dir / "screen_to_camera_y.tiff").string(), g.screen_to_camera_y);
@@ -228,6 +241,9 @@ void SaveCalibration(const std::string& folder, const Calibration& c) {
   if (c.photometric) {
     j["photometric"] = PhotometricJson(*c.photometric);
     j["photometric"]["date_utc"] = c.photometric_date_utc;
+    if (!c.photometric_below_gates.empty()) {
+      j["photometric"]["below_quality_gates"] = c.photometric_below_gates;
+    }
     WriteFloatTiff((dir / "black_dn.tiff").string(), c.photometric->black_dn);
     WriteFloatTiff((dir / "flat.tiff").string(), c.photometric->flat);
   }
@@ -257,10 +273,12 @@ Calibration LoadCalibration(const std::string& folder) {
   cam.CheckAllKeysRead();
   if (auto g = root.OptionalChild("geometric")) {
     c.geometric_date_utc = g->String("date_utc");
+    c.geometric_below_gates = BelowGates(*g);
     c.geometric = ParseGeometric(*g, dir, c.devices);
   }
   if (auto p = root.OptionalChild("photometric")) {
     c.photometric_date_utc = p->String("date_utc");
+    c.photometric_below_gates = BelowGates(*p);
     c.photometric = ParsePhotometric(*p, dir, c.devices);
   }
   root.CheckAllKeysRead();

@@ -10,6 +10,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "calibration/geometric.h"
 #include "calibration/photometric.h"
@@ -30,6 +31,11 @@ struct Calibration {
   std::string photometric_date_utc;
   std::optional<GeometricCalibration> geometric;
   std::optional<PhotometricCalibration> photometric;
+  // The quality gates (calibration/quality.h) each part failed when it was kept anyway
+  // (`celestim calibrate … --accept-poor`); empty for a part that passed. Every run that uses the
+  // calibration says so.
+  std::vector<std::string> geometric_below_gates;
+  std::vector<std::string> photometric_below_gates;
 };
 
 // "2026-12-13T01:23:45Z".

@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "calibration/geometric.h"
 
+#include "calibration/plot_axes.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -426,28 +428,61 @@ void WriteResidualPlot(const std::string& path,
                        const ViewCorners& corners,
                        const std::function<std::optional<Eigen::Vector2d>(Eigen::Vector2d)>& model,
                        double magnification) {
-  cv::Mat plot(camera_size, CV_8UC3, cv::Scalar(255, 255, 255));
-  const double scale = std::max(1.0, 1024.0 / camera_size.width);
-  if (scale > 1) cv::resize(plot, plot, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  // The camera image drawn at about 768 px, with a margin for the axes and the colour bar.
+  const double scale = 768.0 / std::max(camera_size.width, camera_size.height);
+  const cv::Rect area(80,
+                      50,
+                      static_cast<int>(std::round(camera_size.width * scale)),
+                      static_cast<int>(std::round(camera_size.height * scale)));
+  cv::Mat plot(
+      area.y + area.height + 60, area.x + area.width + 110, CV_8UC3, cv::Scalar(255, 255, 255));
+  const PlotFrame frame{area,
+                        0,
+                        static_cast<double>(camera_size.width),
+                        0,
+                        static_cast<double>(camera_size.height),
+                        true};
+  std::vector<std::pair<cv::Point2d, cv::Point2d>> arrows;  // camera px, residual px
+  double largest = 0;
   for (std::size_t k = 0; k < corners.screen_px.size(); ++k) {
     const auto c = model({corners.screen_px[k].x, corners.screen_px[k].y});
     if (!c) continue;
-    const cv::Point2d measured = corners.camera_px[k] * scale;
-    const cv::Point2d residual =
-        (corners.camera_px[k] - cv::Point2d(c->x(), c->y())) * magnification * scale;
-    cv::circle(plot, measured, 2, cv::Scalar(0, 0, 0), cv::FILLED);
-    cv::arrowedLine(
-        plot, measured, measured + residual, cv::Scalar(0, 0, 200), 1, cv::LINE_AA, 0, 0.2);
+    const cv::Point2d residual = corners.camera_px[k] - cv::Point2d(c->x(), c->y());
+    arrows.emplace_back(corners.camera_px[k], residual);
+    largest = std::max(largest, cv::norm(residual));
   }
-  const std::string legend =
-      "residuals x" + std::to_string(static_cast<int>(magnification)) + "; bar = 0.1 px";
-  cv::putText(
-      plot, legend, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::line(plot,
-           {10, 36},
-           {10 + static_cast<int>(0.1 * magnification * scale), 36},
-           cv::Scalar(0, 0, 200),
-           2);
+  const double bar_max = largest > 0 ? largest : 1.0;
+  // The largest arrow at most 40 plot pixels long, whatever magnification was asked for.
+  magnification = std::min(magnification, 40.0 / (bar_max * scale));
+  for (const auto& [at, residual] : arrows) {
+    const cv::Point2d from = frame.ToCanvas(at.x, at.y);
+    const cv::Scalar colour = ColourOf(cv::norm(residual), 0, bar_max, cv::COLORMAP_VIRIDIS);
+    cv::circle(plot, from, 2, colour, cv::FILLED, cv::LINE_AA);
+    cv::arrowedLine(
+        plot, from, from + residual * magnification * scale, colour, 1, cv::LINE_AA, 0, 0.2);
+  }
+  DrawAxes(plot, frame, "camera x [px]", "camera y [px]");
+  DrawColourBar(plot,
+                {area.x + area.width + 30, area.y + 20, 18, area.height - 40},
+                0,
+                bar_max,
+                cv::COLORMAP_VIRIDIS,
+                "|residual| [px]");
+  char title[160];
+  std::snprintf(title,
+                sizeof(title),
+                "measured - model at %zu points, arrows x%.0f (max %.3g px)",
+                arrows.size(),
+                magnification,
+                largest);
+  cv::putText(plot,
+              title,
+              {area.x, 30},
+              cv::FONT_HERSHEY_SIMPLEX,
+              0.5,
+              cv::Scalar(0, 0, 0),
+              1,
+              cv::LINE_AA);
   std::vector<unsigned char> png;
   cv::imencode(".png", plot, png);
   WriteFileAtomically(path, png);

@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "calibration/photometric.h"
 
+#include "calibration/plot_axes.h"
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
@@ -219,30 +221,42 @@ LinearityFit FitLine(const std::vector<double>& x, const std::vector<double>& y)
 }
 
 void WriteResponsePlot(const std::string& path, const PhotometricCalibration& calibration) {
-  const int size = 512, margin = 40;
-  cv::Mat plot(size, size, CV_8UC3, cv::Scalar(255, 255, 255));
-  auto to_px = [&](double x, double y) {
-    return cv::Point(margin + static_cast<int>(x * (size - 2 * margin)),
-                     size - margin - static_cast<int>(y * (size - 2 * margin)));
-  };
-  cv::rectangle(plot, to_px(0, 0), to_px(1, 1), cv::Scalar(0, 0, 0));
+  const cv::Rect area(80, 50, 480, 400);
+  cv::Mat plot(
+      area.y + area.height + 60, area.x + area.width + 30, CV_8UC3, cv::Scalar(255, 255, 255));
+  const PlotFrame frame{area, 0, 1, 0, 1, false};
   const auto& lut = calibration.lut.levels;
   for (std::size_t k = 1; k < lut.size(); ++k) {
     // The LUT drawn as the response it inverts: (drive, level).
     const double y0 = static_cast<double>(k - 1) / (lut.size() - 1);
     const double y1 = static_cast<double>(k) / (lut.size() - 1);
-    cv::line(plot, to_px(lut[k - 1], y0), to_px(lut[k], y1), cv::Scalar(200, 0, 0), 1, cv::LINE_AA);
+    cv::line(plot,
+             frame.ToCanvas(lut[k - 1], y0),
+             frame.ToCanvas(lut[k], y1),
+             cv::Scalar(200, 0, 0),
+             1,
+             cv::LINE_AA);
   }
   for (std::size_t i = 0; i < calibration.drive_levels.size(); ++i) {
     cv::circle(plot,
-               to_px(calibration.drive_levels[i], calibration.response[i]),
+               frame.ToCanvas(calibration.drive_levels[i], calibration.response[i]),
                3,
                cv::Scalar(0, 0, 200),
-               cv::FILLED);
+               cv::FILLED,
+               cv::LINE_AA);
   }
+  DrawAxes(plot,
+           frame,
+           "drive level [fraction of full scale]",
+           "response [(DN - black) / (white - black)]");
+  char title[160];
+  std::snprintf(title,
+                sizeof(title),
+                "camera response (dots: measured; line: LUT); white - black %.0f DN",
+                calibration.white_minus_black_dn);
   cv::putText(plot,
-              "response vs drive level (dots: measured, line: LUT)",
-              {margin, 25},
+              title,
+              {area.x, 30},
               cv::FONT_HERSHEY_SIMPLEX,
               0.45,
               cv::Scalar(0, 0, 0),

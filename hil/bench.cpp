@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "hil/bench.h"
 
+#include <spdlog/spdlog.h>
+
 #include <filesystem>
 
 #include "calibration/calibration_file.h"
@@ -181,7 +183,9 @@ class CalibrationWarp final : public ScreenWarp {
              {{"geometric_date_utc", calibration_.geometric_date_utc},
               {"photometric_date_utc", calibration_.photometric_date_utc},
               {"dense_rms_px", g.dense_residuals.rms_px},
-              {"parametric_rms_px", g.parametric_residuals.rms_px}}},
+              {"parametric_rms_px", g.parametric_residuals.rms_px},
+              {"geometric_below_quality_gates", calibration_.geometric_below_gates},
+              {"photometric_below_quality_gates", calibration_.photometric_below_gates}}},
             {"photometric_correction", calibration_.photometric.has_value()}};
   }
   cv::Mat ToOutput(const cv::Mat& frame, int bits, int bit_depth) const override {
@@ -198,6 +202,25 @@ class CalibrationWarp final : public ScreenWarp {
   Calibration calibration_;
   PreWarp prewarp_;
 };
+
+// A calibration kept below its quality gates, or without its photometric part, is used but said:
+// the run's images are then less exact than the bench allows.
+void WarnAboutCalibration(const std::string& folder, const Calibration& calibration) {
+  for (const std::string& failure : calibration.geometric_below_gates) {
+    spdlog::warn(
+        "{}: the geometric calibration was kept below its quality gates: {}", folder, failure);
+  }
+  for (const std::string& failure : calibration.photometric_below_gates) {
+    spdlog::warn(
+        "{}: the photometric calibration was kept below its quality gates: {}", folder, failure);
+  }
+  if (!calibration.photometric) {
+    spdlog::warn(
+        "{}: geometric calibration only: grabs are saved as the camera's levels, not brought back "
+        "to rendered levels (run `celestim calibrate photometric`)",
+        folder);
+  }
+}
 
 void ReadVerification(const JsonReader& node, RetryPolicy& retry) {
   retry.verify_markers = node.BoolOr("markers", retry.verify_markers);
@@ -374,8 +397,9 @@ Bench BuildBench(const BenchConfig& config, const RenderJob& job) {
     devices.screen_bits = display->bit_depth();
     devices.camera_id = camera->info().id;
     devices.camera_size = applied.roi.size();
-    auto calibrated = std::make_unique<CalibrationWarp>(
-        LoadCalibrationFor(*config.calibration_folder, devices, false), job.scene.camera);
+    Calibration calibration = LoadCalibrationFor(*config.calibration_folder, devices, false);
+    WarnAboutCalibration(*config.calibration_folder, calibration);
+    auto calibrated = std::make_unique<CalibrationWarp>(std::move(calibration), job.scene.camera);
     PresentationOptions presentation = calibrated->Presentation();
     presentation.markers = config.display_options.presentation.markers;
     display->SetPresentation(presentation);

@@ -83,6 +83,30 @@ TEST_F(CalibrateCli, CalibratesChecksAndRefuses) {
   EXPECT_NE(run.output.find("camera resolution 341x341"), std::string::npos) << run.output;
 }
 
+// A calibration below a quality gate is not written (exit 6) unless --accept-poor keeps it, and
+// then the calibration says which gate it failed and a run on it warns.
+TEST_F(CalibrateCli, BelowAQualityGateIsExitCodeSixUnlessAccepted) {
+  RunResult run = Run("calibrate geometric" + Mock() +
+                      " --views 3 --max-parametric-rms-px 1e-6 -o " + Path("calib"));
+  EXPECT_EQ(run.exit_code, 6) << run.output;
+  EXPECT_NE(run.output.find("FAIL  parametric_rms_px"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("was not written"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("--accept-poor"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(dir_ / "calib" / "calibration.json"));
+  run = Run("calibrate geometric" + Mock() +
+            " --views 3 --max-parametric-rms-px 1e-6 --accept-poor -o " + Path("calib"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream json(dir_ / "calib" / "calibration.json");
+  const std::string text((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"below_quality_gates\""), std::string::npos) << text;
+  EXPECT_NE(text.find("parametric_rms_px"), std::string::npos) << text;
+  // Photometric gates: a contrast no camera reaches.
+  run = Run("calibrate photometric" + Mock() + " --levels 5 --frames 1 --min-contrast-dn 1e6 -o " +
+            Path("calib"));
+  EXPECT_EQ(run.exit_code, 6) << run.output;
+  EXPECT_NE(run.output.find("FAIL  contrast_dn"), std::string::npos) << run.output;
+}
+
 TEST_F(CalibrateCli, BadInputIsExitCodeTwo) {
   RunResult run = Run("calibrate geometric --display mock --camera mock -o " + Path("c"));
   EXPECT_EQ(run.exit_code, 2) << run.output;
