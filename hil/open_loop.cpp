@@ -258,7 +258,7 @@ std::string ConsecutiveDropsAdvice(std::size_t count,
     return seen +
            ": no frame marker could be read. The bench may have moved or the marker is outside "
            "the camera's view: run `celestim calibrate check`, or move the marker "
-           "(display.presentation.markers corner / margin_px); the run stopped and resumes "
+           "(display.frame_markers corner / margin_px); the run stopped and resumes "
            "where it stopped";
   }
   if (kind == "other_frame") {
