@@ -114,15 +114,8 @@ int RunHilServe(const HilServeArgs& args, const CommonOptions& common) {
     options.max_requests_per_s = args.max_requests_per_s;
     options.idle_timeout_s = args.idle_timeout_s;
     options.stop_after_requests = args.max_requests;
-    HilServer server(options,
-                     handler,
-                     bench.render->num_bodies(),
-                     {{"bench", bench.Describe()},
-                      {"width", job.scene.camera.width()},
-                      {"height", job.scene.camera.height()},
-                      {"fx_px", job.scene.camera.fx()},
-                      {"fy_px", job.scene.camera.fy()},
-                      {"bodies", bench.render->num_bodies()}});
+    HilServer server(
+        options, handler, bench.render->num_bodies(), BenchDescription(bench, job.scene.camera));
     write_port_file(std::to_string(server.port()));
     server.Serve(stop);
     stats = server.stats();

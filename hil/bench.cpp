@@ -197,6 +197,9 @@ class CalibrationWarp final : public ScreenWarp {
     return out;
   }
   std::string Describe() const override { return "calibrated pre-warp (one remap)"; }
+  std::optional<CameraModel> OutputCameraModel() const override {
+    return calibration_.geometric->camera;
+  }
 
  private:
   Calibration calibration_;

@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "hil/server.h"
 
+#include "core/record_json.h"
+
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
@@ -495,6 +497,25 @@ void CortoServer::Serve(const std::atomic<bool>& stop) {
 
 // ---- bench handler --------------------------------------------------------------------------
 
+nlohmann::json BenchDescription(const Bench& bench, const CameraModel& render_camera) {
+  const ReplyCamera camera = bench.path->OutputCamera();
+  nlohmann::json description = {{"bench", bench.Describe()},
+                                {"camera", camera.ToJson()},
+                                {"render_camera", CameraIntrinsicsToJson(render_camera)},
+                                {"bodies", bench.render->num_bodies()},
+                                {"width", camera.size.width},
+                                {"height", camera.size.height}};
+  const auto intrinsic = [&](double value) {
+    return camera.model ? nlohmann::json(value) : nlohmann::json();
+  };
+  const CameraModel& m = camera.model ? *camera.model : render_camera;
+  description["fx_px"] = intrinsic(m.fx());
+  description["fy_px"] = intrinsic(m.fy());
+  description["cx_px"] = intrinsic(m.cx());
+  description["cy_px"] = intrinsic(m.cy());
+  return description;
+}
+
 RequestHandler MakeBenchHandler(Bench& bench) {
   auto frame_id = std::make_shared<std::uint32_t>(0);
   return [&bench, frame_id](const RenderRequest& request) {
@@ -516,7 +537,9 @@ RequestHandler MakeBenchHandler(Bench& bench) {
       timings["server_total"] = SteadyNowS() - start_s;
       reply.timings = timings;
     }
+    const ReplyCamera camera = bench.path->OutputCamera();
     reply.extra = {{"frame_id", acquired.frame_id},
+                   {"marker_region_px", camera.ToJson()["marker_region_px"]},
                    {"attempts", acquired.attempts},
                    {"transform", acquired.transform},
                    {"postproc", acquired.postproc},

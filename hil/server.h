@@ -139,4 +139,11 @@ class CortoServer {
 // on this image). Replies carry the L1 labels and per-stage timings when asked.
 RequestHandler MakeBenchHandler(Bench& bench);
 
+// What `ping` answers about a bench: the camera of the replies (ImagePath::OutputCamera: its size,
+// intrinsics where a calibration gives them, the frame marker's region to mask) as "camera" and,
+// for clients of earlier versions, as top-level "width", "height", "fx_px", "fy_px", "cx_px",
+// "cy_px" (null when not known); the render camera the scene is rendered with as
+// "render_camera"; the bench's description and its number of bodies.
+nlohmann::json BenchDescription(const Bench& bench, const CameraModel& render_camera);
+
 }  // namespace celestim

@@ -9,6 +9,7 @@
 #include "core/config_io.h"
 #include "core/errors.h"
 #include "core/image_io.h"
+#include "core/record_json.h"
 #include "core/sample_layout.h"
 #include "display/frame_marker.h"
 #include "render/film.h"
@@ -82,6 +83,9 @@ class NoiseOnlyPath final : public ImagePath {
 
   std::string Describe() const override {
     return noise_ ? "noise model (" + noise_->source_file + ")" : "rendered image (no noise)";
+  }
+  ReplyCamera OutputCamera() const override {
+    return {{scene_.camera.width(), scene_.camera.height()}, scene_.camera, {}, "render camera"};
   }
 
   AcquiredImage Acquire(const RenderedImage& rendered,
@@ -335,6 +339,29 @@ class DisplayCameraPath final : public ImagePath {
   }
   bool NeedsMainThread() const override { return main_thread_; }
 
+  ReplyCamera OutputCamera() const override {
+    ReplyCamera reply;
+    reply.size = camera_->applied().roi.size();
+    reply.model = warp_->OutputCameraModel();
+    reply.source = reply.model ? "calibrated bench camera" : "bench camera, uncalibrated";
+    if (policy_.verify_markers) {
+      // The patch's corners through the warp, grown by a cell for the marker's blur.
+      std::vector<cv::Point2f> corners;
+      for (const cv::Point2d& s :
+           {cv::Point2d(marker_patch_.tl()),
+            cv::Point2d(marker_patch_.x + marker_patch_.width, marker_patch_.y),
+            cv::Point2d(marker_patch_.br()),
+            cv::Point2d(marker_patch_.x, marker_patch_.y + marker_patch_.height)}) {
+        corners.emplace_back(warp_->CameraFromScreen(s));
+      }
+      const cv::Rect box = cv::boundingRect(corners);
+      const int grow = std::max(1, box.width / kMarkerCols);
+      reply.marker_region_px = (box + cv::Size(2 * grow, 2 * grow) - cv::Point(grow, grow)) &
+                               cv::Rect(cv::Point(0, 0), reply.size);
+    }
+    return reply;
+  }
+
   AcquiredImage Acquire(const RenderedImage& rendered,
                         std::uint32_t frame_id,
                         int bit_depth,
@@ -519,6 +546,19 @@ std::unique_ptr<ImagePath> MakeDisplayCameraPath(std::unique_ptr<Display> displa
                                                  bool main_thread) {
   return std::make_unique<DisplayCameraPath>(
       std::move(display), std::move(camera), std::move(warp), policy, main_thread);
+}
+
+nlohmann::json ReplyCamera::ToJson() const {
+  nlohmann::json json = {{"source", source},
+                         {"width", size.width},
+                         {"height", size.height},
+                         {"intrinsics", model ? CameraIntrinsicsToJson(*model) : nlohmann::json()},
+                         {"marker_region_px", nullptr}};
+  if (marker_region_px) {
+    const cv::Rect& r = *marker_region_px;
+    json["marker_region_px"] = {r.x, r.y, r.width, r.height};
+  }
+  return json;
 }
 
 std::unique_ptr<Camera> MakeScreenCamera(const Display& display) {

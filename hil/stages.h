@@ -24,6 +24,7 @@
 #include <string>
 
 #include "camera_drivers/camera.h"
+#include "core/camera_model.h"
 #include "core/render_job.h"
 #include "display/display.h"
 #include "hil/timing.h"
@@ -81,10 +82,24 @@ std::unique_ptr<RenderStage> MakeJobRenderStage(const RenderJob& job, int num_th
 
 // ---- bench paths ----------------------------------------------------------------------------
 
+// The camera whose images a path returns: what a closed-loop client needs to read them (its size
+// and model, and where the frame marker sits in them, to be masked).
+struct ReplyCamera {
+  cv::Size size;
+  std::optional<CameraModel> model;          // null: not known (no geometric calibration)
+  std::optional<cv::Rect> marker_region_px;  // the frame marker's patch in these images
+  std::string source;  // "render camera", "calibrated bench camera", "bench camera, uncalibrated"
+  // {"source", "width", "height", "intrinsics" (core/record_json.h, or null),
+  //  "marker_region_px": [x, y, width, height] or null}
+  nlohmann::json ToJson() const;
+};
+
 class ImagePath {
  public:
   virtual ~ImagePath() = default;
   virtual std::string Describe() const = 0;
+  // The camera of the images Acquire returns.
+  virtual ReplyCamera OutputCamera() const = 0;
   // Produces the bench's image of `rendered`, shown with `frame_id`. Throws FrameDropped when
   // the retry policy gives up, InputError for bad input.
   virtual AcquiredImage Acquire(const RenderedImage& rendered,
@@ -122,6 +137,9 @@ class ScreenWarp {
     return ToBitDepth(frame, bits, bit_depth);
   }
   virtual std::string Describe() const = 0;
+  // The camera model of the images ToOutput gives, when the warp knows it (a geometric
+  // calibration: the pre-warp makes the camera see the render as this model would).
+  virtual std::optional<CameraModel> OutputCameraModel() const { return std::nullopt; }
 };
 
 // No resampling: the display places the rendered image (centred or at an offset, display/

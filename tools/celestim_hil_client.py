@@ -8,8 +8,11 @@
 
 `approach` is a small closed loop: the camera starts far from the body, looking beside it; after
 each image it turns towards the centroid of the bright pixels of that image and moves closer,
-as a GNC simulation would. It prints one JSON line per step (centroid, range, timings) and exits
-non-zero if any step failed.
+as a GNC simulation would. The images are read with the camera the server says produces them
+(`ping`: size, intrinsics, the frame marker's region, which is masked). It prints one JSON line
+per step (centroid, range, timings) and exits 1 unless every step succeeded and the body ends
+centred within --tolerance-px of the principal point at a range within 1 % of --end-range-m;
+exit 2 when the server cannot be reached.
 
 Poses are metres and scalar-first unit quaternions (w, x, y, z) rotating camera (or body) axes
 into the inertial frame; the camera looks along its +Z, +X right, +Y down.
@@ -180,12 +183,14 @@ def _unit(v):
     return tuple(c / n for c in v)
 
 
-def centroid(image, threshold):
-    """Mean column and row (pixel centres at +0.5) of pixels above `threshold`, or None."""
+def centroid(image, threshold, mask=None):
+    """Mean column and row (pixel centres at +0.5) of pixels above `threshold`, or None.
+    `mask` (x, y, width, height) is left out: the frame marker's patch."""
     total = sx = sy = 0
     w = image.width
+    mx, my, mw, mh = mask if mask else (0, 0, 0, 0)
     for i, v in enumerate(image.samples):
-        if v > threshold:
+        if v > threshold and not (mx <= i % w < mx + mw and my <= i // w < my + mh):
             total += 1
             sx += i % w
             sy += i // w
@@ -196,11 +201,23 @@ def centroid(image, threshold):
 
 # ---- commands --------------------------------------------------------------------------------
 
+def reply_camera(info, fov_rad):
+    """(width, height, fx, cx, cy, marker region) of the images the server returns."""
+    camera = info.get("camera") or {}
+    width = camera.get("width", info["width"])
+    height = camera.get("height", info["height"])
+    intrinsics = camera.get("intrinsics") or {}
+    fx = intrinsics.get("fx_px") or info.get("fx_px") or (width / 2) / math.tan(fov_rad / 2)
+    cx = intrinsics.get("cx_px", width / 2)
+    cy = intrinsics.get("cy_px", height / 2)
+    return width, height, fx, cx, cy, camera.get("marker_region_px")
+
+
 def run_approach(client, steps, start_range_m, end_range_m, offset_rad, fov_rad, out):
-    """Closed loop: each step points the camera at the previous image's centroid and closes in."""
+    """Closed loop: each step points the camera at the previous image's centroid and closes in.
+    Returns the records of the steps."""
     info = client.ping()["server"]
-    width, height = info["width"], info["height"]
-    focal_px = info.get("fx_px") or (width / 2) / math.tan(fov_rad / 2)
+    width, height, focal_px, cx, cy, marker = reply_camera(info, fov_rad)
     eye = (-start_range_m, 0.0, 0.0)
     # Start looking beside the body, so the first image is off-centre.
     aim = (0.0, start_range_m * math.tan(offset_rad), -0.5 * start_range_m * math.tan(offset_rad))
@@ -208,24 +225,26 @@ def run_approach(client, steps, start_range_m, end_range_m, offset_rad, fov_rad,
     sun = _unit((-0.5, 0.8, 0.3))
     body = ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0))
     shrink = (end_range_m / start_range_m) ** (1.0 / max(steps - 1, 1))
-    failures = 0
+    records = []
     for step in range(steps):
         try:
             meta, image = client.render(eye, q, [body], sun)
         except ServerError as e:
-            failures += 1
-            print(json.dumps({"step": step, "error": str(e)}), file=out)
+            records.append({"step": step, "error": str(e)})
+            print(json.dumps(records[-1]), file=out, flush=True)
             continue
-        found = centroid(image, 8)
+        found = centroid(image, 8, meta.get("marker_region_px") or marker)
         record = {"step": step, "range_m": math.sqrt(sum(c * c for c in eye)),
                   "centroid_px": found[:2] if found else None,
+                  "offset_px": math.hypot(found[0] - cx, found[1] - cy) if found else None,
                   "timings_s": meta.get("timings_s")}
+        records.append(record)
         print(json.dumps(record), file=out, flush=True)
         if found is None:
             continue
         # Turn the camera by the centroid's angular offset (about its own axes), then move closer
         # along the new boresight, as a guidance law would.
-        du, dv = found[0] - width / 2, found[1] - height / 2
+        du, dv = found[0] - cx, found[1] - cy
         yaw = math.atan2(du, focal_px)     # about camera +Y: positive turns the boresight right
         pitch = -math.atan2(dv, focal_px)  # about camera +X: positive turns the boresight up
         q = q_normalise(q_mul(q, q_mul(q_axis_angle((0, 1, 0), yaw), q_axis_angle((1, 0, 0), pitch))))
@@ -233,7 +252,29 @@ def run_approach(client, steps, start_range_m, end_range_m, offset_rad, fov_rad,
         rng = math.sqrt(sum(c * c for c in eye))
         advance = rng * (1.0 - shrink)
         eye = tuple(e + advance * b for e, b in zip(eye, boresight))
-    return failures
+    return records
+
+
+def approach_problems(records, end_range_m, tolerance_px):
+    """Why the approach did not converge (empty when it did)."""
+    problems = []
+    failed = [r["step"] for r in records if "error" in r]
+    lost = [r["step"] for r in records if "error" not in r and r["centroid_px"] is None]
+    if failed:
+        problems.append(f"{len(failed)} steps failed on the server (first: step {failed[0]})")
+    if lost:
+        problems.append(f"the body was not seen in {len(lost)} images (first: step {lost[0]})")
+    last = next((r for r in reversed(records) if r.get("centroid_px")), None)
+    if last is None:
+        problems.append("no image showed the body")
+        return problems
+    if last["offset_px"] > tolerance_px:
+        problems.append(f"the body ends {last['offset_px']:.2f} px from the principal point "
+                        f"(tolerance {tolerance_px} px)")
+    if abs(last["range_m"] - end_range_m) > 0.01 * end_range_m:
+        problems.append(f"the range ends at {last['range_m']:.1f} m, not within 1 % of "
+                        f"{end_range_m} m")
+    return problems
 
 
 def main(argv=None):
@@ -248,20 +289,34 @@ def main(argv=None):
     parser.add_argument("--fov-deg", type=float, default=20.0,
                         help="camera field of view, when the server does not say its fx_px")
     parser.add_argument("--out", default="-", help="JSON lines (default: standard output)")
+    parser.add_argument("--tolerance-px", type=float, default=2.0,
+                        help="how close to the principal point the body must end, px")
     args = parser.parse_args(argv)
-    client = Client(args.host, args.port)
+    try:
+        client = Client(args.host, args.port)
+    except OSError as e:
+        print(f"celestim_hil_client: cannot reach a server at {args.host}:{args.port}: "
+              f"{e.strerror or e} (is `celestim hil serve` running there?)", file=sys.stderr)
+        return 2
     try:
         if args.command == "ping":
             print(json.dumps(client.ping()))
             return 0
         out = sys.stdout if args.out == "-" else open(args.out, "w", encoding="utf-8")
         try:
-            failures = run_approach(client, args.steps, args.start_range_m, args.end_range_m,
-                                    math.radians(args.offset_deg), math.radians(args.fov_deg), out)
+            records = run_approach(client, args.steps, args.start_range_m, args.end_range_m,
+                                   math.radians(args.offset_deg), math.radians(args.fov_deg), out)
         finally:
             if out is not sys.stdout:
                 out.close()
-        return 1 if failures else 0
+        problems = approach_problems(records, args.end_range_m, args.tolerance_px)
+        for problem in problems:
+            print(f"celestim_hil_client: approach did not converge: {problem}", file=sys.stderr)
+        return 1 if problems else 0
+    except (ConnectionError, OSError) as e:
+        print(f"celestim_hil_client: the connection to {args.host}:{args.port} failed: {e}",
+              file=sys.stderr)
+        return 2
     finally:
         client.close()
 
