@@ -16,10 +16,10 @@
 #include <vector>
 
 #include "apps/command_registry.h"
-#include "hil/device_registry.h"
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/progress.h"
+#include "hil/device_registry.h"
 
 namespace celestim {
 namespace {

@@ -1,6 +1,8 @@
 // Copyright 2026 celestim authors
 // SPDX-License-Identifier: MIT
 // `celestim dataset generate|merge|verify|slurm` (dataset/: docs/dataset.md).
+#include <spdlog/spdlog.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -45,6 +47,7 @@ int RunGenerate(const GenerateArgs& args, const CommonOptions& common) {
   options.num_threads = common.threads;
   options.progress = !common.no_progress && !common.quiet;
   const DatasetConfig config = LoadDatasetConfig(args.dataset);
+  for (const std::string& warning : config.warnings) spdlog::warn("{}", warning);
   const GenerateResult result = GenerateDataset(config, options);
   if (!common.quiet) {
     std::printf(

@@ -27,6 +27,7 @@ struct HilRunArgs {
   std::string output_dir;
   bool no_labels = false;
   std::size_t max_new_samples = 0;
+  double corto_unit_m = 1.0;
 };
 
 struct HilServeArgs {
@@ -53,7 +54,8 @@ BenchConfig BenchConfigOrDefault(const std::string& path) {
 int RunHilRun(const HilRunArgs& args, const CommonOptions& common) {
   BenchConfig config = BenchConfigOrDefault(args.bench);
   if (common.threads > 0) config.render_threads = common.threads;
-  const RenderJob job = LoadScenes(args.scenes, LoadBenchScene(config));
+  const RenderJob job = LoadScenes(args.scenes, LoadBenchScene(config), args.corto_unit_m);
+  for (const std::string& warning : job.warnings) spdlog::warn("{}", warning);
   Bench bench = BuildBench(config, job);
   OpenLoopOptions options;
   options.output_dir = args.output_dir;
@@ -133,9 +135,13 @@ void AddHilCommands(CLI::App& app, const CommonOptions& common, CommandTable& ta
       "run", "Render, show, grab and save every pose set of a scene list (resumable)");
   run->add_option("--scenes",
                   run_args->scenes,
-                  "Trajectory CSV, or a folder with scene.json, "
-                  "geometry.json and body*.json")
+                  "Trajectory CSV, or a scenario folder: scene.json, geometry.json and body*.json, "
+                  "or CORTO's scene/, geometry/ and body/")
       ->required();
+  run->add_option("--corto-unit-m",
+                  run_args->corto_unit_m,
+                  "Metres per Blender unit when reading CORTO files")
+      ->check(CLI::PositiveNumber);
   run->add_option("--bench", run_args->bench, "bench.json (default: no display, no noise)");
   run->add_option("-o,--output", run_args->output_dir, "Dataset folder")->required();
   run->add_flag("--no-labels", run_args->no_labels, "Images and transforms only");

@@ -1,9 +1,12 @@
 // Copyright 2026 celestim authors
 // SPDX-License-Identifier: MIT
 // `celestim noise`: the paper's noise chain on an image or a folder. docs/noise.md.
+#include <spdlog/spdlog.h>
 #include <cstdint>
+
 #include <cstdio>
 #include <memory>
+#include <set>
 
 #include "apps/command_registry.h"
 #include "noise/noise_runner.h"
@@ -15,6 +18,12 @@ int RunNoise(NoiseRunOptions options, const CommonOptions& common) {
   options.num_threads = common.threads;
   options.progress = !common.no_progress && !common.quiet;
   const NoiseRunResult result = RunNoiseOnPath(options);
+  std::set<std::string> said;  // each adaptation once, not once per image
+  for (const NoiseImageResult& image : result.images) {
+    for (const std::string& note : image.notes) {
+      if (said.insert(note).second) spdlog::warn("{}: {}", image.input, note);
+    }
+  }
   if (!common.quiet) {
     std::printf("celestim: noise (run seed %llu) on %zu image(s)\n",
                 static_cast<unsigned long long>(result.run_seed),

@@ -44,7 +44,9 @@ int RunValidate(const ValidateArgs& args, const CommonOptions& common) {
         args.job_files.bodies.empty()) {
       throw InputError("validate: --sweep needs --scene, --geometry and --body");
     }
-    templates = TemplatesFromSweep(LoadRenderJob(args.job_files), ReadTemplateSweep(args.sweep));
+    const RenderJob job = LoadRenderJob(args.job_files);
+    for (const std::string& warning : job.warnings) spdlog::warn("{}", warning);
+    templates = TemplatesFromSweep(job, ReadTemplateSweep(args.sweep));
   }
   spdlog::info("validating {} against {} templates ({} noise combinations each for the best {})",
                args.real,
@@ -82,7 +84,13 @@ void AddValidateCommands(CLI::App& app, const CommonOptions& common, CommandTabl
   validate->add_option("--scene", args->job_files.scene, "Scene for --sweep");
   validate->add_option(
       "--geometry", args->job_files.geometry, "Geometry for --sweep (first sample)");
-  validate->add_option("--body", args->job_files.bodies, "Body for --sweep");
+  validate->add_option(
+      "--body", args->job_files.bodies, "Body for --sweep (Body JSON or shape file)");
+  validate
+      ->add_option("--corto-unit-m",
+                   args->job_files.corto_unit_m,
+                   "Metres per Blender unit when reading CORTO files")
+      ->check(CLI::PositiveNumber);
   validate->add_option("--top-m", args->options.top_m, "Templates kept after NRMSE")
       ->capture_default_str();
   validate->add_option("--top-l", args->options.top_l, "Candidates kept after SSIM")

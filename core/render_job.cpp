@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "core/render_job.h"
 
+#include <algorithm>
+
 #include <cctype>
 #include <cstdio>
 #include <filesystem>
@@ -15,8 +17,6 @@
 #include "core/procedural_body.h"
 
 namespace celestim {
-namespace {
-
 bool IsShapeFile(const std::string& path) {
   std::string extension = std::filesystem::path(path).extension().string();
   for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -33,8 +33,6 @@ BodyDesc BodyFromShapeFile(const std::string& path, double unit_m) {
   body.shape.auto_smooth_normals = true;  // as a Body file's shape.file (docs/config.md)
   return body;
 }
-
-}  // namespace
 
 void CheckRenderJob(const RenderJob& job) {
   if (job.bodies.empty()) throw InputError("no body given");
@@ -62,10 +60,12 @@ RenderJob LoadRenderJob(const RenderJobFiles& files) {
   } else {
     job.scene = ReadScene(scene_json, files.scene);
   }
-  const nlohmann::json geometry_json = ParseJsonFile(files.geometry);
-  job.geometry = IsCortoGeometry(geometry_json)
-                     ? ImportCortoGeometry(geometry_json, files.geometry, files.corto_unit_m)
-                     : ReadGeometry(geometry_json, files.geometry);
+  if (!files.geometry.empty()) {
+    const nlohmann::json geometry_json = ParseJsonFile(files.geometry);
+    job.geometry = IsCortoGeometry(geometry_json)
+                       ? ImportCortoGeometry(geometry_json, files.geometry, files.corto_unit_m)
+                       : ReadGeometry(geometry_json, files.geometry);
+  }
   for (const std::string& path : files.bodies) {
     if (IsShapeFile(path)) {
       // A shape model where a Body JSON is expected, as CORTO takes a body: a body with a default
@@ -92,6 +92,64 @@ RenderJob LoadRenderJob(const RenderJobFiles& files) {
   }
   CheckRenderJob(job);
   return job;
+}
+
+namespace {
+
+// The one *.json file of DIR/<sub>; "" when DIR/<sub> is not a folder.
+std::string OnlyJsonIn(const std::filesystem::path& dir, const char* sub) {
+  const std::filesystem::path folder = dir / sub;
+  if (!std::filesystem::is_directory(folder)) return "";
+  std::vector<std::string> found;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".json") {
+      found.push_back(entry.path().string());
+    }
+  }
+  if (found.size() != 1) {
+    throw InputError(folder.string() + ": expected one .json file (CORTO scenario layout), found " +
+                     std::to_string(found.size()));
+  }
+  return found.front();
+}
+
+}  // namespace
+
+RenderJobFiles FindScenarioFiles(const std::string& dir, double corto_unit_m) {
+  namespace fs = std::filesystem;
+  const fs::path root(dir);
+  if (!fs::is_directory(root)) throw InputError(dir + ": not a folder");
+  RenderJobFiles files;
+  files.corto_unit_m = corto_unit_m;
+  if (fs::exists(root / "scene.json")) {
+    files.scene = (root / "scene.json").string();
+    files.geometry = (root / "geometry.json").string();
+    for (const auto& entry : fs::directory_iterator(root)) {
+      const std::string name = entry.path().filename().string();
+      if (name.starts_with("body") && name.ends_with(".json"))
+        files.bodies.push_back(entry.path().string());
+    }
+    if (files.bodies.empty()) throw InputError(dir + ": no body*.json beside scene.json");
+  } else {
+    files.scene = OnlyJsonIn(root, "scene");
+    files.geometry = OnlyJsonIn(root, "geometry");
+    if (files.scene.empty()) {
+      throw InputError(dir + ": neither scene.json (celestim layout) nor scene/ (CORTO layout)");
+    }
+    if (files.geometry.empty()) throw InputError(dir + ": scene/ but no geometry/ folder");
+    if (fs::is_directory(root / "body")) {
+      for (const auto& entry : fs::directory_iterator(root / "body")) {
+        if (!entry.is_regular_file()) continue;
+        const std::string path = entry.path().string();
+        if (IsShapeFile(path) || entry.path().extension() == ".json") files.bodies.push_back(path);
+      }
+    }
+    if (files.bodies.empty()) {
+      throw InputError(dir + ": no shape file or Body JSON in body/ (CORTO layout)");
+    }
+  }
+  std::sort(files.bodies.begin(), files.bodies.end());
+  return files;
 }
 
 std::shared_ptr<const TriangleMesh> BuildBodyMesh(const BodyDesc& body, MeshCleanReport* report) {

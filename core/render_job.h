@@ -23,7 +23,8 @@ struct RenderJob {
 
 struct RenderJobFiles {
   std::string scene;                // native or CORTO scene JSON
-  std::string geometry;             // native or CORTO geometry JSON
+  std::string geometry;             // native or CORTO geometry JSON; empty: no samples (a bench's
+                                    // scene, whose poses come from elsewhere)
   std::vector<std::string> bodies;  // native Body JSON, one per body in geometry order
   double corto_unit_m = 1.0;        // metres per Blender unit, for CORTO files
 };
@@ -31,8 +32,22 @@ struct RenderJobFiles {
 // Reads and validates every file (format detected from the top-level keys), and checks that each
 // geometry sample has one pose per body. Throws InputError / ConfigError.
 RenderJob LoadRenderJob(const RenderJobFiles& files);
+// True for the shape files a body may be given as directly (OBJ, PLY, ICQ; any case).
+bool IsShapeFile(const std::string& path);
+// A shape file given where a Body JSON is expected (as CORTO takes a body): its mesh at `unit_m`
+// metres per unit, named after the file, with the default material (Lambert, albedo 0.1) and
+// shading normals chosen by facet size. Throws InputError when the file is missing.
+BodyDesc BodyFromShapeFile(const std::string& path, double unit_m);
+
 // Checks the parts of a job built in code (the number of bodies per sample).
 void CheckRenderJob(const RenderJob& job);
+
+// The files of a scenario folder, in either layout:
+//   celestim: DIR/scene.json, DIR/geometry.json, DIR/body*.json (sorted);
+//   CORTO:    DIR/scene/<one>.json, DIR/geometry/<one>.json, DIR/body/<shape files or Body JSON>
+//             (sorted; CORTO's input/<scenario>/ folders).
+// Throws InputError naming the folder and what is missing or ambiguous.
+RenderJobFiles FindScenarioFiles(const std::string& dir, double corto_unit_m = 1.0);
 
 // The mesh of a body in metres: loaded (and scaled) from its file, or generated. Throws
 // InputError. `report` receives what mesh cleaning dropped.

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "core/config_io.h"
+#include "core/corto_import.h"
 #include "core/errors.h"
 #include "core/json_reader.h"
 #include "core/model_generator.h"
@@ -42,6 +43,19 @@ std::string InlineFile(nlohmann::json& member,
   if (path.is_relative()) path = fs::path(dataset_file).parent_path() / path;
   member = ParseJsonFile(path.string());
   return path.string();
+}
+
+// A scene file in CORTO's format becomes the celestim Scene object it imports to (as `celestim
+// render` takes it), said in `warnings` with what the import could not reproduce.
+void ImportCortoSceneInPlace(nlohmann::json& doc,
+                             const std::string& scene_file,
+                             std::vector<std::string>& warnings) {
+  if (IsCortoScene(doc["scene"])) {
+    CortoScene corto = ImportCortoScene(doc["scene"], scene_file);
+    doc["scene"] = SceneToJson(corto.scene);
+    for (std::string& w : corto.warnings) warnings.push_back(std::move(w));
+    warnings.push_back(scene_file + ": a CORTO scene, imported (docs/config.md, \"CORTO files\")");
+  }
 }
 
 void RejectDistribution(const JsonReader& field) {
@@ -301,8 +315,26 @@ DatasetConfig ReadDatasetConfig(const nlohmann::json& json,
   if (!doc.contains("scene") || !doc.contains("body")) {
     throw ConfigError(source_file, "", "", "a dataset needs \"scene\" and \"body\"");
   }
-  InlineFile(doc["scene"], source_file);
-  config.body_file = InlineFile(doc["body"], source_file, body_file);
+  double corto_unit_m = 1.0;
+  if (doc.contains("corto_unit_m")) {
+    const JsonReader unit = JsonReader(doc, source_file).Child("corto_unit_m");
+    corto_unit_m = unit.AsFiniteNumber();
+    if (!(corto_unit_m > 0)) unit.Fail("must be > 0 m (metres per Blender unit)");
+  }
+  const std::string scene_file = InlineFile(doc["scene"], source_file);
+  if (doc["body"].is_string() && IsShapeFile(doc["body"].get<std::string>())) {
+    // A shape file as the body, as CORTO takes one: a Body with the default material.
+    fs::path shape = doc["body"].get<std::string>();
+    if (shape.is_relative()) shape = fs::path(source_file).parent_path() / shape;
+    doc["body"] = BodyToJson(BodyFromShapeFile(shape.string(), corto_unit_m));
+    config.warnings.push_back(shape.string() +
+                              ": a shape file given as the body: Lambert albedo 0.1; write a Body "
+                              "JSON to choose the material (docs/config.md)");
+    config.body_file = source_file;
+  } else {
+    config.body_file = InlineFile(doc["body"], source_file, body_file);
+  }
+  ImportCortoSceneInPlace(doc, scene_file, config.warnings);
   std::string noise_file = source_file;
   if (doc.contains("noise")) noise_file = InlineFile(doc["noise"], source_file);
 
@@ -350,6 +382,7 @@ DatasetConfig ReadDatasetConfig(const nlohmann::json& json,
     config.postproc = ReadPostproc(*block, config);
   root.Ignore("scene");
   root.Ignore("body");
+  root.Ignore("corto_unit_m");
   root.Ignore("noise");
   root.CheckAllKeysRead();
 

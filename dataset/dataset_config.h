@@ -70,6 +70,8 @@ struct DatasetConfig {
   int postproc_repeat = 1;
   bool keep_s0 = true;    // write the S0 image and labels when post-processing
   std::string body_file;  // file the body's relative paths resolve against
+  // What reading adapted and says (a CORTO scene imported, a shape file given as the body).
+  std::vector<std::string> warnings;
   // The body's mesh (and a generated body's boulders and craters), built once by
   // LoadDatasetConfig(…, build_mesh) and added to every renderer (render/scene_builder.h).
   BodyGeometry geometry;

@@ -35,6 +35,33 @@ cv::Matx33d ReadMatrix3(const JsonReader& node) {
   return m;
 }
 
+// "scene": a scenario folder (celestim's or CORTO's layout; its geometry is not used: the poses
+// come from the scenes list or the clients), or {"scene": FILE, "bodies": [FILE, …],
+// "corto_unit_m": M} with native or CORTO scene files and Body JSON or shape files as bodies.
+RenderJobFiles ReadBenchScene(const JsonReader& scene, const std::string& base_dir) {
+  if (scene.value().is_string()) {
+    const std::string folder = Resolve(base_dir, scene.AsString());
+    try {
+      RenderJobFiles files = FindScenarioFiles(folder);
+      files.geometry.clear();
+      return files;
+    } catch (const InputError& e) {
+      scene.Fail(e.what());
+    }
+  }
+  RenderJobFiles files;
+  files.scene = Resolve(base_dir, scene.String("scene"));
+  const JsonReader bodies = scene.Child("bodies");
+  for (std::size_t i = 0; i < bodies.ArraySize(); ++i) {
+    files.bodies.push_back(Resolve(base_dir, bodies.Element(i).AsString()));
+  }
+  if (files.bodies.empty()) bodies.Fail("needs at least one Body JSON or shape file");
+  files.corto_unit_m = scene.NumberOr("corto_unit_m", files.corto_unit_m);
+  if (!(files.corto_unit_m > 0)) scene.FailMember("corto_unit_m", "must be > 0 m");
+  scene.CheckAllKeysRead();
+  return files;
+}
+
 // True when `scheme` is the name of a camera backend opened by id ("aravis", "v4l2").
 bool IsIdScheme(const std::string& scheme) {
   for (const CameraBackend& row : CameraBackends()) {
@@ -262,17 +289,8 @@ BenchConfig ParseBenchConfig(const nlohmann::json& json, const std::string& sour
   config.source_file = source_file;
   const std::string base_dir = fs::path(source_file).parent_path().string();
   const JsonReader root(json, source_file);
-  if (const auto scene = root.OptionalChild("scene")) {
-    RenderJobFiles files;
-    files.scene = Resolve(base_dir, scene->String("scene"));
-    const JsonReader bodies = scene->Child("bodies");
-    for (std::size_t i = 0; i < bodies.ArraySize(); ++i) {
-      files.bodies.push_back(Resolve(base_dir, bodies.Element(i).AsString()));
-    }
-    if (files.bodies.empty()) bodies.Fail("needs at least one Body JSON");
-    scene->CheckAllKeysRead();
-    config.scene_files = files;
-  }
+  if (const auto scene = root.OptionalChild("scene"))
+    config.scene_files = ReadBenchScene(*scene, base_dir);
   if (const auto display = root.OptionalChild("display")) ReadDisplay(*display, base_dir, config);
   if (const auto camera = root.OptionalChild("camera")) ReadCamera(*camera, base_dir, config);
   if (config.display && !config.camera) root.FailMember("camera", "is required with a display");
@@ -338,10 +356,10 @@ BenchConfig LoadBenchConfig(const std::string& path) {
 RenderJob LoadBenchScene(const BenchConfig& config) {
   if (!config.scene_files) return MakeDemoJob();
   // The pose sets come from the scenes list (hil/open_loop.h LoadScenes) or the clients.
-  const RenderJobFiles& files = *config.scene_files;
-  RenderJob job;
-  job.scene = ReadSceneFile(files.scene);
-  for (const std::string& body : files.bodies) job.bodies.push_back(ReadBodyFile(body));
+  RenderJobFiles files = *config.scene_files;
+  files.geometry.clear();
+  RenderJob job = LoadRenderJob(files);
+  for (const std::string& warning : job.warnings) spdlog::warn("{}", warning);
   return job;
 }
 

@@ -217,21 +217,8 @@ std::string TrajectoryCsv(const GeometryDesc& geometry) {
   return text;
 }
 
-RenderJob LoadScenes(const std::string& path, const RenderJob& bench_job) {
-  if (fs::is_directory(path)) {
-    RenderJobFiles files;
-    files.scene = (fs::path(path) / "scene.json").string();
-    files.geometry = (fs::path(path) / "geometry.json").string();
-    for (const auto& entry : fs::directory_iterator(path)) {
-      const std::string name = entry.path().filename().string();
-      if (name.starts_with("body") && name.ends_with(".json")) {
-        files.bodies.push_back(entry.path().string());
-      }
-    }
-    std::sort(files.bodies.begin(), files.bodies.end());
-    if (files.bodies.empty()) throw InputError(path + ": no body*.json in the scenes folder");
-    return LoadRenderJob(files);
-  }
+RenderJob LoadScenes(const std::string& path, const RenderJob& bench_job, double corto_unit_m) {
+  if (fs::is_directory(path)) return LoadRenderJob(FindScenarioFiles(path, corto_unit_m));
   RenderJob job = bench_job;
   job.geometry = LoadTrajectoryCsv(path, bench_job.bodies.size());
   CheckRenderJob(job);

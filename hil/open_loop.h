@@ -27,8 +27,12 @@ namespace celestim {
 //   camera_x_m camera_y_m camera_z_m camera_qw camera_qx camera_qy camera_qz
 //   body_x_m … body_qz (one body) or body0_x_m … body0_qz, body1_… (several)
 //   sun_dx sun_dy sun_dz (direction towards the Sun) or sun_x_m sun_y_m sun_z_m (position)
+// Or a scenario folder in celestim's or CORTO's layout (core/render_job.h FindScenarioFiles), its
+// CORTO lengths in Blender units of `corto_unit_m` metres.
 // Throws InputError naming the file, line and column.
-RenderJob LoadScenes(const std::string& path, const RenderJob& bench_job);
+RenderJob LoadScenes(const std::string& path,
+                     const RenderJob& bench_job,
+                     double corto_unit_m = 1.0);
 GeometryDesc LoadTrajectoryCsv(const std::string& path, std::size_t num_bodies);
 std::string TrajectoryCsv(const GeometryDesc& geometry);  // the same format, for tools and tests
 

@@ -113,6 +113,14 @@ DeadPixelsOptions ReadDeadPixels(const JsonReader& b) {
     }
   }
   o.value = b.NumberOr("value", o.value);
+  if (const auto frame = b.OptionalChild("pixels_frame_px")) {
+    const std::vector<double> size = frame->AsNumbers(2);
+    if (!(size[0] >= 1 && size[1] >= 1 && size[0] <= 1e6 && size[1] <= 1e6) ||
+        size[0] != std::floor(size[0]) || size[1] != std::floor(size[1])) {
+      frame->Fail("expected [width, height], whole pixels ≥ 1");
+    }
+    o.pixels_frame = {static_cast<int>(size[0]), static_cast<int>(size[1])};
+  }
   return o;
 }
 
@@ -308,6 +316,8 @@ void ConvertCortoDeadPixels(const JsonReader& corto, CortoConversion& out) {
       pixels.push_back({xs.Element(i).AsInt(), ys.Element(i).AsInt()});
     }
     out.Put("/dead_pixels/pixels", std::move(pixels), "dead_px_x");
+    // CORTO lists them in a 2048 × 2048 frame whatever the image size (corto-formats.md §7).
+    out.Put("/dead_pixels/pixels_frame_px", Json::array({2048, 2048}), "dead_px_x");
   }
   if (out.document.contains("dead_pixels")) out.document["dead_pixels"]["value"] = 1.0;
 }
@@ -536,6 +546,9 @@ Json NoiseOptionsToJson(const NoiseOptions& options) {
   if (const auto& o = options.dead_pixels) {
     j["dead_pixels"] = {
         {"count", o->count}, {"pixels", PixelsJson(o->pixels)}, {"value", o->value}};
+    if (!o->pixels_frame.empty()) {
+      j["dead_pixels"]["pixels_frame_px"] = {o->pixels_frame.width, o->pixels_frame.height};
+    }
   }
   if (const auto& o = options.dead_buckets) {
     j["dead_buckets"] = {{"rows", o->rows},

@@ -74,6 +74,13 @@ NoiseOutput ApplyNoise(const cv::Mat& image, const NoiseOptions& options, std::u
       options.brightness, "brightness", record, [&](const auto& o) { BrightnessInPlace(w, o); });
   RunStep(options.dead_pixels, "dead_pixels", record, [&](const auto& o) {
     record.dead_pixels = DeadPixelsInPlace(w, o, seed);
+    if (!o.pixels_frame.empty() && !o.pixels.empty() && o.pixels_frame != w.values.size()) {
+      record.notes.push_back("dead_pixels: " + std::to_string(o.pixels.size()) +
+                             " listed pixels of a " + std::to_string(o.pixels_frame.width) + "x" +
+                             std::to_string(o.pixels_frame.height) + " frame scaled to the " +
+                             std::to_string(w.values.cols) + "x" + std::to_string(w.values.rows) +
+                             " image");
+    }
   });
   RunStep(options.dead_buckets, "dead_buckets", record, [&](const auto& o) {
     DeadLines lines = DeadBucketsInPlace(w, o, seed);

@@ -45,6 +45,8 @@ struct NoiseRecord {
   std::vector<std::string> applied;  // steps run, in order (JSON block names)
   std::vector<std::string> skipped;  // steps set but of zero strength
   std::vector<cv::Point> dead_pixels;
+  // What was adapted to the image, for a warning (e.g. CORTO's 2048² dead-pixel frame scaled).
+  std::vector<std::string> notes;
   std::vector<int> dead_rows;
   std::vector<int> dead_columns;
   int blooming_pixels = 0;

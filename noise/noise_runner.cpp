@@ -140,6 +140,7 @@ NoiseImageResult ProcessImage(const NoiseRunOptions& options,
   result.labels = paths.labels.string();
   result.applied_steps = noisy.record.applied;
   result.skipped_steps = noisy.record.skipped;
+  result.notes = noisy.record.notes;
   if (noisy.image.type() == CV_32FC1) {
     WriteFloatTiff(result.output, noisy.image);
   } else {

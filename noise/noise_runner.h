@@ -39,6 +39,7 @@ struct NoiseImageResult {
   std::uint64_t image_seed = 0;
   std::vector<std::string> applied_steps;
   std::vector<std::string> skipped_steps;
+  std::vector<std::string> notes;  // what was adapted to the image (NoiseRecord::notes)
 };
 
 struct NoiseRunResult {

@@ -500,13 +500,17 @@ std::vector<cv::Point> DeadPixelsInPlace(WorkingImage& image,
                      std::to_string(values.rows) + " image");
   }
   std::vector<cv::Point> pixels;
+  const cv::Size frame = options.pixels_frame.empty() ? values.size() : options.pixels_frame;
   for (const cv::Point& p : options.pixels) {
-    if (p.x >= values.cols || p.y >= values.rows) {
-      throw InputError("dead_pixels.pixels: pixel [" + std::to_string(p.x) + ", " +
-                       std::to_string(p.y) + "] is outside the " + std::to_string(values.cols) +
-                       "x" + std::to_string(values.rows) + " image");
+    if (p.x >= frame.width || p.y >= frame.height) {
+      throw InputError(
+          "dead_pixels.pixels: pixel [" + std::to_string(p.x) + ", " + std::to_string(p.y) +
+          "] is outside the " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+          (options.pixels_frame.empty() ? " image" : " frame the pixels are given in"));
     }
-    pixels.push_back(p);
+    // The pixel whose area holds the given pixel's centre, in the image.
+    pixels.emplace_back(static_cast<int>((p.x + 0.5) * values.cols / frame.width),
+                        static_cast<int>((p.y + 0.5) * values.rows / frame.height));
   }
   SampleStream stream(seed, kDeadPixelStream, 0);
   for (const std::uint64_t index : DistinctIndices(stream, options.count, total)) {

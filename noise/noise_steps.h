@@ -127,6 +127,10 @@ struct DeadPixelsOptions {
   int count = 0;                  // distinct pixels drawn at random (per seed), besides `pixels`
   std::vector<cv::Point> pixels;  // given pixels, x = column, y = row, 0-based
   double value = 0;               // intensity they show: 0 dead (black), 1 hot (CORTO)
+  // The frame `pixels` are given in; empty: the image itself. Another frame is scaled to the
+  // image (pixel centres mapped, NoiseRecord::notes says so): CORTO's dictionaries list pixels
+  // of a 2048×2048 frame whatever the image size.
+  cv::Size pixels_frame;
   bool IsIdentity() const { return count == 0 && pixels.empty(); }
   void Check() const;
 };

@@ -1,6 +1,7 @@
 // Copyright 2026 celestim authors
 // SPDX-License-Identifier: MIT
 #include "noise/noise_config.h"
+#include "noise/noise_pipeline.h"
 
 #include <gtest/gtest.h>
 
@@ -213,6 +214,29 @@ TEST(NoiseConfig, CortoSwitchesListsAndErrors) {
   ExpectError({{"rad", 1}, {"L_min_s", 30}, {"L_max_s", 20}}, "/L_max_s", "(value: 20)");
   ExpectError({{"rad", 1}, {"I_min_s", -0.5}}, "/I_min_s", "(value: -0.5)");
   ExpectError({{"sensor_noise_type", "brown"}}, "/sensor_noise_type");
+}
+
+// CORTO lists dead pixels in a 2048² frame whatever the image size: on a 512² image they land at
+// the same place in the image (x/4), and the record says they were scaled, instead of a refusal.
+TEST(NoiseConfig, CortoDeadPixelListsAreScaledToTheImageWithANote) {
+  const Json corto = {{"dead_px_x", {0, 1024, 2047}}, {"dead_px_y", {2047, 1024, 3}}};
+  const NoiseOptions o = Options(corto);
+  EXPECT_EQ(o.dead_pixels->pixels_frame, cv::Size(2048, 2048));
+  const cv::Mat image(512, 256, CV_8UC1, cv::Scalar(10));
+  const NoiseOutput out = ApplyNoise(image, o, 1);
+  ASSERT_EQ(out.record.dead_pixels.size(), 3u);
+  EXPECT_EQ(out.record.dead_pixels[0], cv::Point(0, 511));  // (x + 0.5) · 256 / 2048
+  EXPECT_EQ(out.record.dead_pixels[1], cv::Point(128, 256));
+  EXPECT_EQ(out.record.dead_pixels[2], cv::Point(255, 0));
+  EXPECT_EQ(out.image.at<std::uint8_t>(511, 0), 255);  // hot, as CORTO sets them
+  ASSERT_EQ(out.record.notes.size(), 1u);
+  EXPECT_EQ(out.record.notes[0],
+            "dead_pixels: 3 listed pixels of a 2048x2048 frame scaled to the 256x512 image");
+  // On a 2048² image nothing is scaled and nothing is said.
+  EXPECT_TRUE(ApplyNoise(cv::Mat(2048, 2048, CV_8UC1, cv::Scalar(10)), o, 1).record.notes.empty());
+  // A pixel outside CORTO's frame is still an error naming the frame.
+  EXPECT_THROW(ApplyNoise(image, Options({{"dead_px_x", {2048}}, {"dead_px_y", {0}}}), 1),
+               InputError);
 }
 
 TEST(NoiseConfig, CortoRandomisedRangesReportCortoPaths) {
