@@ -107,6 +107,24 @@ TEST_F(CalibrateCli, BelowAQualityGateIsExitCodeSixUnlessAccepted) {
   EXPECT_NE(run.output.find("FAIL  contrast_dn"), std::string::npos) << run.output;
 }
 
+// A real poor calibration: the example bench's camera in front of a screen two thirds the size of
+// its view. The board's corners cover a tenth of the camera image, the corner-coverage gate fails
+// and nothing is written.
+TEST_F(CalibrateCli, AScreenSmallerThanTheViewFailsTheCoverageGate) {
+  std::ifstream in(std::string(CELESTIM_SOURCE_DIR) + "/docs/examples/mock-bench/optics.json");
+  std::string optics((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string screen = R"("width_px": 640, "height_px": 640)";
+  ASSERT_NE(optics.find(screen), std::string::npos);
+  optics.replace(optics.find(screen), screen.size(), R"("width_px": 420, "height_px": 420)");
+  Write("small_screen.json", optics);
+  const RunResult run =
+      Run("calibrate geometric" + Mock("small_screen.json") + " -o " + Path("calib"));
+  EXPECT_EQ(run.exit_code, 6) << run.output;
+  EXPECT_NE(run.output.find("FAIL  corner_coverage 0.0"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("a screen smaller than the view"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(dir_ / "calib" / "calibration.json"));
+}
+
 TEST_F(CalibrateCli, BadInputIsExitCodeTwo) {
   RunResult run = Run("calibrate geometric --display mock --camera mock -o " + Path("c"));
   EXPECT_EQ(run.exit_code, 2) << run.output;
