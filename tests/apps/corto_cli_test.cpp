@@ -4,6 +4,7 @@
 // hil run (as --scenes and as the bench's scene), dataset generate and validate --sweep.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/core.hpp>
@@ -75,6 +76,38 @@ TEST_F(CortoCli, EveryCommandThatReadsAScenesTakesTheCortoFolder) {
             kUnit + " -o " + Path("report"));
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(fs::exists(dir_ / "report" / "templates.csv")) << run.output;
+}
+
+// CORTO's point cloud (basics_GenerateCloud_input.py: 5000 poses) with --max-samples 10: ten
+// samples and a manifest listing exactly them, in seconds rather than the whole cloud.
+TEST_F(CortoCli, MaxSamplesOnAFiveThousandPoseCloudWritesTenAndAValidManifest) {
+  nlohmann::json geometry;
+  for (int i = 0; i < 5000; ++i) {
+    const double azimuth = 3.14159 * i / 5000, range_bu = 10 + 30.0 * (i % 97) / 97;
+    const double x = -range_bu * std::cos(azimuth), y = range_bu * std::sin(azimuth), z = 0.3;
+    geometry["camera"]["position"].push_back({x, y, z});
+    geometry["camera"]["orientation"].push_back(celestim::testing::CortoLookAtOrigin(x, y, z));
+    geometry["body"]["position"].push_back({0, 0, 0});
+    geometry["body"]["orientation"].push_back({1, 0, 0, 0});
+    geometry["sun"]["position"].push_back({0, 4e4, 0});
+  }
+  std::ofstream(dir_ / "scenario" / "geometry" / "geometry.json") << geometry.dump();
+  const RunResult run =
+      Run("render --scene " + Path("scenario/scene/scene.json") + " --geometry " +
+          Path("scenario/geometry/geometry.json") + " --body " + Path("scenario/body/rock.obj") +
+          kUnit + " --max-samples 10 -o " + Path("cloud"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream manifest(dir_ / "cloud" / "manifest.jsonl");
+  std::string line;
+  int lines = 0;
+  while (std::getline(manifest, line)) {
+    const nlohmann::json entry = nlohmann::json::parse(line);
+    EXPECT_EQ(entry["sample"], lines);
+    EXPECT_TRUE(fs::exists(dir_ / "cloud" / entry["image_png"].get<std::string>())) << line;
+    ++lines;
+  }
+  EXPECT_EQ(lines, 10);
+  EXPECT_FALSE(fs::exists(dir_ / "cloud" / "img" / "000010.png"));
 }
 
 }  // namespace
