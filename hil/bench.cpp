@@ -428,7 +428,19 @@ Bench BuildBench(const BenchConfig& config, const RenderJob& job) {
   } else if (config.camera_from_screen) {
     warp = MakeHomographyWarp(display->size(), *config.camera_from_screen);
   } else {
-    warp = MakePlacementWarp(rendered_size, *display, cv::Matx33d::eye());
+    try {
+      warp = MakePlacementWarp(rendered_size, *display, cv::Matx33d::eye());
+    } catch (const InputError& e) {
+      // Without a calibration the render is shown pixel for pixel: say what is missing.
+      throw InputError(
+          config.source_file + ": the bench has no \"calibration\", so the scene's " +
+          std::to_string(rendered_size.width) + "x" + std::to_string(rendered_size.height) +
+          " render is shown pixel for pixel, and " + e.what() +
+          ": calibrate the bench (`celestim calibrate geometric --bench " + config.source_file +
+          " -o calibration`, then photometric) and set "
+          "\"calibration\": \"calibration\" in it, or render with a camera no "
+          "larger than the screen");
+    }
   }
   const bool main_thread = config.display->presents_on_monitor;
   bench.path = MakeDisplayCameraPath(

@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "hil/stages.h"
 
+#include <spdlog/spdlog.h>
+
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
@@ -134,10 +136,19 @@ class PlacementWarp final : public ScreenWarp {
   PlacementWarp(const cv::Size& rendered_size,
                 const Display& display,
                 const cv::Matx33d& camera_from_screen)
-      : camera_from_screen_(camera_from_screen) {
+      : camera_from_screen_(camera_from_screen), rendered_size_(rendered_size) {
     const cv::Point origin = ImageOrigin(rendered_size, display.size(), display.presentation());
     const cv::Matx33d screen_from_rendered(1, 0, origin.x, 0, 1, origin.y, 0, 0, 1);
     image_from_rendered_ = camera_from_screen_ * screen_from_rendered;
+  }
+  std::vector<cv::Point2d> RenderedFieldInCamera() const override {
+    const double w = rendered_size_.width, h = rendered_size_.height;
+    std::vector<cv::Point2d> corners;
+    for (const cv::Point2d& c :
+         {cv::Point2d(0, 0), cv::Point2d(w, 0), cv::Point2d(w, h), cv::Point2d(0, h)}) {
+      corners.push_back(Apply(image_from_rendered_, c));
+    }
+    return corners;
   }
   cv::Mat ToScreen(const cv::Mat& rendered) override { return rendered; }
   cv::Point2d CameraFromScreen(const cv::Point2d& screen_px) const override {
@@ -148,6 +159,7 @@ class PlacementWarp final : public ScreenWarp {
 
  private:
   cv::Matx33d camera_from_screen_;
+  cv::Size rendered_size_;
   cv::Matx33d image_from_rendered_;
 };
 
@@ -248,6 +260,44 @@ std::string MarkerViewProblem(const cv::Rect& patch,
   return "";
 }
 
+// Refuses, before the first frame, a bench whose camera does not see the rendered image at all
+// (every grab would be blank), and warns when it sees it over less than a quarter of its view.
+void CheckRenderedFieldInView(const ScreenWarp& warp, const cv::Size& camera_size) {
+  const std::vector<cv::Point2d> corners = warp.RenderedFieldInCamera();
+  if (corners.empty()) return;  // resampled into the camera's view by construction
+  std::vector<cv::Point2f> field,
+      view = {{0, 0},
+              {static_cast<float>(camera_size.width), 0},
+              {static_cast<float>(camera_size.width), static_cast<float>(camera_size.height)},
+              {0, static_cast<float>(camera_size.height)}};
+  for (const cv::Point2d& c : corners) field.emplace_back(c);
+  std::vector<cv::Point2f> overlap;
+  const double area = cv::intersectConvexConvex(field, view, overlap);
+  const double fraction = area / (static_cast<double>(camera_size.width) * camera_size.height);
+  char where[160];
+  std::snprintf(where,
+                sizeof(where),
+                "the rendered image lands at camera pixels (%.0f, %.0f) … (%.0f, %.0f)",
+                corners[0].x,
+                corners[0].y,
+                corners[2].x,
+                corners[2].y);
+  if (!(fraction > 0)) {
+    throw InputError("the camera does not see the rendered image, so every grab would be blank: " +
+                     std::string(where) + ", outside its " + std::to_string(camera_size.width) +
+                     "x" + std::to_string(camera_size.height) +
+                     " view; centre the image on the screen (display.offset_px) or give the "
+                     "bench a calibration");
+  }
+  if (fraction < 0.25) {
+    spdlog::warn(
+        "the rendered image covers {:.0f} % of the camera's view ({}): the rest of each "
+        "grab is the screen's background",
+        100 * fraction,
+        where);
+  }
+}
+
 // Refuses, before the first frame, a bench whose camera cannot see its frame markers (every frame
 // would be dropped), naming the setting to change and a value that works where one exists.
 void CheckMarkersInView(const cv::Size& screen_size,
@@ -322,6 +372,7 @@ class DisplayCameraPath final : public ImagePath {
                          *warp_,
                          camera_->applied().roi.size());
     }
+    CheckRenderedFieldInView(*warp_, camera_->applied().roi.size());
     if (!camera_->streaming()) camera_->Start();
   }
   ~DisplayCameraPath() override {

@@ -22,6 +22,7 @@
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "camera_drivers/camera.h"
 #include "core/camera_model.h"
@@ -140,6 +141,9 @@ class ScreenWarp {
   // The camera model of the images ToOutput gives, when the warp knows it (a geometric
   // calibration: the pre-warp makes the camera see the render as this model would).
   virtual std::optional<CameraModel> OutputCameraModel() const { return std::nullopt; }
+  // The rendered image's corners in camera pixels when the warp places it on the screen as it
+  // is (no pre-warp); empty when the warp resamples the render into the camera's own view.
+  virtual std::vector<cv::Point2d> RenderedFieldInCamera() const { return {}; }
 };
 
 // No resampling: the display places the rendered image (centred or at an offset, display/

@@ -162,6 +162,40 @@ TEST(OpenLoop, AMarkerOutsideTheCameraViewIsRefusedBeforeTheFirstFrame) {
   EXPECT_NO_THROW(BuildBench(ParseBenchConfig(json, (dir / "bench.json").string()), job));
 }
 
+// A bench without a calibration shows the render pixel for pixel; when it does not fit, the
+// error says that the calibration is what is missing, and how to make one.
+TEST(OpenLoop, ARenderLargerThanTheScreenWithoutACalibrationSaysWhatIsMissing) {
+  TempDir dir("no-calibration");
+  const RenderJob job = ApproachJob(256, 1);
+  const BenchConfig config = ParseBenchConfig(ScreenBenchJson(160), (dir / "bench.json").string());
+  const std::string message = testing::InputErrorMessage([&] { BuildBench(config, job); });
+  EXPECT_NE(message.find("bench.json: the bench has no \"calibration\""), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("256x256 render is shown pixel for pixel"), std::string::npos) << message;
+  EXPECT_NE(message.find("does not fit on the 160x160 screen"), std::string::npos) << message;
+  EXPECT_NE(message.find("celestim calibrate geometric --bench"), std::string::npos) << message;
+}
+
+// Without a calibration the camera is taken to see the screen pixel for pixel: a 384² camera
+// cannot see a render placed at (500, 500) of a 640² screen. Refused before the first frame.
+TEST(OpenLoop, ARenderedImageOutsideTheCameraViewIsRefusedBeforeTheFirstFrame) {
+  TempDir dir("field-outside");
+  const RenderJob job = ApproachJob(128, 1);
+  fs::copy_file(fs::path(CELESTIM_SOURCE_DIR) / "docs/examples/mock-bench/optics.json",
+                dir / "optics.json");
+  nlohmann::json json = {{"display", {{"type", "mock"}, {"offset_px", {500, 500}}}},
+                         {"camera", {{"type", "mock"}, {"optics", "optics.json"}}},
+                         {"verification", {{"markers", false}}}};
+  const std::string message = testing::InputErrorMessage(
+      [&] { BuildBench(ParseBenchConfig(json, (dir / "bench.json").string()), job); });
+  EXPECT_NE(message.find("the camera does not see the rendered image"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("lands at camera pixels (500, 500)"), std::string::npos) << message;
+  EXPECT_NE(message.find("outside its 384x384 view"), std::string::npos) << message;
+  json["display"]["offset_px"] = {100, 100};
+  EXPECT_NO_THROW(BuildBench(ParseBenchConfig(json, (dir / "bench.json").string()), job));
+}
+
 TEST(OpenLoop, MockDisplayThroughScreenCameraIsVerifiedFrameByFrame) {
   TempDir dir("screen");
   const RenderJob job = ApproachJob(128, 6);
