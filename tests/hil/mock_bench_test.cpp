@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "hil/open_loop.h"
 #include "hil_test_scene.h"
 #include "killed_run.h"
 
@@ -49,6 +50,43 @@ TEST(MockBench, KilledAndRestartedRunMatchesDirectRenders) {
   if (const char* keep = std::getenv("CELESTIM_HIL_KEEP")) {
     fs::copy_file(dir / "mosaic.png", keep, fs::copy_options::overwrite_existing);
   }
+}
+
+// The calibrated mock bench after its screen tilted by a further 1.5°: the start-up checks pass
+// (they see the bench through its calibration), no grab shows a readable marker, and the run stops
+// after ten drops saying the bench may have moved and to run `celestim calibrate check`.
+TEST(MockBench, AMovedBenchStopsAfterTenDropsSayingItMayHaveMoved) {
+  testing::TempDir dir("moved-bench");
+  RenderJob job = testing::ApproachJob(kBenchCameraPx, 30);
+  job.scene.camera =
+      CameraModel::FromFocalLength(kBenchCameraPx, kBenchCameraPx, 50.7e-3, kBenchPixelUm * 1e-6);
+  std::ofstream(dir / "optics.json") << testing::DefectiveBenchOptics().dump(2);
+  const nlohmann::json bench = {
+      {"display",
+       {{"type", "mock"},
+        {"frame_markers", {{"corner", "top_left"}, {"cell_px", 6}, {"margin_px", 24}}}}},
+      {"camera", {{"type", "mock"}, {"optics", "optics.json"}}},
+      {"calibration", "calibration"},
+      {"verification", {{"grabs_per_show", 1}, {"shows", 1}}}};
+  std::ofstream(dir / "bench.json") << bench.dump(2);
+  testing::CalibrateWithCli(dir.path());
+  nlohmann::json moved = testing::DefectiveBenchOptics();
+  moved["misalignment"]["tilt_x_deg"] = 1.7;
+  std::ofstream(dir / "optics.json") << moved.dump(2);
+  Bench moved_bench = BuildBench(LoadBenchConfig((dir / "bench.json").string()), job);
+  OpenLoopOptions options;
+  options.output_dir = (dir / "dataset").string();
+  options.progress = false;
+  const OpenLoopResult result = RunOpenLoop(moved_bench, job, options);
+  EXPECT_EQ(result.written, 0u);
+  EXPECT_EQ(result.dropped, 10u);
+  EXPECT_NE(result.stopped_because.find("10 frames in a row dropped"), std::string::npos)
+      << result.stopped_because;
+  EXPECT_NE(result.stopped_because.find("The bench may have moved"), std::string::npos)
+      << result.stopped_because;
+  EXPECT_NE(result.stopped_because.find("celestim calibrate check"), std::string::npos)
+      << result.stopped_because;
+  EXPECT_EQ(result.drops.at("no_marker"), 10u);
 }
 
 }  // namespace
