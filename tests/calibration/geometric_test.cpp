@@ -104,6 +104,10 @@ TEST_F(GeometricCalibrationTest, NoiseFreeIntrinsicsMatchTheCamera) {
   EXPECT_LT(std::abs(g.camera.fy() / truth.fy() - 1), 1e-3);
   EXPECT_LT(std::abs(g.camera.cx() - truth.cx()), 0.2);
   EXPECT_LT(std::abs(g.camera.cy() - truth.cy()), 0.2);
+  // The lens: k1 −0.08 recovered to 1e-4 (measured −0.07999), and the bench model's residual
+  // over all views (measured 0.0018 px).
+  EXPECT_NEAR(g.camera.distortion().k1, truth.distortion().k1, 1e-3);
+  EXPECT_LT(g.intrinsics_rms_px, 0.01);
 }
 
 TEST_F(GeometricCalibrationTest, NoiseFreeDenseMappingMatchesTheTruth) {
@@ -126,6 +130,13 @@ TEST_F(GeometricCalibrationTest, NoiseFreeDenseMappingMatchesTheTruth) {
   EXPECT_GT(dense.count, 400000);
   EXPECT_LE(dense.rms_px, 0.05);
   EXPECT_LE(dense.max_px, 0.2);
+  // The parametric model is the synthetic optics' own model: it must be exact (measured < 1e-4).
+  EXPECT_GT(parametric.count, 100000);
+  EXPECT_LE(parametric.rms_px, 1e-3);
+  EXPECT_LE(parametric.max_px, 5e-3);
+  // Against the home view's own samples and corners (detector-limited for the dense map).
+  EXPECT_LE(g.parametric_residuals.rms_px, 0.01);
+  EXPECT_LE(g.dense_residuals.rms_px, 0.2);
 }
 
 TEST_F(GeometricCalibrationTest, NoisyDenseMappingWithinAFifthOfAPixel) {
@@ -137,6 +148,10 @@ TEST_F(GeometricCalibrationTest, NoisyDenseMappingWithinAFifthOfAPixel) {
               dense.max_px,
               g.parametric_residuals.rms_px);
   EXPECT_LE(dense.rms_px, 0.2);
+  // docs/calibration.md's targets with noise: max ≤ 0.2 px (measured 0.047), and the parametric
+  // model still within a few hundredths of a pixel of the home view's samples (measured 0.014).
+  EXPECT_LE(dense.max_px, 0.2);
+  EXPECT_LE(g.parametric_residuals.rms_px, 0.05);
 }
 
 }  // namespace

@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -154,14 +156,22 @@ inline void ExpectSamplesMatchReference(const std::filesystem::path& dataset,
     const cv::Mat image = ReadImage((sample / "image.png").string());
     const cv::Mat expected = ReadImage(reference_dir + "/img/" + SampleName(i) + ".png");
     ASSERT_EQ(image.size(), expected.size());
-    const double ssim = Ssim(ToUnitRange(image), ToUnitRange(expected));
+    // SSIM over the body and a margin of 8 px, not over the whole frame: most of a frame is
+    // black background, which any bench reproduces.
+    const cv::Mat expected_unit = ToUnitRange(expected);
+    double peak = 0;
+    cv::minMaxLoc(expected_unit, nullptr, &peak);
+    ASSERT_GT(peak, 0) << "sample " << i << ": the direct render is black";
+    cv::Rect body = cv::boundingRect(expected_unit > 0.02 * peak);
+    body = (body - cv::Point(8, 8) + cv::Size(16, 16)) & cv::Rect(cv::Point(), expected.size());
+    const double ssim = Ssim(ToUnitRange(image)(body), expected_unit(body));
     worst_ssim = std::min(worst_ssim, ssim);
     sum_ssim += ssim;
     EXPECT_GE(ssim, min_ssim) << "sample " << i;
     EXPECT_EQ(ParseJsonFile((sample / "transform.json").string())["bench"]["marker"]["frame_id"],
               i);
   }
-  std::printf("SSIM vs direct render over %zu samples: mean %.4f, worst %.4f\n",
+  std::printf("SSIM over the body vs direct render, %zu samples: mean %.4f, worst %.4f\n",
               poses,
               sum_ssim / static_cast<double>(poses),
               worst_ssim);
