@@ -80,6 +80,8 @@ void AcquireGlfw() {
                      ")");
   }
   glfwSetMonitorCallback(OnMonitorEvent);
+  // GLFW 3.3 on X11 (Debian's libglfw3): the X server's loss is a device fault, not Xlib's exit.
+  if (display != nullptr && *display != '\0') display_internal::InstallDisplayLostHandler();
   g_glfw_users = 1;
 }
 

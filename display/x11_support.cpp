@@ -11,13 +11,21 @@
 #include <GLFW/glfw3native.h>
 #include <X11/Xutil.h>
 
+#include <unistd.h>
+
 #include <bit>
+#include <cstdlib>
 #include <cstring>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
 namespace celestim::display_internal {
 namespace {
+
+// The CLI's exit status for a device fault (apps/command_registry.h kExitDeviceFault): the
+// display is a device of the bench.
+constexpr int kDisplayLostExit = 4;
 
 bool HasExtension(const char* list, const char* name) {
   if (list == nullptr) return false;
@@ -37,7 +45,26 @@ std::uint16_t ScaleField(unsigned long value, int field_bits, int bits) {
   return static_cast<std::uint16_t>((2 * value * out_max + in_max) / (2 * in_max));
 }
 
+// Async-signal-safe enough for Xlib's I/O error path: write(2) and _exit(2) only.
+int OnDisplayLost(Display* display) {
+  const char* name = display != nullptr ? DisplayString(display) : nullptr;
+  const char* head = "[error] display lost: the X server ";
+  const char* tail =
+      " went away (it was stopped, crashed or the session ended): the run stopped here; every "
+      "sample written so far is complete, and the same command resumes once the display is "
+      "back\n";
+  (void)!write(STDERR_FILENO, head, std::strlen(head));
+  if (name != nullptr) (void)!write(STDERR_FILENO, name, std::strlen(name));
+  (void)!write(STDERR_FILENO, tail, std::strlen(tail));
+  _exit(kDisplayLostExit);
+}
+
 }  // namespace
+
+void InstallDisplayLostHandler() {
+  static std::once_flag once;
+  std::call_once(once, [] { XSetIOErrorHandler(OnDisplayLost); });
+}
 
 SwapCounters::SwapCounters(GLFWwindow* window) {
   Display* display = glfwGetX11Display();

@@ -35,4 +35,12 @@ class SwapCounters {
 // std::runtime_error when XGetImage fails.
 cv::Mat CaptureXScreen(GLFWwindow* window, const cv::Rect& region, int bits);
 
+// Installs, once per process, an Xlib I/O error handler that replaces Xlib's default ("X
+// connection to :0 broken", exit 1): it says that the display was lost, that finished work is
+// kept, and ends the process with exit status 4, the CLI's device fault (apps/command_registry.h).
+// Xlib gives the handler no way to return to the program (it exits when the handler returns), so
+// the handler exits itself; everything a bench run writes is complete-or-absent on disk, so the run
+// resumes.
+void InstallDisplayLostHandler();
+
 }  // namespace celestim::display_internal
