@@ -395,6 +395,7 @@ class DisplayCameraPath final : public ImagePath {
     reply.size = camera_->applied().roi.size();
     reply.model = warp_->OutputCameraModel();
     reply.source = reply.model ? "calibrated bench camera" : "bench camera, uncalibrated";
+    reply.pixel_format = std::string(PixelFormatName(camera_->applied().pixel_format));
     if (policy_.verify_markers) {
       // The patch's corners through the warp, grown by a cell for the marker's blur.
       std::vector<cv::Point2f> corners;
@@ -603,6 +604,7 @@ nlohmann::json ReplyCamera::ToJson() const {
   nlohmann::json json = {{"source", source},
                          {"width", size.width},
                          {"height", size.height},
+                         {"pixel_format", pixel_format},
                          {"intrinsics", model ? CameraIntrinsicsToJson(*model) : nlohmann::json()},
                          {"marker_region_px", nullptr}};
   if (marker_region_px) {

@@ -90,7 +90,10 @@ struct ReplyCamera {
   std::optional<CameraModel> model;          // null: not known (no geometric calibration)
   std::optional<cv::Rect> marker_region_px;  // the frame marker's patch in these images
   std::string source;  // "render camera", "calibrated bench camera", "bench camera, uncalibrated"
-  // {"source", "width", "height", "intrinsics" (core/record_json.h, or null),
+  // The grabbed frames' pixel format (camera_drivers/camera.h names, "Mono12"), or "rendered"
+  // when the images are the renderer's; replies are scaled to the bit depth each request asks.
+  std::string pixel_format = "rendered";
+  // {"source", "width", "height", "pixel_format", "intrinsics" (core/record_json.h, or null),
   //  "marker_region_px": [x, y, width, height] or null}
   nlohmann::json ToJson() const;
 };

@@ -115,6 +115,7 @@ TEST(PythonClient, ClosedLoopApproachConvergesOnTheMockBenchAndFailsOnAMovedOne)
     EXPECT_EQ(status, 0) << errors;
     EXPECT_EQ(ping["camera"]["source"], "calibrated bench camera") << ping.dump(2);
     EXPECT_EQ(ping["width"], testing::kBenchCameraPx);
+    EXPECT_EQ(ping["camera"]["pixel_format"], "Mono12");  // the synthetic sensor's 12 bits
     // The calibrated focal length through the collimator, not the render camera's.
     EXPECT_NE(ping["fx_px"].get<double>(), job.scene.camera.fx());
     EXPECT_EQ(ping["render_camera"]["fx_px"].get<double>(), job.scene.camera.fx());
