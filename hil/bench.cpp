@@ -258,6 +258,10 @@ void ReadVerification(const JsonReader& node, RetryPolicy& retry) {
   retry.shows = node.IntOr("shows", retry.shows);
   retry.grab_timeout_s = node.NumberOr("grab_timeout_s", retry.grab_timeout_s);
   retry.settle_s = node.NumberOr("settle_s", retry.settle_s);
+  retry.reconnect_timeout_s = node.NumberOr("reconnect_timeout_s", retry.reconnect_timeout_s);
+  if (!(retry.reconnect_timeout_s >= 0) || retry.reconnect_timeout_s > 3600) {
+    node.FailMember("reconnect_timeout_s", "must be 0 … 3600 s (0: never reopen the camera)");
+  }
   if (retry.grabs_per_show < 1) node.FailMember("grabs_per_show", "must be ≥ 1");
   if (retry.shows < 1) node.FailMember("shows", "must be ≥ 1");
   if (retry.grab_timeout_s <= 0) node.FailMember("grab_timeout_s", "must be > 0 s");
@@ -392,6 +396,16 @@ OpenedBench OpenBenchDevices(const BenchConfig& config) {
   opened.camera = std::move(camera.camera);
   opened.set_mount = std::move(camera.set_mount);
   ConfigureCamera(*opened.camera, config, optics);
+  if (camera_row.open_by_id) {
+    const std::string scheme = std::string(camera_row.name) + ":";
+    const std::string id =
+        config.camera_id.starts_with(scheme) ? config.camera_id : scheme + config.camera_id;
+    opened.reopen_camera = [id, config] {
+      std::unique_ptr<Camera> camera = OpenCamera(id);
+      ConfigureCamera(*camera, config, nullptr);
+      return camera;
+    };
+  }
   return opened;
 }
 
@@ -443,8 +457,12 @@ Bench BuildBench(const BenchConfig& config, const RenderJob& job) {
     }
   }
   const bool main_thread = config.display->presents_on_monitor;
-  bench.path = MakeDisplayCameraPath(
-      std::move(display), std::move(camera), std::move(warp), config.retry, main_thread);
+  bench.path = MakeDisplayCameraPath(std::move(display),
+                                     std::move(camera),
+                                     std::move(warp),
+                                     config.retry,
+                                     main_thread,
+                                     std::move(opened.reopen_camera));
   return bench;
 }
 

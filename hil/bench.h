@@ -74,6 +74,8 @@ struct OpenedBench {
   // Turns a simulated camera's mount (mock, fake-gige) between calibration views; empty for a
   // real camera, which the operator turns.
   std::function<void(const MountAttitude&)> set_mount;
+  // Opens the camera again, configured as here, after it went away; empty for simulated cameras.
+  CameraReopener reopen_camera;
 };
 OpenedBench OpenBenchDevices(const BenchConfig& config);
 

@@ -75,6 +75,18 @@ class FirstError {
     std::lock_guard lock(mutex_);
     if (error_) std::rethrow_exception(error_);
   }
+  // The error's message; "" when there is none.
+  std::string Message() {
+    std::lock_guard lock(mutex_);
+    if (!error_) return "";
+    try {
+      std::rethrow_exception(error_);
+    } catch (const std::exception& e) {
+      return e.what();
+    } catch (...) {
+      return "unknown error";
+    }
+  }
 
  private:
   std::mutex mutex_;
@@ -342,6 +354,7 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
         total.mismatched += counters.mismatched;
         total.unreadable += counters.unreadable;
         total.camera_faults += counters.camera_faults;
+        total.reconnects += counters.reconnects;
       };
       try {
         item->acquired = bench.path->Acquire(item->rendered,
@@ -384,8 +397,6 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
   progress.Finish();
   timing.Stop();
   sink.WriteManifest();  // what is complete, also when the run failed
-  error.RethrowIfSet();
-
   result.written = timing.counters().frames;
   result.dropped = timing.counters().dropped;
   result.timing = timing.ToJson();
@@ -394,8 +405,13 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
   result.timing["bench"] = bench.Describe();
   result.timing["samples_total"] = samples.size();
   result.table = timing.Table();
-  WriteTextAtomically((fs::path(options.output_dir) / "timing.json").string(),
-                      result.timing.dump(2) + "\n");
+  const std::string failure = error.Message();
+  if (!failure.empty()) result.timing["stopped_by_error"] = failure;
+  // Also when the run failed (a camera gone for good): what was done, and why it stopped.
+  WriteTextAtomically(
+      (fs::path(options.output_dir) / "timing.json").string(),
+      result.timing.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  error.RethrowIfSet();
   return result;
 }
 

@@ -4,9 +4,11 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "core/config_io.h"
 #include "core/errors.h"
@@ -356,12 +358,14 @@ class DisplayCameraPath final : public ImagePath {
                     std::unique_ptr<Camera> camera,
                     std::unique_ptr<ScreenWarp> warp,
                     const RetryPolicy& policy,
-                    bool main_thread)
+                    bool main_thread,
+                    CameraReopener reopen)
       : display_(std::move(display)),
         camera_(std::move(camera)),
         warp_(std::move(warp)),
         policy_(policy),
-        main_thread_(main_thread) {
+        main_thread_(main_thread),
+        reopen_(std::move(reopen)) {
     if (policy_.verify_markers && !display_->presentation().markers.enabled) {
       throw InputError("frame verification needs frame markers: enable display markers");
     }
@@ -373,17 +377,20 @@ class DisplayCameraPath final : public ImagePath {
                          camera_->applied().roi.size());
     }
     CheckRenderedFieldInView(*warp_, camera_->applied().roi.size());
+    camera_id_ = camera_->info().id;
+    last_applied_ = camera_->applied();
     if (!camera_->streaming()) camera_->Start();
   }
   ~DisplayCameraPath() override {
     try {
-      if (camera_->streaming()) camera_->Stop();
+      if (camera_ && camera_->streaming()) camera_->Stop();
       display_->Close();
     } catch (...) {
     }
   }
 
   std::string Describe() const override {
+    if (!camera_) return display_->Describe() + " → " + warp_->Describe() + " → no camera (gone)";
     const CameraInfo info = camera_->info();
     return display_->Describe() + " → " + warp_->Describe() + " → camera " + info.id + " (" +
            info.model + ")";
@@ -392,10 +399,11 @@ class DisplayCameraPath final : public ImagePath {
 
   ReplyCamera OutputCamera() const override {
     ReplyCamera reply;
-    reply.size = camera_->applied().roi.size();
+    const AppliedCameraSettings applied = camera_ ? camera_->applied() : last_applied_;
+    reply.size = applied.roi.size();
     reply.model = warp_->OutputCameraModel();
     reply.source = reply.model ? "calibrated bench camera" : "bench camera, uncalibrated";
-    reply.pixel_format = std::string(PixelFormatName(camera_->applied().pixel_format));
+    reply.pixel_format = std::string(PixelFormatName(applied.pixel_format));
     if (policy_.verify_markers) {
       // The patch's corners through the warp, grown by a cell for the marker's blur.
       std::vector<cv::Point2f> corners;
@@ -424,10 +432,16 @@ class DisplayCameraPath final : public ImagePath {
     double start_s = SteadyNowS();
     const cv::Mat screen = warp_->ToScreen(rendered.image);
     out.timings_s["warp"] = SteadyNowS() - start_s;
-    const AppliedCameraSettings applied = camera_->applied();
-    const bool software_trigger = applied.trigger.mode == TriggerMode::kSoftware;
+    // A camera that an earlier request found gone for good (hil serve keeps answering).
+    if (!camera_) {
+      if (!reopen_) throw CameraError("camera " + camera_id_ + " is gone");
+      Reconnect("gone since an earlier frame", counters);
+    }
     std::string last_problem = "no grab";
+    int reconnects_this_frame = 0;
     for (int show = 0; show < policy_.shows; ++show) {
+      const AppliedCameraSettings applied = camera_->applied();
+      const bool software_trigger = applied.trigger.mode == TriggerMode::kSoftware;
       start_s = SteadyNowS();
       display_->Show(screen, frame_id);
       if (policy_.settle_s > 0) display_->Hold(policy_.settle_s);
@@ -435,9 +449,25 @@ class DisplayCameraPath final : public ImagePath {
       out.timings_s["present"] = shown_s - start_s;
       for (int grab = 0; grab < policy_.grabs_per_show; ++grab) {
         ++out.attempts;
-        if (software_trigger) camera_->SoftwareTrigger();
-        Frame frame = camera_->Grab(policy_.grab_timeout_s);
+        Frame frame;
+        try {
+          if (software_trigger) camera_->SoftwareTrigger();
+          frame = camera_->Grab(policy_.grab_timeout_s);
+        } catch (const CameraError& e) {
+          // A camera that went away can fail the trigger before a grab reports it.
+          frame.status = GrabStatus::kDisconnected;
+          frame.detail = e.what();
+        }
         const double grabbed_s = SteadyNowS();
+        if (frame.status == GrabStatus::kDisconnected && reopen_ &&
+            policy_.reconnect_timeout_s > 0) {
+          ++counters.camera_faults;
+          Reconnect(frame.detail, counters);
+          // Show the frame again to the camera that is back: this show does not count, unless
+          // the camera keeps going away.
+          if (++reconnects_this_frame <= 3) --show;
+          break;
+        }
         if (frame.status != GrabStatus::kComplete) {
           ++counters.camera_faults;
           last_problem = std::string(GrabStatusName(frame.status)) +
@@ -490,8 +520,49 @@ class DisplayCameraPath final : public ImagePath {
   std::unique_ptr<Display> display_;
   std::unique_ptr<Camera> camera_;
   std::unique_ptr<ScreenWarp> warp_;
+  // Opens the camera again after `why` (a grab found it gone), waiting 0.2 s, 0.4 s, … 2 s
+  // between tries for at most policy_.reconnect_timeout_s; then a CameraError, which ends the
+  // run as a camera fault (the dataset is complete-or-absent, so it resumes).
+  void Reconnect(const std::string& why, FrameCounters& counters) {
+    const std::string& id = camera_id_;
+    spdlog::warn("camera {} went away ({}); opening it again", id, why);
+    try {
+      if (camera_ && camera_->streaming()) camera_->Stop();
+    } catch (...) {
+    }
+    camera_.reset();  // release the device (a GigE camera's control channel) before reopening
+    const double start_s = SteadyNowS();
+    double wait_s = 0.2;
+    std::string last = why;
+    while (true) {
+      try {
+        camera_ = reopen_();
+        if (!camera_->streaming()) camera_->Start();
+        ++counters.reconnects;
+        last_applied_ = camera_->applied();
+        spdlog::warn("camera {} is back after {:.1f} s", id, SteadyNowS() - start_s);
+        return;
+      } catch (const std::exception& e) {
+        last = e.what();
+        camera_.reset();
+      }
+      if (SteadyNowS() - start_s + wait_s > policy_.reconnect_timeout_s) break;
+      std::this_thread::sleep_for(std::chrono::duration<double>(wait_s));
+      wait_s = std::min(2.0, 2 * wait_s);
+    }
+    char waited[32];
+    std::snprintf(waited, sizeof(waited), "%.0f s", policy_.reconnect_timeout_s);
+    throw CameraError("camera " + id + " went away and was not back within " + waited +
+                      " (last: " + last +
+                      "): the run stopped; every sample written so far is complete and the same "
+                      "command resumes");
+  }
+
   RetryPolicy policy_;
   bool main_thread_;
+  CameraReopener reopen_;
+  std::string camera_id_;               // for messages, also while the camera is gone
+  AppliedCameraSettings last_applied_;  // what the camera applied, also while it is gone
   cv::Rect marker_patch_;
 };
 
@@ -595,9 +666,14 @@ std::unique_ptr<ImagePath> MakeDisplayCameraPath(std::unique_ptr<Display> displa
                                                  std::unique_ptr<Camera> camera,
                                                  std::unique_ptr<ScreenWarp> warp,
                                                  const RetryPolicy& policy,
-                                                 bool main_thread) {
-  return std::make_unique<DisplayCameraPath>(
-      std::move(display), std::move(camera), std::move(warp), policy, main_thread);
+                                                 bool main_thread,
+                                                 CameraReopener reopen) {
+  return std::make_unique<DisplayCameraPath>(std::move(display),
+                                             std::move(camera),
+                                             std::move(warp),
+                                             policy,
+                                             main_thread,
+                                             std::move(reopen));
 }
 
 nlohmann::json ReplyCamera::ToJson() const {

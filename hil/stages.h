@@ -16,6 +16,7 @@
 // image + labels + transform.
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -168,15 +169,26 @@ struct RetryPolicy {
   double grab_timeout_s = 2.0;
   bool verify_markers = true;  // decode the frame marker of each grab (needs markers enabled)
   double settle_s = 0;         // wait after Show() before triggering (screen response time)
+  // A camera that went away is opened again, with waits doubling from 0.2 s to 2 s, for at most
+  // this long; then the run ends with a camera fault (resumable). 0: never reopened.
+  double reconnect_timeout_s = 30;
 };
+
+// Opens the bench's camera again, configured as before, after it went away (unplugged, power cut,
+// crashed). Throws when it is not there (yet).
+using CameraReopener = std::function<std::unique_ptr<Camera>()>;
 
 // Display → camera. Owns both. The display's presentation must have markers enabled when
 // `policy.verify_markers`.
+// `reopen` (may be empty: a simulated camera, which cannot go away) opens the camera again when
+// a grab finds it gone; the frame is then shown again, so a reconnection drops no frame unless
+// the retry policy runs out.
 std::unique_ptr<ImagePath> MakeDisplayCameraPath(std::unique_ptr<Display> display,
                                                  std::unique_ptr<Camera> camera,
                                                  std::unique_ptr<ScreenWarp> warp,
                                                  const RetryPolicy& policy,
-                                                 bool main_thread);
+                                                 bool main_thread,
+                                                 CameraReopener reopen = {});
 
 // A camera that sees a display's drive codes pixel for pixel (Display::LastFrame(), which a GLFW
 // display fills when opened with a capture source): the bench without optics, for checking a

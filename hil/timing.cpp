@@ -86,7 +86,8 @@ nlohmann::json RunTiming::ToJson() const {
           {"dropped", counters_.dropped},
           {"mismatched", counters_.mismatched},
           {"unreadable", counters_.unreadable},
-          {"camera_faults", counters_.camera_faults}};
+          {"camera_faults", counters_.camera_faults},
+          {"reconnects", counters_.reconnects}};
 }
 
 std::string RunTiming::Table() const {

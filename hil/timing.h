@@ -34,7 +34,8 @@ struct FrameCounters {
   std::size_t dropped = 0;        // given up after every retry (absent from the dataset)
   std::size_t mismatched = 0;     // grabs whose frame marker named another frame (retried)
   std::size_t unreadable = 0;     // grabs whose marker could not be decoded (retried)
-  std::size_t camera_faults = 0;  // timeouts, incomplete frames
+  std::size_t camera_faults = 0;  // timeouts, incomplete frames, a camera gone
+  std::size_t reconnects = 0;     // times the camera was opened again after it went away
 };
 
 class RunTiming {

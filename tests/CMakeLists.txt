@@ -112,7 +112,7 @@ celestim_add_test(
 # benches. The fake GigE Vision bench runs in a program of its own: it enters a private network
 # namespace before any test starts, which the server tests and the CLI runs of the other program
 # do not need.
-list(FILTER hil_test_sources EXCLUDE REGEX "fake_gige_bench_test\\.cpp$")
+list(FILTER hil_test_sources EXCLUDE REGEX "(fake_gige_bench|camera_reconnect)_test\\.cpp$")
 celestim_add_test(
   MODULE hil
   SRCS ${hil_test_sources}
@@ -123,6 +123,8 @@ celestim_add_test(
   MODULE hil
   VARIANT gige
   SRCS ${CMAKE_CURRENT_SOURCE_DIR}/hil/fake_gige_bench_test.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/hil/camera_reconnect_test.cpp
        ${CMAKE_CURRENT_SOURCE_DIR}/camera_drivers/private_network.cpp
   LINK_LIBS celestim::hil celestim::validation opencv_calib3d opencv_imgcodecs
-  DEPENDS celestim)
+  DEFINITIONS ${fake_gige_definition}
+  DEPENDS celestim celestim-fake-gige)

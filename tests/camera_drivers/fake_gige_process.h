@@ -20,8 +20,11 @@ class FakeGigeProcess {
   FakeGigeProcess(const FakeGigeProcess&) = delete;
   FakeGigeProcess& operator=(const FakeGigeProcess&) = delete;
 
-  // Starts the fake on `address` and waits for its "ready" line. Returns "" or the problem.
-  std::string Start(const std::string& address, const std::string& serial) {
+  // Starts the fake on `address` (serving the images of `images_dir` in turn when given, else its
+  // test pattern) and waits for its "ready" line. Returns "" or the problem.
+  std::string Start(const std::string& address,
+                    const std::string& serial,
+                    const std::string& images_dir = "") {
     int pipe_fds[2];
     if (::pipe(pipe_fds) != 0) return "pipe failed";
     posix_spawn_file_actions_t actions;
@@ -30,6 +33,10 @@ class FakeGigeProcess {
     posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
     std::vector<std::string> arguments = {
         CELESTIM_FAKE_GIGE, "--address", address, "--serial", serial};
+    if (!images_dir.empty()) {
+      arguments.push_back("--images");
+      arguments.push_back(images_dir);
+    }
     std::vector<char*> argv;
     for (std::string& argument : arguments) argv.push_back(argument.data());
     argv.push_back(nullptr);
