@@ -551,7 +551,7 @@ class DisplayCameraPath final : public ImagePath {
       wait_s = std::min(2.0, 2 * wait_s);
     }
     char waited[32];
-    std::snprintf(waited, sizeof(waited), "%.0f s", policy_.reconnect_timeout_s);
+    std::snprintf(waited, sizeof(waited), "%.3g s", policy_.reconnect_timeout_s);
     throw CameraError("camera " + id + " went away and was not back within " + waited +
                       " (last: " + last +
                       "): the run stopped; every sample written so far is complete and the same "

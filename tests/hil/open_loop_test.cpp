@@ -638,5 +638,66 @@ TEST(OpenLoop, ABenchThatDropsEveryFrameStopsAfterTenAndSaysWhy) {
   EXPECT_TRUE(timing.contains("stopped_because"));
 }
 
+// A camera that goes away after 5 frames and never comes back: the run reopens it for
+// reconnect_timeout_s, then ends as a camera fault with the 5 samples published, their manifest,
+// and timing.json saying why it stopped.
+class VanishingCamera final : public ForwardingCamera {
+ public:
+  using ForwardingCamera::ForwardingCamera;
+  Frame Grab(double timeout_s) override {
+    if (++grabs_ <= 5) return ForwardingCamera::Grab(timeout_s);
+    Frame gone;
+    gone.status = GrabStatus::kDisconnected;
+    gone.detail = "unplugged";
+    return gone;
+  }
+
+ private:
+  int grabs_ = 0;
+};
+
+TEST(OpenLoop, ACameraGoneForGoodEndsAsACameraFaultWithTimingWritten) {
+  testing::TempDir dir("vanished");
+  const RenderJob job = testing::ApproachJob(96, 12);
+  Bench bench = BuildBench(BenchConfig{}, job);
+  MockDisplayOptions screen;
+  screen.width_px = screen.height_px = 96;
+  auto display = std::make_unique<MockDisplay>(screen);
+  auto camera = std::make_unique<VanishingCamera>(MakeScreenCamera(*display));
+  auto warp = MakePlacementWarp({96, 96}, *display, cv::Matx33d::eye());
+  RetryPolicy policy;
+  policy.verify_markers = false;
+  policy.reconnect_timeout_s = 0.5;
+  int attempts = 0;
+  bench.path = MakeDisplayCameraPath(std::move(display),
+                                     std::move(camera),
+                                     std::move(warp),
+                                     policy,
+                                     false,
+                                     [&attempts]() -> std::unique_ptr<Camera> {
+                                       ++attempts;
+                                       throw CameraError("camera 'screen': not there");
+                                     });
+  OpenLoopOptions options;
+  options.output_dir = (dir / "dataset").string();
+  options.progress = false;
+  try {
+    RunOpenLoop(bench, job, options);
+    FAIL() << "the run went on without its camera";
+  } catch (const CameraError& e) {
+    EXPECT_NE(std::string(e.what()).find("went away and was not back within 0.5 s"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("the same command resumes"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_GE(attempts, 2);  // tried again after a wait, not once
+  const nlohmann::json timing = ParseJsonFile(options.output_dir + "/timing.json");
+  EXPECT_EQ(timing["frames"], 5);
+  EXPECT_NE(timing["stopped_by_error"].get<std::string>().find("was not back"), std::string::npos)
+      << timing.dump(2);
+  EXPECT_EQ(ReadManifest(options.output_dir).size(), 5u);
+}
+
 }  // namespace
 }  // namespace celestim
