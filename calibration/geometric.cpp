@@ -475,17 +475,8 @@ void WriteResidualPlot(const std::string& path,
                 arrows.size(),
                 magnification,
                 largest);
-  cv::putText(plot,
-              title,
-              {area.x, 30},
-              cv::FONT_HERSHEY_SIMPLEX,
-              0.5,
-              cv::Scalar(0, 0, 0),
-              1,
-              cv::LINE_AA);
-  std::vector<unsigned char> png;
-  cv::imencode(".png", plot, png);
-  WriteFileAtomically(path, png);
+  DrawTitle(plot, frame, title);
+  WritePlotPng(path, plot);
 }
 
 namespace {

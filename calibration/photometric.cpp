@@ -254,17 +254,8 @@ void WriteResponsePlot(const std::string& path, const PhotometricCalibration& ca
                 sizeof(title),
                 "camera response (dots: measured; line: LUT); white - black %.0f DN",
                 calibration.white_minus_black_dn);
-  cv::putText(plot,
-              title,
-              {area.x, 30},
-              cv::FONT_HERSHEY_SIMPLEX,
-              0.45,
-              cv::Scalar(0, 0, 0),
-              1,
-              cv::LINE_AA);
-  std::vector<unsigned char> png;
-  cv::imencode(".png", plot, png);
-  WriteFileAtomically(path, png);
+  DrawTitle(plot, frame, title);
+  WritePlotPng(path, plot);
 }
 
 }  // namespace celestim

@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "core/image_io.h"
 
 namespace celestim {
 namespace {
@@ -87,6 +90,16 @@ void DrawAxes(cv::Mat& canvas,
   const int y0 = std::max(0, frame.area.y + frame.area.height / 2 - strip.rows / 2);
   const cv::Rect target(x0, y0, strip.cols, std::min(strip.rows, canvas.rows - y0));
   strip(cv::Rect(0, 0, target.width, target.height)).copyTo(canvas(target));
+}
+
+void DrawTitle(cv::Mat& canvas, const PlotFrame& frame, const std::string& title) {
+  cv::putText(canvas, title, {frame.area.x, frame.area.y - 20}, kFont, 0.45, kInk, 1, cv::LINE_AA);
+}
+
+void WritePlotPng(const std::string& path, const cv::Mat& canvas) {
+  std::vector<unsigned char> png;
+  cv::imencode(".png", canvas, png);
+  WriteFileAtomically(path, png);
 }
 
 cv::Scalar ColourOf(double value, double v_min, double v_max, int colormap) {

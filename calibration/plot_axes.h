@@ -33,6 +33,11 @@ void DrawColourBar(cv::Mat& canvas,
                    double v_max,
                    int colormap,
                    const std::string& label);
+// The plot's title, above its frame.
+void DrawTitle(cv::Mat& canvas, const PlotFrame& frame, const std::string& title);
+// Writes the plot as a PNG, atomically (core/image_io.h).
+void WritePlotPng(const std::string& path, const cv::Mat& canvas);
+
 // The colour of `value` on that bar.
 cv::Scalar ColourOf(double value, double v_min, double v_max, int colormap);
 
