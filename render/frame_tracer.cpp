@@ -585,6 +585,48 @@ double FrameTracer::TraceCameraRay(const Eigen::Vector3d& dir,
   return radiance;
 }
 
+// Unresolved bodies are not in the ray-traced scene: as casters of shadows they are spheres of
+// their volume-equivalent radius.
+bool FrameTracer::ShadowedByAPointBody(std::size_t b,
+                                       const Eigen::Vector3d& origin,
+                                       const Eigen::Vector3d& sun) const {
+  for (std::size_t c = 0; c < bodies.size(); ++c) {
+    if (c == b || placed[c].resolved) continue;
+    const Eigen::Vector3d to_centre = placed[c].camera_from_body.translation - origin;
+    const double along = to_centre.dot(sun);
+    if (along <= 0) continue;  // behind the origin, away from the Sun
+    const double radius_m = meshes[bodies[c].mesh_index].equivalent_radius_m;
+    if ((to_centre - along * sun).squaredNorm() < radius_m * radius_m) return true;
+  }
+  return false;
+}
+
+// Shadow rays towards the Sun from 64 points of the body's cross-section (a Vogel spiral of equal
+// areas), started beyond the body's bounding sphere so that the body itself is behind them: the
+// fraction that reaches the Sun. A binary centre test would switch the whole flux off at once,
+// where the resolved body darkens as the shadow crosses it.
+double FrameTracer::UnshadowedFraction(std::size_t b) const {
+  if (bodies.size() < 2) return 1.0;
+  const BodyInCamera& p = placed[b];
+  const MeshEntry& mesh = meshes[bodies[b].mesh_index];
+  const Eigen::Vector3d& sun = p.sun_dir;
+  const Eigen::Vector3d u = sun.unitOrthogonal(), v = sun.cross(u);
+  const Eigen::Vector3d above =
+      p.camera_from_body.translation + 1.01 * mesh.bounding_radius_m * sun;
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  constexpr int kSamples = 64;
+  const double golden_rad = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  int lit = 0;
+  for (int i = 0; i < kSamples; ++i) {
+    const double r = mesh.equivalent_radius_m * std::sqrt((i + 0.5) / kSamples);
+    const double a = golden_rad * i;
+    const Eigen::Vector3d origin = above + r * (std::cos(a) * u + std::sin(a) * v);
+    lit += !Occluded(origin, sun, context) && !ShadowedByAPointBody(b, origin, sun);
+  }
+  return static_cast<double>(lit) / kSamples;
+}
+
 // Deposits an unresolved body's flux at its projected centre, split bilinearly over the four
 // nearest pixel centres; a resolved body in front of it hides it.
 void FrameTracer::DepositPointSource(std::size_t b, cv::Mat& radiance) {
@@ -602,6 +644,8 @@ void FrameTracer::DepositPointSource(std::size_t b, cv::Mat& radiance) {
       blocker.point.norm() < range_m) {
     return;
   }
+  const double unshadowed = UnshadowedFraction(b);
+  if (unshadowed <= 0) return;  // in another body's shadow: eclipsed
   const BodyEntry& body = bodies[b];
   BodyEntry::LazySphereIntensity& intensity = *body.sphere_intensity;
   std::call_once(intensity.once,
@@ -613,8 +657,8 @@ void FrameTracer::DepositPointSource(std::size_t b, cv::Mat& radiance) {
   // the body crosses min_resolved_diameter_px. (A map that is far from uniform over the lit,
   // visible side gives the mean of the whole surface, not of that side.)
   const double irradiance_at_camera = p.irradiance_W_m2 * radius_m * radius_m *
-                                      (*intensity.table)(phase_rad)*body.mean_texture_factor /
-                                      (range_m * range_m);
+                                      (*intensity.table)(phase_rad)*body.mean_texture_factor *
+                                      unshadowed / (range_m * range_m);
   const double x = pixel->x() - 0.5, y = pixel->y() - 0.5;  // pixel-centre coordinates
   const int col0 = static_cast<int>(std::floor(x)), row0 = static_cast<int>(std::floor(y));
   const double fx = x - col0, fy = y - row0;

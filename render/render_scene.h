@@ -296,6 +296,12 @@ class FrameTracer {
   // ---- Point sources -------------------------------------------------------------------------
   // Deposits an unresolved body's flux at its projected centre, split bilinearly over the four
   // nearest pixel centres; a resolved body in front of it hides it.
+  // The fraction of an unresolved body's cross-section towards the Sun that another body does not
+  // shadow (1 with no other body; an eclipse lowers it).
+  double UnshadowedFraction(std::size_t b) const;
+  bool ShadowedByAPointBody(std::size_t b,
+                            const Eigen::Vector3d& origin,
+                            const Eigen::Vector3d& sun) const;
   void DepositPointSource(std::size_t b, cv::Mat& radiance);
 
   const SceneData& data_;

@@ -512,6 +512,43 @@ TEST(PointSource, BodyAt1e9KmHasTheInverseSquareBrightness) {
   EXPECT_NEAR(flux / expected, 1.0, 0.01);
 }
 
+// Two equal spheres of 100 m radius seen from 10⁴ km as points, 5 px apart; the Sun along +x,
+// the second sphere 1 km sunward of the first and shifted across the Sun line by `offset_m`.
+// Returns the flux around the first sphere's pixel.
+double EclipsedPointFlux(Renderer& renderer, double offset_m) {
+  SceneDesc scene;
+  scene.camera = CameraModel(64, 64, 5e4, 5e4, 32, 32);
+  scene.sun.irradiance_W_m2 = 1000.0;
+  GeometrySample sample;
+  sample.camera.position_m = {0, 0, -1e7};
+  sample.bodies.push_back(Pose{});
+  Pose occulter;
+  occulter.position_m = {1000.0, offset_m, 0};
+  sample.bodies.push_back(occulter);
+  sample.sun.direction = Eigen::Vector3d::UnitX();
+  const RenderedFrame frame = renderer.Render(scene, sample);
+  EXPECT_EQ(frame.stats.point_bodies, 2u);
+  cv::Mat around = cv::Mat::zeros(frame.radiance.size(), CV_32FC1);
+  frame.radiance(cv::Rect(29, 29, 6, 6)).copyTo(around(cv::Rect(29, 29, 6, 6)));
+  return ApertureIrradiance(around, scene.camera);
+}
+
+// A point-source body in another body's shadow is eclipsed: fully behind an equal sphere it sends
+// nothing, half covered about half, and out of the shadow all of its flux.
+TEST(PointSource, ABodyInAnotherBodysShadowIsEclipsed) {
+  Renderer renderer;
+  const auto mesh = Sphere(40, 100.0);
+  renderer.AddBody(mesh, Lambert(0.3), 1);
+  renderer.AddBody(mesh, Lambert(0.3), 2);
+  const double free_flux = EclipsedPointFlux(renderer, 5000.0);
+  ASSERT_GT(free_flux, 0);
+  EXPECT_EQ(EclipsedPointFlux(renderer, 0.0), 0.0);
+  // Two equal disks whose centres are one radius apart overlap over 39.1 % of each.
+  const double half = EclipsedPointFlux(renderer, 100.0) / free_flux;
+  std::printf("unshadowed fraction, centres one radius apart: %.3f (disks: 0.609)\n", half);
+  EXPECT_NEAR(half, 0.609, 0.03);  // 64 samples: steps of 1/64
+}
+
 // ---- Radiometry
 // ------------------------------------------------------------------------------------
 
