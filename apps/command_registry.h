@@ -31,9 +31,10 @@ constexpr int kExitBadInput = 2;
 // A result outside its criterion: a calibration check out of tolerance, a fit that did not
 // converge.
 constexpr int kExitOutOfTolerance = 3;
-constexpr int kExitDeviceFault = 4;    // a camera failed or vanished (CameraError)
-constexpr int kExitBenchStopped = 5;   // hil run: frames dropped one after another, run stopped
-constexpr int kExitPoorCalibration = 6;  // calibrate: below a quality gate, not kept (--accept-poor)
+constexpr int kExitDeviceFault = 4;   // a camera failed or vanished (CameraError)
+constexpr int kExitBenchStopped = 5;  // hil run: frames dropped one after another, run stopped
+constexpr int kExitPoorCalibration =
+    6;                                 // calibrate: below a quality gate, not kept (--accept-poor)
 constexpr int kExitInterrupted = 130;  // stopped by SIGINT/SIGTERM, output left consistent
 
 // A flag that SIGINT and SIGTERM set (handlers installed on the first call; SIGPIPE ignored), for

@@ -33,8 +33,8 @@
 #include "killed_run.h"
 #include "mocks/mock_camera.h"
 #include "mocks/synthetic_optics.h"
-#include "tests/camera_drivers/private_network.h"
 #include "render/job_runner.h"
+#include "tests/camera_drivers/private_network.h"
 #include "validation/metrics.h"
 
 namespace celestim {

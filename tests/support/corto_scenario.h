@@ -5,8 +5,8 @@
 // A CORTO scenario folder written as CORTO's own scripts lay it out (input/<scenario>/):
 // scene/scene.json, geometry/geometry.json (Blender camera axes, CORTO's look-at, lengths in
 // Blender units) and body/rock.obj, a UV sphere of radius 1 BU. With 100 m per Blender unit it is
-// a body of 100 m radius seen from 1.2, 1.0 and 0.8 km. Standard library and nlohmann-json only, so that the
-// CLI tests (which link no celestim library) write it too.
+// a body of 100 m radius seen from 1.2, 1.0 and 0.8 km. Standard library and nlohmann-json only, so
+// that the CLI tests (which link no celestim library) write it too.
 
 #include <cmath>
 #include <filesystem>
@@ -29,8 +29,8 @@ inline nlohmann::json CortoLookAtOrigin(double x, double y, double z) {
   const double rn = std::hypot(r[0], r[1]);
   r[0] /= rn;
   r[1] /= rn;
-  const double u[3] = {b[1] * r[2] - b[2] * r[1], b[2] * r[0] - b[0] * r[2],
-                       b[0] * r[1] - b[1] * r[0]};
+  const double u[3] = {
+      b[1] * r[2] - b[2] * r[1], b[2] * r[0] - b[0] * r[2], b[0] * r[1] - b[1] * r[0]};
   // Columns right, up, back → quaternion (Shepperd, trace branch: the trace is > −1 here).
   const double m00 = r[0], m11 = u[1], m22 = b[2];
   const double w = 0.5 * std::sqrt(std::max(0.0, 1 + m00 + m11 + m22));
