@@ -12,6 +12,10 @@ endif()
 option(CELESTIM_WERROR "Treat compiler warnings as errors" OFF)
 option(CELESTIM_BUILD_TESTS "Build the test suite" ON)
 option(CELESTIM_BUILD_BENCH "Build the benchmarks" ON)
+# Sanitizers for every celestim target, e.g. "address;undefined" (docs/architecture.md).
+set(CELESTIM_SANITIZE "" CACHE STRING "Sanitizers to build with (address, undefined, ...)")
+# libFuzzer harnesses for the input readers (tests/fuzz); needs clang, implies address;undefined.
+option(CELESTIM_FUZZ "Build the libFuzzer harnesses (clang only)" OFF)
 # Reference data (shape models, mission images) used by some tests; they skip when it is absent.
 set(CELESTIM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Reference data directory")
 
@@ -60,6 +64,10 @@ if(CELESTIM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+if(CELESTIM_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 message(STATUS "celestim ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}, Werror ${CELESTIM_WERROR}, "
-               "tests ${CELESTIM_BUILD_TESTS}, bench ${CELESTIM_BUILD_BENCH}")
+               "tests ${CELESTIM_BUILD_TESTS}, bench ${CELESTIM_BUILD_BENCH}, "
+               "sanitize '${CELESTIM_SANITIZE}', fuzz ${CELESTIM_FUZZ}")

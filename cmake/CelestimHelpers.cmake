@@ -12,6 +12,24 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   target_compile_options(celestim_flags INTERFACE -Wno-restrict)
 endif()
 
+# Sanitized builds: CELESTIM_SANITIZE lists sanitizers for every target; CELESTIM_FUZZ adds
+# libFuzzer's coverage instrumentation (the harnesses link the fuzzer's main themselves). UBSan
+# stops at its first report, so a fuzzer or the mutation run counts it as a crash.
+if(CELESTIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CELESTIM_FUZZ needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  list(APPEND CELESTIM_SANITIZE address undefined)
+  list(REMOVE_DUPLICATES CELESTIM_SANITIZE)
+  target_compile_options(celestim_flags INTERFACE -fsanitize=fuzzer-no-link)
+endif()
+if(CELESTIM_SANITIZE)
+  list(JOIN CELESTIM_SANITIZE "," celestim_sanitizers)
+  target_compile_options(celestim_flags INTERFACE -fsanitize=${celestim_sanitizers}
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  target_link_options(celestim_flags INTERFACE -fsanitize=${celestim_sanitizers})
+endif()
+
 # celestim_add_library(NAME name SRCS ... [PUBLIC_LINK_LIBS ...] [PRIVATE_LINK_LIBS ...])
 # Builds celestim_<name> (alias celestim::<name>). Headers are included as "<module>/<file>.h".
 function(celestim_add_library)

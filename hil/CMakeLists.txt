@@ -1,6 +1,12 @@
 # The HIL runner (docs/hil.md): open-loop dataset runs and the closed-loop server, with stages
 # from render, noise, display, camera drivers, mocks and calibration.
 find_package(Threads REQUIRED)
+# The wire protocol needs only core: the protocol fuzzer (tests/fuzz) links it alone.
+celestim_add_library(
+  NAME hil_protocol
+  SRCS protocol.cpp
+  PUBLIC_LINK_LIBS celestim::core nlohmann_json::nlohmann_json opencv_core
+  PRIVATE_LINK_LIBS opencv_imgcodecs)
 celestim_add_library(
   NAME hil
   SRCS bench.cpp
@@ -11,11 +17,10 @@ celestim_add_library(
        net.cpp
        open_loop.cpp
        postproc_stage.cpp
-       protocol.cpp
        server.cpp
        stages.cpp
        timing.cpp
-  PUBLIC_LINK_LIBS celestim::render celestim::noise celestim::postproc celestim::display celestim::mocks
+  PUBLIC_LINK_LIBS celestim::hil_protocol celestim::render celestim::noise celestim::postproc celestim::display celestim::mocks
                    celestim::camera_drivers celestim::calibration celestim::core
                    nlohmann_json::nlohmann_json
                    opencv_core opencv_imgproc opencv_imgcodecs

@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: MIT
 #include "hil/protocol.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -272,6 +273,43 @@ std::vector<std::uint8_t> EncodeReply(const RenderReply& reply) {
   return out;
 }
 
+namespace {
+
+// A reply's PNG, refused when it does not decode to one 8- or 16-bit channel. Its dimensions are
+// read from the IHDR chunk first: OpenCV asserts (rather than fails) on some huge ones.
+cv::Mat DecodeReplyPng(std::span<const std::uint8_t> png) {
+  constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (png.size() < 24 || !std::equal(kSignature, kSignature + 8, png.begin())) {
+    throw ProtocolError(ReplyStatus::kMalformed, "reply: the image is not a PNG");
+  }
+  const auto be32 = [&](std::size_t at) {
+    return std::uint32_t{png[at]} << 24 | std::uint32_t{png[at + 1]} << 16 |
+           std::uint32_t{png[at + 2]} << 8 | std::uint32_t{png[at + 3]};
+  };
+  constexpr std::uint64_t kMaxPixels = std::uint64_t{1} << 26;  // 8192², far beyond any bench
+  const std::uint64_t pixels = std::uint64_t{be32(16)} * be32(20);
+  if (pixels == 0 || pixels > kMaxPixels) {
+    throw ProtocolError(ReplyStatus::kMalformed,
+                        "reply: PNG of " + std::to_string(be32(16)) + "x" +
+                            std::to_string(be32(20)) + " px (at most 8192² pixels)");
+  }
+  cv::Mat image;
+  try {
+    const cv::Mat buffer(
+        1, static_cast<int>(png.size()), CV_8UC1, const_cast<std::uint8_t*>(png.data()));
+    image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception&) {
+    image.release();
+  }
+  if (image.empty() || image.channels() != 1 ||
+      (image.depth() != CV_8U && image.depth() != CV_16U)) {
+    throw ProtocolError(ReplyStatus::kMalformed, "reply: bad PNG (not one 8- or 16-bit channel)");
+  }
+  return image;
+}
+
+}  // namespace
+
 RenderReply DecodeReply(const ReplyHeader& header,
                         std::span<const std::uint8_t> json_bytes,
                         std::span<const std::uint8_t> image_bytes) {
@@ -280,40 +318,49 @@ RenderReply DecodeReply(const ReplyHeader& header,
   reply.status = header.status;
   nlohmann::json json;
   try {
-    json = nlohmann::json::parse(json_bytes.begin(), json_bytes.end());
-  } catch (const nlohmann::json::exception& e) {
+    json = ParseJsonText(std::string(json_bytes.begin(), json_bytes.end()), "reply");
+  } catch (const InputError& e) {
     throw ProtocolError(ReplyStatus::kMalformed, std::string("reply JSON: ") + e.what());
   }
-  if (json.contains("error")) reply.error = json["error"].value("message", "");
-  if (json.contains("labels")) reply.labels = json["labels"];
-  if (json.contains("timings_s")) reply.timings = json["timings_s"];
-  reply.extra = json;
-  if (header.status != ReplyStatus::kOk || image_bytes.empty()) return reply;
-  const std::string encoding = json.value("encoding", "raw");
-  if (encoding == "png") {
-    reply.encoding = ImageEncoding::kPng;
-    const cv::Mat buffer(1,
-                         static_cast<int>(image_bytes.size()),
-                         CV_8UC1,
-                         const_cast<std::uint8_t*>(image_bytes.data()));
-    reply.image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
-    if (reply.image.empty()) throw ProtocolError(ReplyStatus::kMalformed, "reply: bad PNG");
+  // A server's reply is outside input to the client: every field is type-checked, and a bad one
+  // is a ProtocolError naming it, never a JSON library exception.
+  try {
+    const JsonReader root(json, "reply");
+    if (!json.is_object()) root.Fail("is not an object");
+    if (const auto error = root.OptionalChild("error")) {
+      if (!error->value().is_object()) error->Fail("is not an object");
+      reply.error = error->StringOr("message", "");
+    }
+    if (json.contains("labels")) reply.labels = json["labels"];
+    if (json.contains("timings_s")) reply.timings = json["timings_s"];
+    reply.extra = json;
+    if (header.status != ReplyStatus::kOk || image_bytes.empty()) return reply;
+    const std::string encoding = root.StringOr("encoding", "raw");
+    if (encoding == "png") {
+      reply.encoding = ImageEncoding::kPng;
+      reply.image = DecodeReplyPng(image_bytes);
+      return reply;
+    }
+    if (encoding != "raw") root.FailMember("encoding", "is neither \"raw\" nor \"png\"");
+    const int width = root.Int("width"), height = root.Int("height");
+    const int depth = root.IntOr("bit_depth", 8);
+    if (depth != 8 && depth != 16) root.FailMember("bit_depth", "is neither 8 nor 16");
+    const std::size_t expected = width > 0 && height > 0
+                                     ? static_cast<std::size_t>(width) *
+                                           static_cast<std::size_t>(height) * (depth == 16 ? 2 : 1)
+                                     : 0;
+    if (expected == 0 || expected != image_bytes.size()) {
+      throw ProtocolError(ReplyStatus::kMalformed,
+                          "reply: " + std::to_string(image_bytes.size()) +
+                              " image bytes do not match " + std::to_string(width) + "x" +
+                              std::to_string(height) + " at " + std::to_string(depth) + " bits");
+    }
+    reply.image = cv::Mat(height, width, depth == 16 ? CV_16UC1 : CV_8UC1);
+    std::memcpy(reply.image.data, image_bytes.data(), expected);
     return reply;
+  } catch (const InputError& e) {
+    throw ProtocolError(ReplyStatus::kMalformed, e.what());
   }
-  const int width = json.value("width", 0), height = json.value("height", 0);
-  const int depth = json.value("bit_depth", 8);
-  const int type = depth == 16 ? CV_16UC1 : CV_8UC1;
-  const std::size_t expected =
-      static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * (depth == 16 ? 2 : 1);
-  if (width <= 0 || height <= 0 || expected != image_bytes.size()) {
-    throw ProtocolError(ReplyStatus::kMalformed,
-                        "reply: " + std::to_string(image_bytes.size()) +
-                            " image bytes do not match " + std::to_string(width) + "x" +
-                            std::to_string(height) + " at " + std::to_string(depth) + " bits");
-  }
-  reply.image = cv::Mat(height, width, type);
-  std::memcpy(reply.image.data, image_bytes.data(), expected);
-  return reply;
 }
 
 GeometrySample DecodeCortoPosePacket(std::span<const std::uint8_t> packet, double unit_m) {

@@ -475,10 +475,127 @@ double FrameTracer::TextureFactor(const SurfaceHit& hit) const {
   return body.texture_desc.scale * texel;
 }
 
-// The one place where secondary rays leave a surface.
+// Where bounce rays leave a surface (camera frame).
 Eigen::Vector3d FrameTracer::OffsetOrigin(const SurfaceHit& hit) const {
   const double offset_m = kRelativeRayOffset * (placed[hit.body].offset_scale_m + hit.point.norm());
   return hit.point + offset_m * hit.geometric_normal;
+}
+
+namespace {
+
+// An intersect context that skips one instance: a ray leaving a boulder may not meet that boulder
+// in the body frame, where its float placement is coarser than in its own frame.
+struct SkipInstanceContext {
+  RTCIntersectContext base;
+  unsigned skipped_instance = RTC_INVALID_GEOMETRY_ID;
+};
+
+void SkipInstanceFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* context = reinterpret_cast<const SkipInstanceContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != 0 &&
+        RTCHitN_instID(args->hit, args->N, i, 0) == context->skipped_instance) {
+      args->valid[i] = 0;
+    }
+  }
+}
+
+bool OccludedIn(RTCScene scene,
+                const Eigen::Vector3d& origin,
+                const Eigen::Vector3d& dir,
+                RTCIntersectContext& context) {
+  RTCRayHit ray_hit = MakeRayHit(origin, dir);
+  rtcOccluded1(scene, &context, &ray_hit.ray);
+  return ray_hit.ray.tfar < 0;
+}
+
+// Float rounding moves a point of coordinates up to `extent_m` by at most half a float step per
+// coordinate; four steps along the normal clear the face it lies on.
+double RaiseOffFaceM(double extent_m) {
+  const float extent = static_cast<float>(extent_m);
+  return 4.0 * static_cast<double>(std::nextafter(extent, std::numeric_limits<float>::infinity()) -
+                                   extent);
+}
+
+// Whether the ray from `origin` along unit `dir` meets the sphere (centre, radius) ahead of it.
+bool RayMeetsSphere(const Eigen::Vector3d& origin,
+                    const Eigen::Vector3d& dir,
+                    const Eigen::Vector3d& centre,
+                    double radius_m) {
+  const Eigen::Vector3d to_centre = centre - origin;
+  const double along = to_centre.dot(dir);
+  const double r2 = radius_m * radius_m;
+  if (along < 0) return to_centre.squaredNorm() < r2;
+  return (to_centre - along * dir).squaredNorm() < r2;
+}
+
+}  // namespace
+
+bool FrameTracer::OccludedInBody(std::size_t b,
+                                 const Eigen::Vector3d& point_in_body,
+                                 const Eigen::Vector3d& dir_in_body,
+                                 const Eigen::Vector3d& normal_in_body,
+                                 double raise_m,
+                                 int skipped_boulder) const {
+  RTCIntersectContext plain;
+  rtcInitIntersectContext(&plain);
+  const RTCScene surface = meshes[bodies[b].mesh_index].scene.get();
+  if (OccludedIn(surface, point_in_body + raise_m * normal_in_body, dir_in_body, plain)) {
+    return true;
+  }
+  const RTCScene boulders = context_.boulder_scenes[b].get();
+  if (boulders == nullptr) return false;
+  // From the exact point: the boulders are other geometry than the face the point lies on.
+  SkipInstanceContext skip;
+  rtcInitIntersectContext(&skip.base);
+  skip.base.filter = SkipInstanceFilter;
+  if (skipped_boulder >= 0) skip.skipped_instance = static_cast<unsigned>(skipped_boulder);
+  return OccludedIn(boulders, point_in_body, dir_in_body, skip.base);
+}
+
+bool FrameTracer::SunHidden(const SurfaceHit& hit, const Eigen::Vector3d& sun) const {
+  const std::size_t b = hit.body;
+  const BodyEntry& body = bodies[b];
+  const RigidTransform& camera_from_body = placed[b].camera_from_body;
+  const Eigen::Matrix3d body_from_camera = camera_from_body.rotation.transpose();
+  const Eigen::Vector3d point = PointInBody(hit);
+  const Eigen::Vector3d sun_in_body = body_from_camera * sun;
+  const Eigen::Vector3d normal_in_body = body_from_camera * hit.geometric_normal;
+  const InstanceRef& ref = instances[hit.instance];
+  if (ref.boulder >= 0) {
+    // Its own boulder, in the rock mesh's frame (coordinates of order 1).
+    const Boulder& boulder = body.boulders[static_cast<std::size_t>(ref.boulder)];
+    const Eigen::Matrix3d mesh_from_body = boulder.orientation.conjugate().toRotationMatrix();
+    const MeshEntry& rock = meshes[ref.mesh_index];
+    const Eigen::Vector3d origin =
+        mesh_from_body * (point - boulder.position_m) / boulder.diameter_m +
+        RaiseOffFaceM(rock.bounding_radius_m) * (mesh_from_body * normal_in_body);
+    RTCIntersectContext plain;
+    rtcInitIntersectContext(&plain);
+    if (OccludedIn(rock.scene.get(), origin, mesh_from_body * sun_in_body, plain)) return true;
+  }
+  const double raise_m = RaiseOffFaceM(meshes[body.mesh_index].bounding_radius_m);
+  if (OccludedInBody(b, point, sun_in_body, normal_in_body, raise_m, ref.boulder)) return true;
+  if (bodies.size() < 2) return false;
+  // Other bodies, each in its own frame, where the ray meets its extent sphere.
+  const Eigen::Vector3d point_in_camera = camera_from_body * point;
+  for (std::size_t c = 0; c < bodies.size(); ++c) {
+    if (c == b) continue;
+    const BodyInCamera& other = placed[c];
+    const Eigen::Vector3d& centre = other.camera_from_body.translation;
+    if (!other.resolved) {  // not ray traced: the sphere of its volume
+      const double radius_m = meshes[bodies[c].mesh_index].equivalent_radius_m;
+      if (RayMeetsSphere(point_in_camera, sun, centre, radius_m)) return true;
+      continue;
+    }
+    if (!RayMeetsSphere(point_in_camera, sun, centre, bodies[c].extent_radius_m)) continue;
+    const Eigen::Matrix3d c_from_camera = other.camera_from_body.rotation.transpose();
+    const Eigen::Vector3d origin = c_from_camera * (point_in_camera - centre);
+    if (OccludedInBody(c, origin, c_from_camera * sun, Eigen::Vector3d::Zero(), 0.0, -1)) {
+      return true;
+    }
+  }
+  return false;
 }
 
 // Vertex normals interpolated at the hit (bodies with smooth_normals), in the mesh's frame.
@@ -513,7 +630,6 @@ double FrameTracer::DirectRadiance(const SurfaceHit& hit,
                                    const SampleIndex& index,
                                    int depth,
                                    SampleStream& stream,
-                                   RTCIntersectContext& shadow_context,
                                    RayCounts& counts,
                                    bool* sun_visible) const {
   const BodyInCamera& p = placed[hit.body];
@@ -527,7 +643,7 @@ double FrameTracer::DirectRadiance(const SurfaceHit& hit,
   if (mu0 <= 0 || mu <= 0) return 0.0;  // unlit, or seen from inside the surface
   if (scene->render.shadows) {
     ++counts.shadow;
-    if (Occluded(OffsetOrigin(hit), sun, shadow_context)) return 0.0;
+    if (SunHidden(hit, sun)) return 0.0;
   }
   if (sun_visible) *sun_visible = true;
   const double radiance_factor =
@@ -559,7 +675,7 @@ double FrameTracer::TraceCameraRay(const Eigen::Vector3d& dir,
     record->t = static_cast<float>(hit.t);
     sun_visible = &record->lit;
   }
-  double radiance = DirectRadiance(hit, to_viewer, index, 0, stream, context, counts, sun_visible);
+  double radiance = DirectRadiance(hit, to_viewer, index, 0, stream, counts, sun_visible);
   double throughput = 1.0;
   for (int bounce = 0; bounce < scene->render.bounces; ++bounce) {
     // Cosine-weighted incoming direction: the estimator weight is BRDF·cos/pdf = (I/F)/μᵢ.
@@ -579,8 +695,7 @@ double FrameTracer::TraceCameraRay(const Eigen::Vector3d& dir,
     if (!Intersect(OffsetOrigin(hit), incoming, context, next)) break;
     to_viewer = -incoming;
     hit = next;
-    radiance +=
-        throughput * DirectRadiance(hit, to_viewer, index, bounce + 1, stream, context, counts);
+    radiance += throughput * DirectRadiance(hit, to_viewer, index, bounce + 1, stream, counts);
   }
   return radiance;
 }
@@ -601,30 +716,58 @@ bool FrameTracer::ShadowedByAPointBody(std::size_t b,
   return false;
 }
 
-// Shadow rays towards the Sun from 64 points of the body's cross-section (a Vogel spiral of equal
-// areas), started beyond the body's bounding sphere so that the body itself is behind them: the
-// fraction that reaches the Sun. A binary centre test would switch the whole flux off at once,
-// where the resolved body darkens as the shadow crosses it.
-double FrameTracer::UnshadowedFraction(std::size_t b) const {
-  if (bodies.size() < 2) return 1.0;
+// The body as the sphere of its volume, integrated over its cross-section towards the Sun: 256
+// points of a Vogel spiral (equal areas), each the sphere point above it. A point's share of the
+// flux towards the camera is (I/F)(μ₀, μ, g) · μ / μ₀ (its projected area is the same for every
+// point) times the albedo map there; it counts where the camera sees it (μ > 0) and where a shadow
+// ray, started beyond the body's bounding sphere so that the body itself is behind it, reaches the
+// Sun. The ratio to the same sum over a uniform, unshadowed sphere scales the exact
+// disk-integrated intensity (SphereIntensityTable): so an eclipse dims the point as the shadow
+// crosses the disk, and a map that is darker on the side in view dims it as the resolved body
+// would, where a binary centre test or the map's global mean would jump at
+// min_resolved_diameter_px.
+double FrameTracer::PointSourceFactor(std::size_t b) const {
   const BodyInCamera& p = placed[b];
-  const MeshEntry& mesh = meshes[bodies[b].mesh_index];
+  const BodyEntry& body = bodies[b];
+  const MeshEntry& mesh = meshes[body.mesh_index];
+  const bool mapped =
+      body.texture && body.texture_desc.mapping == TextureDesc::Mapping::kEquirectangular;
+  if (bodies.size() < 2 && !mapped) return body.mean_texture_factor;
   const Eigen::Vector3d& sun = p.sun_dir;
+  const Eigen::Vector3d& centre = p.camera_from_body.translation;
+  const Eigen::Vector3d to_camera = -centre.normalized();
+  const double cos_phase = sun.dot(to_camera);
   const Eigen::Vector3d u = sun.unitOrthogonal(), v = sun.cross(u);
-  const Eigen::Vector3d above =
-      p.camera_from_body.translation + 1.01 * mesh.bounding_radius_m * sun;
+  const Eigen::Matrix3d body_from_camera = p.camera_from_body.rotation.transpose();
+  const double shadow_start_m = 1.01 * mesh.bounding_radius_m;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  constexpr int kSamples = 64;
+  constexpr int kSamples = 256;
   const double golden_rad = std::numbers::pi * (3.0 - std::sqrt(5.0));
-  int lit = 0;
+  double uniform = 0, seen = 0;
   for (int i = 0; i < kSamples; ++i) {
-    const double r = mesh.equivalent_radius_m * std::sqrt((i + 0.5) / kSamples);
+    const double r = std::sqrt((i + 0.5) / kSamples);  // in units of the radius
     const double a = golden_rad * i;
-    const Eigen::Vector3d origin = above + r * (std::cos(a) * u + std::sin(a) * v);
-    lit += !Occluded(origin, sun, context) && !ShadowedByAPointBody(b, origin, sun);
+    const Eigen::Vector3d across = r * (std::cos(a) * u + std::sin(a) * v);
+    const Eigen::Vector3d normal = across + std::sqrt(1.0 - r * r) * sun;
+    const double mu0 = normal.dot(sun), mu = normal.dot(to_camera);
+    if (mu <= 0) continue;
+    const double weight = body.model->RadianceFactor(mu0, mu, cos_phase) * mu / mu0;
+    uniform += weight;
+    const Eigen::Vector3d origin =
+        centre + mesh.equivalent_radius_m * across + shadow_start_m * sun;
+    if (bodies.size() > 1 &&
+        (Occluded(origin, sun, context) || ShadowedByAPointBody(b, origin, sun))) {
+      continue;
+    }
+    const double texture =
+        mapped ? body.texture_desc.scale *
+                     body.texture->SampleEquirectangular(body_from_camera * normal,
+                                                         body.texture_desc.longitude_from_zero)
+               : body.mean_texture_factor;
+    seen += weight * texture;
   }
-  return static_cast<double>(lit) / kSamples;
+  return uniform > 0 ? seen / uniform : 0.0;
 }
 
 // Deposits an unresolved body's flux at its projected centre, split bilinearly over the four
@@ -644,21 +787,18 @@ void FrameTracer::DepositPointSource(std::size_t b, cv::Mat& radiance) {
       blocker.point.norm() < range_m) {
     return;
   }
-  const double unshadowed = UnshadowedFraction(b);
-  if (unshadowed <= 0) return;  // in another body's shadow: eclipsed
+  const double factor = PointSourceFactor(b);
+  if (factor <= 0) return;  // in another body's shadow: eclipsed
   const BodyEntry& body = bodies[b];
   BodyEntry::LazySphereIntensity& intensity = *body.sphere_intensity;
   std::call_once(intensity.once,
                  [&] { intensity.table = std::make_unique<SphereIntensityTable>(*body.model); });
   const double phase_rad = std::acos(std::clamp(p.sun_dir.dot(to_camera), -1.0, 1.0));
   const double radius_m = meshes[body.mesh_index].equivalent_radius_m;
-  // Irradiance at the aperture: E · R² · I(g) / d², with I the intensity of a unit sphere,
-  // times the albedo map's surface mean (1 without a map), so that the flux does not jump where
-  // the body crosses min_resolved_diameter_px. (A map that is far from uniform over the lit,
-  // visible side gives the mean of the whole surface, not of that side.)
+  // Irradiance at the aperture: E · R² · I(g) / d², with I the intensity of a unit sphere, times
+  // the share of it that the albedo map and other bodies' shadows leave (PointSourceFactor).
   const double irradiance_at_camera = p.irradiance_W_m2 * radius_m * radius_m *
-                                      (*intensity.table)(phase_rad)*body.mean_texture_factor *
-                                      unshadowed / (range_m * range_m);
+                                      (*intensity.table)(phase_rad)*factor / (range_m * range_m);
   const double x = pixel->x() - 0.5, y = pixel->y() - 0.5;  // pixel-centre coordinates
   const int col0 = static_cast<int>(std::floor(x)), row0 = static_cast<int>(std::floor(y));
   const double fx = x - col0, fy = y - row0;

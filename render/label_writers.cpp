@@ -73,7 +73,7 @@ void FrameTracer::TraceLabelRays(bool need_lit,
               r.t = static_cast<float>(hit.t);
               if (need_lit && hit.normal.dot(placed[hit.body].sun_dir) > 0) {
                 ++local_shadow;
-                r.lit = !Occluded(OffsetOrigin(hit), placed[hit.body].sun_dir, context);
+                r.lit = !SunHidden(hit, placed[hit.body].sun_dir);
               }
             }
           }

@@ -45,9 +45,11 @@ struct EmbreeErrorSink {
   std::string last_message;
 };
 
-// Secondary-ray origins are offset along the normal by this fraction of the largest coordinate
-// magnitude involved: float32 rounding of the hit point and of the instance transform is about
-// 6e-8 of those magnitudes, so 2^-18 ≈ 3.8e-6 clears it with a wide margin.
+// Bounce-ray origins (camera frame) are offset along the normal by this fraction of the largest
+// coordinate magnitude involved: float32 rounding of the hit point and of the instance transform
+// is about 6e-8 of those magnitudes, so 2^-18 ≈ 3.8e-6 clears it with a wide margin. Shadow rays
+// do not use it: they are traced in the frame of each body they may meet (FrameTracer::SunHidden),
+// where the offset is a few float steps of the body's size, whatever the range.
 constexpr double kRelativeRayOffset = 1.0 / (1 << 18);
 
 struct MeshEntry {
@@ -184,6 +186,11 @@ struct FrameContext {
   EmbreeScene top;
   std::vector<EmbreeGeometry> instances;
   std::vector<PixelRecord> record_buffer;
+  // Per body: its boulders in the body frame (instance id = boulder index; null for a body
+  // without), for shadow rays traced in that frame. Their transforms never change, so they are
+  // built once with the context.
+  std::vector<EmbreeScene> boulder_scenes;
+  std::vector<EmbreeGeometry> boulder_scene_instances;
 };
 
 // One Render call (see the file comment).
@@ -244,8 +251,24 @@ class FrameTracer {
                 RTCIntersectContext& context) const;
   // The albedo map's factor on I/F at a hit (1 without a map).
   double TextureFactor(const SurfaceHit& hit) const;
-  // The one place where secondary rays leave a surface.
+  // Where bounce rays leave a surface (camera frame).
   Eigen::Vector3d OffsetOrigin(const SurfaceHit& hit) const;
+  // Whether the Sun in unit direction `sun` (camera frame) is hidden from `hit`. Every ray is
+  // traced in the frame of the geometry it may meet, from the exact (double) hit point, so that
+  // float rounding is relative to that geometry's size, never to the camera range: the hit's own
+  // boulder in its mesh frame, its body's surface and other boulders in the body frame, and each
+  // other body whose extent sphere the ray meets in that body's frame (an unresolved one as the
+  // sphere of its volume).
+  bool SunHidden(const SurfaceHit& hit, const Eigen::Vector3d& sun) const;
+  // A ray from `point_in_body` (body frame of `b`, exact) along unit `dir_in_body` meets body b's
+  // surface (origin raised by `raise_m` along `normal_in_body`) or one of its boulders other than
+  // `skipped_boulder` (−1: none).
+  bool OccludedInBody(std::size_t b,
+                      const Eigen::Vector3d& point_in_body,
+                      const Eigen::Vector3d& dir_in_body,
+                      const Eigen::Vector3d& normal_in_body,
+                      double raise_m,
+                      int skipped_boulder) const;
   // Vertex normals interpolated at the hit (bodies with smooth_normals), in the mesh's frame.
   Eigen::Vector3d ShadingNormalInMesh(const SurfaceHit& hit) const;
   // The hit point in the body frame, from the barycentric coordinates (exact, double).
@@ -257,7 +280,6 @@ class FrameTracer {
                         const SampleIndex& index,
                         int depth,
                         SampleStream& stream,
-                        RTCIntersectContext& shadow_context,
                         RayCounts& counts,
                         bool* sun_visible = nullptr) const;
   // Radiance along one camera ray (direct light plus `bounces` diffuse inter-reflections).
@@ -296,9 +318,10 @@ class FrameTracer {
   // ---- Point sources -------------------------------------------------------------------------
   // Deposits an unresolved body's flux at its projected centre, split bilinearly over the four
   // nearest pixel centres; a resolved body in front of it hides it.
-  // The fraction of an unresolved body's cross-section towards the Sun that another body does not
-  // shadow (1 with no other body; an eclipse lowers it).
-  double UnshadowedFraction(std::size_t b) const;
+  // What multiplies an unresolved body's uniform, unshadowed disk-integrated flux: the share of
+  // it, weighted by where the flux comes from, that the albedo map and other bodies' shadows
+  // leave (the map's mean with neither).
+  double PointSourceFactor(std::size_t b) const;
   bool ShadowedByAPointBody(std::size_t b,
                             const Eigen::Vector3d& origin,
                             const Eigen::Vector3d& sun) const;

@@ -105,6 +105,44 @@ void SceneData::Check(const char* call) const {
   throw std::runtime_error(std::string(call) + " failed: " + errors.last_message);
 }
 
+namespace {
+
+// Each body's boulders in its body frame: (position, diameter · orientation) per boulder, in
+// double, then float. The context filter lets a ray skip the boulder it leaves.
+void BuildBoulderScenes(const SceneData& data, FrameContext& context) {
+  context.boulder_scenes.resize(data.bodies.size());
+  for (std::size_t b = 0; b < data.bodies.size(); ++b) {
+    const BodyEntry& body = data.bodies[b];
+    if (body.boulders.empty()) continue;
+    EmbreeScene scene(rtcNewScene(data.device.get()));
+    data.Check("rtcNewScene (boulders)");
+    rtcSetSceneFlags(scene.get(), RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+    for (std::size_t k = 0; k < body.boulders.size(); ++k) {
+      const Boulder& boulder = body.boulders[k];
+      const std::size_t mesh_index = data.instances[body.boulder_instance_ids[k]].mesh_index;
+      EmbreeGeometry instance(rtcNewGeometry(data.device.get(), RTC_GEOMETRY_TYPE_INSTANCE));
+      data.Check("rtcNewGeometry (boulder)");
+      rtcSetGeometryInstancedScene(instance.get(), data.meshes[mesh_index].scene.get());
+      const Eigen::Matrix3d linear = boulder.diameter_m * boulder.orientation.toRotationMatrix();
+      float xfm[12];  // column-major 3×4
+      for (int col = 0; col < 3; ++col) {
+        for (int row = 0; row < 3; ++row) xfm[3 * col + row] = static_cast<float>(linear(row, col));
+      }
+      for (int row = 0; row < 3; ++row) xfm[9 + row] = static_cast<float>(boulder.position_m[row]);
+      rtcSetGeometryTransform(instance.get(), 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
+      rtcCommitGeometry(instance.get());
+      rtcAttachGeometryByID(scene.get(), instance.get(), static_cast<unsigned>(k));
+      data.Check("rtcAttachGeometryByID (boulder)");
+      context.boulder_scene_instances.push_back(std::move(instance));
+    }
+    data.arena.execute([&] { rtcCommitScene(scene.get()); });
+    data.Check("rtcCommitScene (boulders)");
+    context.boulder_scenes[b] = std::move(scene);
+  }
+}
+
+}  // namespace
+
 FrameContext::FrameContext(const SceneData& data) : top(rtcNewScene(data.device.get())) {
   data.Check("rtcNewScene");
   instances.reserve(data.instances.size());
@@ -117,6 +155,7 @@ FrameContext::FrameContext(const SceneData& data) : top(rtcNewScene(data.device.
     data.Check("rtcAttachGeometryByID");
     instances.push_back(std::move(instance));
   }
+  BuildBoulderScenes(data, *this);
 }
 
 }  // namespace render_detail
@@ -186,8 +225,10 @@ struct Renderer::Impl {
     }
     rtcCommitGeometry(geometry);
     RTCScene mesh_scene = rtcNewScene(data.device.get());
-    // Robust traversal: no shortcuts that trade arithmetic accuracy for speed.
-    rtcSetSceneFlags(mesh_scene, RTC_SCENE_FLAG_ROBUST);
+    // Robust traversal: no shortcuts that trade arithmetic accuracy for speed. Context filters:
+    // a shadow ray leaving a boulder skips that boulder (BuildBoulderScenes), and Embree runs a
+    // context filter only where every scene on the instance path allows it.
+    rtcSetSceneFlags(mesh_scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
     rtcSetSceneBuildQuality(mesh_scene, RTC_BUILD_QUALITY_HIGH);
     rtcAttachGeometry(mesh_scene, geometry);
     rtcReleaseGeometry(geometry);  // the scene holds its own reference

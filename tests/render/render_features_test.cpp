@@ -543,10 +543,72 @@ TEST(PointSource, ABodyInAnotherBodysShadowIsEclipsed) {
   const double free_flux = EclipsedPointFlux(renderer, 5000.0);
   ASSERT_GT(free_flux, 0);
   EXPECT_EQ(EclipsedPointFlux(renderer, 0.0), 0.0);
-  // Two equal disks whose centres are one radius apart overlap over 39.1 % of each.
-  const double half = EclipsedPointFlux(renderer, 100.0) / free_flux;
-  std::printf("unshadowed fraction, centres one radius apart: %.3f (disks: 0.609)\n", half);
-  EXPECT_NEAR(half, 0.609, 0.03);  // 64 samples: steps of 1/64
+  // Centres one radius apart: partly eclipsed (the share is checked against the resolved render
+  // in FluxIsContinuousAcrossTheResolvedThresholdInAnEclipseWithAMap).
+  const double partial = EclipsedPointFlux(renderer, 100.0) / free_flux;
+  std::printf("unshadowed share, centres one radius apart: %.3f\n", partial);
+  EXPECT_GT(partial, 0.2);
+  EXPECT_LT(partial, 0.9);
+}
+
+// A 100 m sphere 4 px across, one radius out of an equal sphere's shadow, with an albedo map dark
+// on its eclipsed half (longitudes 0°–180°: 0.25) and bright on the other (1): rendered once just
+// resolved and once just below min_resolved_diameter_px, its flux agrees within 1 % — with the
+// map, the eclipse and both together — so nothing jumps where a body crosses the threshold.
+TEST(PointSource, FluxIsContinuousAcrossTheResolvedThresholdInAnEclipseWithAMap) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("celestim_point_eclipse_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string map_file = (dir / "albedo.png").string();
+  cv::Mat map(32, 64, CV_8UC1, cv::Scalar(255));
+  map(cv::Rect(0, 0, 32, 32)).setTo(64);
+  cv::imwrite(map_file, map);
+  const auto mesh = Sphere(40, 100.0);
+  for (const bool with_map : {false, true}) {
+    for (const double offset_m : {5000.0, 100.0, 150.0}) {
+      BodyDesc receiver;
+      receiver.name = "receiver";
+      receiver.material = Lambert(0.3);
+      if (with_map) {
+        receiver.albedo_map = TextureDesc{};
+        receiver.albedo_map->file = map_file;
+      }
+      BodyDesc occulter;
+      occulter.name = "occulter";
+      occulter.material = Lambert(0.3);
+      Renderer renderer;
+      renderer.AddBody(mesh, receiver);
+      renderer.AddBody(mesh, occulter);
+      SceneDesc scene;
+      scene.camera = CameraModel(64, 64, 2e5, 2e5, 32, 32);  // 200 m at 10⁴ km: 4 px
+      scene.sun.irradiance_W_m2 = 1000.0;
+      scene.render.samples_per_pixel = 1024;
+      GeometrySample sample;
+      sample.camera.position_m = {0, 0, -1e7};
+      sample.bodies.push_back(Pose{});
+      Pose occulter_pose;
+      occulter_pose.position_m = {1000.0, offset_m, 0};  // 1 km sunward: 20 px away
+      sample.bodies.push_back(occulter_pose);
+      sample.sun.direction = Eigen::Vector3d::UnitX();
+      double flux[2];
+      for (const bool resolved : {true, false}) {
+        scene.render.min_resolved_diameter_px = resolved ? 3.0 : 5.0;
+        const RenderedFrame frame = renderer.Render(scene, sample);
+        EXPECT_EQ(frame.stats.point_bodies, resolved ? 0u : 2u);
+        cv::Mat around = cv::Mat::zeros(frame.radiance.size(), CV_32FC1);
+        frame.radiance(cv::Rect(26, 26, 12, 12)).copyTo(around(cv::Rect(26, 26, 12, 12)));
+        flux[resolved ? 0 : 1] = ApertureIrradiance(around, scene.camera);
+      }
+      std::printf("map %d, occulter offset %.0f m: point / resolved flux = %.4f (resolved %.4g)\n",
+                  with_map,
+                  offset_m,
+                  flux[1] / flux[0],
+                  flux[0]);
+      ASSERT_GT(flux[0], 0);
+      EXPECT_NEAR(flux[1] / flux[0], 1.0, 0.01) << "map " << with_map << ", offset " << offset_m;
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 // ---- Radiometry
