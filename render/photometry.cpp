@@ -55,7 +55,8 @@ class ResolvedParameters {
       throw InputError("unknown reflectance model: " + material.model);
     }
     const std::vector<ReflectanceParameterSpec>& specs = model->second;
-    for (const auto& [name, value] : material.parameters) {
+    for (const auto& parameter : material.parameters) {
+      const std::string& name = parameter.first;
       const auto is_named = [&](const ReflectanceParameterSpec& s) { return s.name == name; };
       if (std::none_of(specs.begin(), specs.end(), is_named)) {
         throw InputError("reflectance model " + material.model + " has no parameter " + name);

@@ -17,6 +17,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <thread>
@@ -310,6 +311,16 @@ TEST_F(ServerTest, InvalidUtf8InARequestIsAnsweredNotFatal) {
   }
 }
 
+// Resident set size of this process (which runs the server), from /proc/self/status.
+double ResidentMiB() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return -1;
+}
+
 TEST_F(ServerTest, ThousandRandomMalformedFramesLeaveItServing) {
   ServerOptions options;
   options.max_requests_per_s = 1e6;  // the good client's 1000 requests are not rate limited
@@ -321,7 +332,9 @@ TEST_F(ServerTest, ThousandRandomMalformedFramesLeaveItServing) {
   const std::vector<std::uint8_t> valid = EncodeRenderRequest(request);
   std::mt19937_64 random(20261221);
   int alive = 0;
+  double rss_after_100_mib = 0;
   for (int i = 0; i < 1000; ++i) {
+    if (i == 100) rss_after_100_mib = ResidentMiB();
     std::vector<std::uint8_t> frame = valid;
     // Flip, insert or cut bytes anywhere (header included), sometimes many.
     const int edits = 1 + static_cast<int>(random() % 8);
@@ -356,6 +369,14 @@ TEST_F(ServerTest, ThousandRandomMalformedFramesLeaveItServing) {
   }
   EXPECT_EQ(alive, 1000);
   EXPECT_GE(server_->stats().errors, 500u);  // most mutations are caught, not rendered
+  // Bounded memory: announcements of up to 4 GiB are refused before any allocation, so the
+  // 900 frames after the first 100 leave the resident set where it was.
+  const double rss_end_mib = ResidentMiB();
+  std::printf("resident set: %.1f MiB after 100 malformed frames, %.1f MiB after 1000\n",
+              rss_after_100_mib,
+              rss_end_mib);
+  ASSERT_GT(rss_after_100_mib, 0);
+  EXPECT_LT(rss_end_mib - rss_after_100_mib, 16.0);
 }
 
 TEST_F(ServerTest, RateLimitAnswersThenRecovers) {
