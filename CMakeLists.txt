@@ -41,6 +41,7 @@ pkg_check_modules(CFITSIO REQUIRED IMPORTED_TARGET cfitsio)
 find_package(GDAL 3 REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(spice)
 add_subdirectory(render)
 add_subdirectory(noise)
 add_subdirectory(postproc)

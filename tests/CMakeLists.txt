@@ -2,7 +2,7 @@
 # module registered by celestim_add_test (cmake/CelestimHelpers.cmake); a module links only what
 # its tests use. Variants (sources compiled again under AddressSanitizer, tests that need a
 # process of their own) are registered the same way.
-foreach(module core render noise postproc validation display mocks apps camera_drivers calibration
+foreach(module core spice render noise postproc validation display mocks apps camera_drivers calibration
                mission dataset hil)
   file(GLOB ${module}_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
 endforeach()
@@ -11,6 +11,11 @@ celestim_add_test(
   MODULE core
   SRCS ${core_test_sources}
   LINK_LIBS celestim::core opencv_imgcodecs)
+
+celestim_add_test(
+  MODULE spice
+  SRCS ${spice_test_sources}
+  LINK_LIBS celestim::spice)
 
 celestim_add_test(
   MODULE render

@@ -1,0 +1,299 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+
+#include "spice/spk.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "core/errors.h"
+
+namespace celestim::spice {
+namespace {
+
+[[noreturn]] void Corrupt(const SpkSegment& s, const std::string& problem) {
+  throw InputError(s.file + ": SPK segment '" + s.name + "' (body " + std::to_string(s.target) +
+                   ", type " + std::to_string(s.type) + "): " + problem);
+}
+
+// Σ c_k T_k(x) and its derivative in x, by Clenshaw's recurrence.
+void Chebyshev(const double* c, int n, double x, double& value, double& derivative) {
+  // T and dT/dx by the three-term recurrence (n is small: ≤ a few dozen).
+  double t0 = 1, t1 = x, d0 = 0, d1 = 1;
+  value = c[0] + (n > 1 ? c[1] * x : 0);
+  derivative = n > 1 ? c[1] : 0;
+  for (int k = 2; k < n; ++k) {
+    const double t2 = 2 * x * t1 - t0;
+    const double d2 = 2 * t1 + 2 * x * d1 - d0;
+    value += c[k] * t2;
+    derivative += c[k] * d2;
+    t0 = t1;
+    t1 = t2;
+    d0 = d1;
+    d1 = d2;
+  }
+}
+
+// Types 2 and 3: fixed-length records [MID, RADIUS, coefficients], trailer INIT, INTLEN, RSIZE, N.
+StateVector EvaluateChebyshev(const SpkSegment& s, double et) {
+  const std::vector<double>& d = s.data;
+  if (d.size() < 4) Corrupt(s, "shorter than its trailer");
+  const double init = d[d.size() - 4], intlen = d[d.size() - 3];
+  const double rsize_d = d[d.size() - 2], n_d = d[d.size() - 1];
+  const int components = s.type == 2 ? 3 : 6;
+  if (!(rsize_d >= 2 + components && rsize_d < 1e6 && n_d >= 1 && intlen > 0) ||
+      static_cast<double>(d.size()) != rsize_d * n_d + 4) {
+    Corrupt(s, "record size and count do not match its length");
+  }
+  const auto rsize = static_cast<std::size_t>(rsize_d);
+  const int coefficients = static_cast<int>((rsize - 2) / components);
+  if (static_cast<std::size_t>(coefficients * components) + 2 != rsize) {
+    Corrupt(s,
+            "record size " + std::to_string(rsize) + " is not 2 + a multiple of " +
+                std::to_string(components));
+  }
+  const double index_d = std::floor((et - init) / intlen);
+  const std::size_t index = static_cast<std::size_t>(std::clamp(index_d, 0.0, n_d - 1));
+  const double* record = d.data() + index * rsize;
+  const double mid = record[0], radius = record[1];
+  if (!(radius > 0)) Corrupt(s, "a record has radius " + std::to_string(radius));
+  const double x = (et - mid) / radius;
+  StateVector state;
+  for (int axis = 0; axis < 3; ++axis) {
+    double value = 0, derivative = 0;
+    Chebyshev(record + 2 + axis * coefficients, coefficients, x, value, derivative);
+    state.position_km[axis] = value;
+    if (s.type == 2) {
+      state.velocity_km_s[axis] = derivative / radius;
+    } else {
+      double velocity = 0, unused = 0;
+      Chebyshev(record + 2 + (axis + 3) * coefficients, coefficients, x, velocity, unused);
+      state.velocity_km_s[axis] = velocity;
+    }
+  }
+  return state;
+}
+
+// Type 1 (and 21): modified difference arrays, NAIF's SPKE01 algorithm. Records of 71 doubles
+// (21: 4·MAXDIM + 11), then the records' final epochs, a directory of every 100th, and N.
+StateVector EvaluateDifferenceLine(const SpkSegment& s, double et) {
+  const std::vector<double>& d = s.data;
+  if (d.empty()) Corrupt(s, "empty");
+  int maxdim = 15;
+  std::size_t count_at = d.size() - 1;
+  if (s.type == 21) {
+    if (d.size() < 2) Corrupt(s, "shorter than its trailer");
+    maxdim = static_cast<int>(d[d.size() - 2]);
+    if (maxdim < 1 || maxdim > 25)
+      Corrupt(s, "MAXDIM " + std::to_string(maxdim) + " is outside 1 … 25");
+  }
+  const std::size_t record_size = 4 * static_cast<std::size_t>(maxdim) + 11;
+  const double n_d = d[count_at];
+  if (!(n_d >= 1 && n_d < 1e8)) Corrupt(s, "record count " + std::to_string(n_d));
+  const auto n = static_cast<std::size_t>(n_d);
+  const std::size_t trailer = s.type == 21 ? 2 : 1;
+  if (d.size() != n * record_size + n + (n / 100) + trailer) {
+    Corrupt(s, "its length does not match " + std::to_string(n) + " records");
+  }
+  const double* epochs = d.data() + n * record_size;
+  const std::size_t index = static_cast<std::size_t>(std::min<std::ptrdiff_t>(
+      std::lower_bound(epochs, epochs + n, et) - epochs, static_cast<std::ptrdiff_t>(n) - 1));
+  const double* r = d.data() + index * record_size;
+  const double tl = r[0];
+  const double* g = r + 1;                  // stepsize function, maxdim values
+  const double* ref = r + 1 + maxdim;       // x, vx, y, vy, z, vz
+  const double* dt = r + 7 + maxdim;        // difference table, maxdim per axis
+  const double* tail = r + 7 + 4 * maxdim;  // kqmax1, kq[3]
+  const int kqmax1 = static_cast<int>(tail[0]);
+  const int kq[3] = {
+      static_cast<int>(tail[1]), static_cast<int>(tail[2]), static_cast<int>(tail[3])};
+  if (kqmax1 < 2 || kqmax1 > maxdim + 1) Corrupt(s, "KQMAX1 " + std::to_string(kqmax1));
+  for (const int k : kq) {
+    if (k < 0 || k > maxdim) Corrupt(s, "a difference-table order of " + std::to_string(k));
+  }
+  const double delta = et - tl;
+  // 1-based arrays as in SPKE01.
+  std::vector<double> fc(static_cast<std::size_t>(maxdim) + 2, 0.0),
+      wc(static_cast<std::size_t>(maxdim) + 2, 0.0), w(static_cast<std::size_t>(maxdim) + 5, 0.0);
+  double tp = delta;
+  const int mq2 = kqmax1 - 2;
+  int ks = kqmax1 - 1;
+  fc[1] = 1.0;
+  for (int j = 1; j <= mq2; ++j) {
+    if (g[j - 1] == 0) Corrupt(s, "a zero stepsize");
+    fc[j + 1] = tp / g[j - 1];
+    wc[j] = delta / g[j - 1];
+    tp = delta + g[j - 1];
+  }
+  for (int j = 1; j <= kqmax1; ++j) w[j] = 1.0 / j;
+  int jx = 0, ks1 = ks - 1;
+  while (ks >= 2) {
+    ++jx;
+    for (int j = 1; j <= jx; ++j) w[j + ks] = fc[j + 1] * w[j + ks1] - wc[j] * w[j + ks];
+    ks = ks1;
+    --ks1;
+  }
+  StateVector state;
+  for (int axis = 0; axis < 3; ++axis) {
+    double sum = 0;
+    for (int j = kq[axis]; j >= 1; --j) sum += dt[axis * maxdim + j - 1] * w[j + ks];
+    state.position_km[axis] = ref[2 * axis] + delta * (ref[2 * axis + 1] + delta * sum);
+  }
+  for (int j = 1; j <= jx; ++j) w[j + ks] = fc[j + 1] * w[j + ks1] - wc[j] * w[j + ks];
+  --ks;
+  for (int axis = 0; axis < 3; ++axis) {
+    double sum = 0;
+    for (int j = kq[axis]; j >= 1; --j) sum += dt[axis * maxdim + j - 1] * w[j + ks];
+    state.velocity_km_s[axis] = ref[2 * axis + 1] + delta * sum;
+  }
+  return state;
+}
+
+// Types 9 and 13: N states, N epochs, a directory of every 100th, then P and N (type 9: P is the
+// Lagrange degree, the window P + 1; type 13: the Hermite window is P + 1). The window holds the
+// epochs around `et`: for an even size W, W/2 on each side; for an odd one, centred on the
+// nearest epoch; both moved inside the segment at its ends.
+std::size_t WindowStart(const double* epochs, std::size_t n, double et, std::size_t window) {
+  const auto below = static_cast<std::size_t>(std::lower_bound(epochs, epochs + n, et) - epochs);
+  std::ptrdiff_t first = 0;
+  if (window % 2 == 0) {
+    first = static_cast<std::ptrdiff_t>(below) - static_cast<std::ptrdiff_t>(window / 2);
+  } else {
+    std::size_t nearest = below;
+    if (nearest >= n || (nearest > 0 && et - epochs[nearest - 1] <= epochs[nearest] - et)) {
+      nearest = nearest > 0 ? nearest - 1 : 0;
+    }
+    first = static_cast<std::ptrdiff_t>(nearest) - static_cast<std::ptrdiff_t>((window - 1) / 2);
+  }
+  return static_cast<std::size_t>(
+      std::clamp<std::ptrdiff_t>(first, 0, static_cast<std::ptrdiff_t>(n - window)));
+}
+
+// Lagrange value at x through (xs, ys), Neville's scheme.
+double Lagrange(
+    const double* xs, const double* ys, std::size_t stride, std::size_t count, double x) {
+  double p[32] = {};
+  for (std::size_t i = 0; i < count; ++i) p[i] = ys[i * stride];
+  for (std::size_t level = 1; level < count; ++level) {
+    for (std::size_t i = 0; i + level < count; ++i) {
+      p[i] = ((x - xs[i + level]) * p[i] + (xs[i] - x) * p[i + 1]) / (xs[i] - xs[i + level]);
+    }
+  }
+  return p[0];
+}
+
+// Hermite value and derivative at x through positions and velocities at xs (divided differences
+// on doubled nodes, Newton form).
+void Hermite(const double* xs,
+             const double* f,
+             const double* df,
+             std::size_t stride,
+             std::size_t count,
+             double x,
+             double& value,
+             double& derivative) {
+  double z[64] = {}, column[64] = {}, coefficients[64] = {};
+  const std::size_t m = 2 * count;
+  for (std::size_t i = 0; i < count; ++i) {
+    z[2 * i] = z[2 * i + 1] = xs[i];
+    column[2 * i] = column[2 * i + 1] = f[i * stride];
+  }
+  coefficients[0] = column[0];
+  for (std::size_t level = 1; level < m; ++level) {
+    for (std::size_t i = 0; i + level < m; ++i) {
+      column[i] = z[i + level] == z[i] ? df[(i / 2) * stride]
+                                       : (column[i + 1] - column[i]) / (z[i + level] - z[i]);
+    }
+    coefficients[level] = column[0];
+  }
+  value = coefficients[m - 1];
+  derivative = 0;
+  for (std::size_t k = m - 1; k-- > 0;) {
+    derivative = derivative * (x - z[k]) + value;
+    value = value * (x - z[k]) + coefficients[k];
+  }
+}
+
+StateVector EvaluateInterpolated(const SpkSegment& s, double et) {
+  const std::vector<double>& d = s.data;
+  if (d.size() < 2) Corrupt(s, "shorter than its trailer");
+  const double n_d = d[d.size() - 1], p_d = d[d.size() - 2];
+  if (!(n_d >= 1 && n_d < 1e8)) Corrupt(s, "state count " + std::to_string(n_d));
+  const auto n = static_cast<std::size_t>(n_d);
+  const auto window = static_cast<std::size_t>(p_d) + 1;
+  if (!(p_d >= 0) || window > n || window > 27) {
+    Corrupt(s, "a window of " + std::to_string(window) + " states over " + std::to_string(n));
+  }
+  if (d.size() != 7 * n + (n - 1) / 100 + 2)
+    Corrupt(s, "its length does not match " + std::to_string(n) + " states");
+  const double* states = d.data();
+  const double* epochs = d.data() + 6 * n;
+  const std::size_t first = WindowStart(epochs, n, et, window);
+  for (std::size_t k = first + 1; k < first + window; ++k) {
+    if (!(epochs[k] > epochs[k - 1])) Corrupt(s, "epochs are not increasing");
+  }
+  StateVector state;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double* p = states + 6 * first + axis;
+    if (s.type == 9) {
+      state.position_km[axis] = Lagrange(epochs + first, p, 6, window, et);
+      state.velocity_km_s[axis] = Lagrange(epochs + first, p + 3, 6, window, et);
+    } else {
+      Hermite(epochs + first,
+              p,
+              p + 3,
+              6,
+              window,
+              et,
+              state.position_km[axis],
+              state.velocity_km_s[axis]);
+    }
+  }
+  return state;
+}
+
+}  // namespace
+
+StateVector SpkSegment::Evaluate(double et) const {
+  switch (type) {
+    case 1:
+    case 21:
+      return EvaluateDifferenceLine(*this, et);
+    case 2:
+    case 3:
+      return EvaluateChebyshev(*this, et);
+    case 9:
+    case 13:
+      return EvaluateInterpolated(*this, et);
+    default:
+      Corrupt(*this, "SPK type " + std::to_string(type) + " is not supported");
+  }
+}
+
+std::vector<SpkSegment> SpkSegments(const DafFile& file) {
+  if (file.kind != "SPK")
+    throw InputError(file.path + ": a DAF/" + file.kind + " file, not an SPK");
+  if (file.nd != 2 || file.ni != 6) {
+    throw InputError(file.path + ": SPK summaries have ND = 2, NI = 6; this file has " +
+                     std::to_string(file.nd) + ", " + std::to_string(file.ni));
+  }
+  std::vector<SpkSegment> segments;
+  for (const DafArray& array : file.arrays) {
+    SpkSegment s;
+    s.file = file.path;
+    s.name = array.name;
+    s.start_et = array.doubles[0];
+    s.stop_et = array.doubles[1];
+    s.target = array.ints[0];
+    s.center = array.ints[1];
+    s.frame = array.ints[2];
+    s.type = array.ints[3];
+    s.data = array.data;
+    if (!(s.start_et <= s.stop_et)) Corrupt(s, "its start time is after its stop time");
+    segments.push_back(std::move(s));
+  }
+  return segments;
+}
+
+}  // namespace celestim::spice

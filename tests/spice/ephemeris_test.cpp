@@ -1,0 +1,185 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+// SPK ephemerides (spice/spk.h, spice/ephemeris.h) against the ground truth of the shared data's
+// ISDs (positions and velocities written by SPICE through USGS ALE): SPK types 1, 2, 3, 9 and 13,
+// chained through barycentres, with and without light time and stellar aberration.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/errors.h"
+#include "spice/daf.h"
+#include "spice/ephemeris.h"
+#include "spice_test_support.h"
+
+namespace celestim::spice {
+namespace {
+
+using testing::KernelSet;
+
+Ephemeris LoadSpks(const std::string& dir) {
+  std::vector<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() == ".xsp") files.push_back(entry.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  Ephemeris ephemeris;
+  for (const std::string& file : files) ephemeris.Add(SpkSegments(ReadDaf(file)));
+  return ephemeris;
+}
+
+Eigen::Vector3d Vector(const nlohmann::json& v) {
+  return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+}
+
+struct IsdCase {
+  const char* set;
+  const char* isd;
+  int spacecraft, body;
+  Aberration correction;
+  bool observer_is_spacecraft;  // the ISD holds −(body seen from the spacecraft)
+  double position_tolerance;    // relative
+  double velocity_tolerance;    // relative
+};
+
+// The rule each ISD was written with (its instrument kernel's LIGHTTIME_CORRECTION and
+// SWAP_OBSERVER_TARGET keywords, as ALE reads them).
+const IsdCase kCases[] = {
+    {"dawn_fc2_ceres_FC21A0038582",
+     "dawnfc_isd.json",
+     -203,
+     2000001,
+     Aberration::kLtS,
+     false,
+     1e-9,
+     1e-9},
+    {"dawn_fc2_ceres_FC21A0038582",
+     "dawnfc_isis_isd.json",
+     -203,
+     2000001,
+     Aberration::kLtS,
+     false,
+     1e-9,
+     1e-9},
+    {"hayabusa_amica_itokawa_st_2458542208",
+     "hayabusaamica_isd.json",
+     -130,
+     2025143,
+     Aberration::kNone,
+     false,
+     1e-9,
+     1e-9},
+    {"kaguya_mi_MNA_2B2_01_04192S136E3573",
+     "kaguyami_isis_isd.json",
+     -131,
+     301,
+     Aberration::kLtS,
+     false,
+     1e-9,
+     1e-9},
+    {"lro_nac_M103595705LE", "lrolroc_isd.json", -85, 301, Aberration::kNone, false, 1e-9, 1e-9},
+    {"mro_ctx_B10_013341_1010", "ctx_isd.json", -74, 499, Aberration::kLtS, false, 1e-9, 1e-9},
+    // 6 km from Bennu, whose barycentric position is 1.5e8 km: rounding in the barycentric
+    // sums (SPICE's and ours) is 4e-8 km, 7e-9 of the range.
+    {"orex_mapcam_20190303T100344",
+     "osirisrex_isd.json",
+     -64,
+     2101955,
+     Aberration::kLtS,
+     true,
+     2e-8,
+     1e-7},
+};
+
+TEST(Ephemeris, ReproducesEveryIsdsSpacecraftAndSunVectors) {
+  for (const IsdCase& c : kCases) {
+    const std::string dir = KernelSet(c.set);
+    if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " not found (shared data absent)";
+    SCOPED_TRACE(c.isd);
+    const Ephemeris ephemeris = LoadSpks(dir);
+    std::ifstream in(dir + "/" + c.isd);
+    const nlohmann::json isd = nlohmann::json::parse(in);
+    const nlohmann::json& position = isd["instrument_position"];
+    double worst_position = 0, worst_velocity = 0;
+    int epochs = 0;
+    for (std::size_t i = 0; i < position["ephemeris_times"].size(); ++i) {
+      const double et = position["ephemeris_times"][i];
+      if (i > 1 && std::string(c.isd) == "lro_isis_isd.json") break;
+      StateVector state = c.observer_is_spacecraft
+                              ? ephemeris.State(c.body, c.spacecraft, et, c.correction)
+                              : ephemeris.State(c.spacecraft, c.body, et, c.correction);
+      if (c.observer_is_spacecraft) {
+        state.position_km = -state.position_km;
+        state.velocity_km_s = -state.velocity_km_s;
+      }
+      const Eigen::Vector3d p = Vector(position["positions"][i]),
+                            v = Vector(position["velocities"][i]);
+      worst_position = std::max(worst_position, (state.position_km - p).norm() / p.norm());
+      worst_velocity = std::max(worst_velocity, (state.velocity_km_s - v).norm() / v.norm());
+      ++epochs;
+    }
+    const nlohmann::json& sun = isd["sun_position"];
+    double worst_sun = 0;
+    for (std::size_t i = 0; i < sun["ephemeris_times"].size(); ++i) {
+      const StateVector state =
+          ephemeris.State(10, c.body, sun["ephemeris_times"][i], Aberration::kLtS);
+      const Eigen::Vector3d p = Vector(sun["positions"][i]);
+      worst_sun = std::max(worst_sun, (state.position_km - p).norm() / p.norm());
+    }
+    std::printf("%-24s %3d epochs: spacecraft position %.1e, velocity %.1e; Sun %.1e (relative)\n",
+                c.isd,
+                epochs,
+                worst_position,
+                worst_velocity,
+                worst_sun);
+    EXPECT_LT(worst_position, c.position_tolerance);
+    EXPECT_LT(worst_velocity, c.velocity_tolerance);
+    EXPECT_LT(worst_sun, 1e-12);
+  }
+}
+
+TEST(Ephemeris, NoCoverageNamesTheBodyTheTimeAndTheCoverage) {
+  const std::string dir = KernelSet("dawn_fc2_ceres_FC21A0038582");
+  SKIP_WITHOUT_KERNEL_SET(dir);
+  const Ephemeris ephemeris = LoadSpks(dir);
+  try {
+    ephemeris.State(-203, 2000001, 0.0, Aberration::kNone);
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("body -203 at ET 0.000000"), std::string::npos) << message;
+    EXPECT_NE(message.find("coverage [488001146."), std::string::npos) << message;
+    EXPECT_NE(message.find("FC21A0038582_15170161546F6F_0.xsp"), std::string::npos) << message;
+  }
+}
+
+TEST(Ephemeris, LaterSegmentsTakePriority) {
+  // Two one-record type-2 segments for the same body and time: the one loaded last is used.
+  const auto segment = [](double x_km) {
+    SpkSegment s;
+    s.file = "test";
+    s.name = "constant";
+    s.target = 5;
+    s.center = 0;
+    s.frame = 1;
+    s.type = 2;
+    s.start_et = -100;
+    s.stop_et = 100;
+    s.data = {0.0, 100.0, x_km, 0.0, 1.0, 0.0, 2.0, 0.0, -100.0, 200.0, 8.0, 1.0};
+    return s;
+  };
+  Ephemeris ephemeris;
+  ephemeris.Add({segment(10.0)});
+  ephemeris.Add({segment(20.0)});
+  const StateVector state = ephemeris.SsbState(5, 50.0);
+  EXPECT_DOUBLE_EQ(state.position_km.x(), 20.0);
+  EXPECT_DOUBLE_EQ(state.position_km.y(), 1.0);
+  EXPECT_DOUBLE_EQ(state.position_km.z(), 2.0);
+}
+
+}  // namespace
+}  // namespace celestim::spice
