@@ -11,9 +11,10 @@ add_executable(
            noise_commands.cpp
            postproc_commands.cpp
            render_commands.cpp
+           spice_commands.cpp
            validate_commands.cpp)
 target_link_libraries(
   celestim PRIVATE celestim::core celestim::render celestim::validation celestim::noise
                    celestim::postproc celestim::display celestim::camera_drivers celestim::mocks
-                   celestim::calibration celestim::mission celestim::dataset celestim::hil
+                   celestim::calibration celestim::spice celestim::mission celestim::dataset celestim::hil
                    CLI11::CLI11 spdlog::spdlog celestim_flags)

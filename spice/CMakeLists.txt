@@ -4,6 +4,7 @@ celestim_add_library(
   NAME spice
   SRCS daf.cpp
        ephemeris.cpp
+       kernel_set.cpp
        spk.cpp
        text_kernel.cpp
        time.cpp

@@ -1,0 +1,128 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+// `celestim spice state | time`: states and times from SPICE kernels, printed to compare with
+// other tools (docs/spice.md).
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "apps/command_registry.h"
+#include "core/errors.h"
+#include "spice/kernel_set.h"
+
+namespace celestim {
+namespace {
+
+struct SpiceArgs {
+  std::vector<std::string> kernels;
+  std::string target, observer, abcorr = "NONE", frame = "J2000";
+  std::vector<std::string> times;
+  bool json = false;
+};
+
+spice::KernelSet LoadKernels(const SpiceArgs& args) {
+  if (args.kernels.empty())
+    throw InputError("spice: give the kernels with --kernels (files or meta-kernels)");
+  spice::KernelSet kernels;
+  for (const std::string& path : args.kernels) kernels.Load(path);
+  for (const std::string& note : kernels.notes()) spdlog::warn("{}", note);
+  return kernels;
+}
+
+int RunState(const SpiceArgs& args, const CommonOptions& common) {
+  const spice::KernelSet kernels = LoadKernels(args);
+  const std::string frame = [&] {
+    std::string f;
+    for (const char c : args.frame)
+      f += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    return f;
+  }();
+  if (frame != "J2000") {
+    throw InputError("spice state: --frame " + args.frame + ": only J2000 is available so far");
+  }
+  const int target = kernels.BodyId(args.target, "--target");
+  const int observer = kernels.BodyId(args.observer, "--observer");
+  const spice::Aberration correction = spice::ParseAberration(args.abcorr, "--abcorr");
+  nlohmann::json out = nlohmann::json::array();
+  for (const std::string& time : args.times) {
+    const double et = kernels.EtFromText(time, "--time");
+    double light_time_s = 0;
+    const spice::StateVector s =
+        kernels.ephemeris().State(target, observer, et, correction, &light_time_s);
+    if (args.json) {
+      out.push_back(
+          {{"et", et},
+           {"position_km", {s.position_km.x(), s.position_km.y(), s.position_km.z()}},
+           {"velocity_km_s", {s.velocity_km_s.x(), s.velocity_km_s.y(), s.velocity_km_s.z()}},
+           {"light_time_s", light_time_s}});
+      continue;
+    }
+    if (common.quiet) continue;
+    std::printf("%s (%d) seen from %s (%d), J2000, %s, ET %.6f\n",
+                kernels.BodyName(target).c_str(),
+                target,
+                kernels.BodyName(observer).c_str(),
+                observer,
+                spice::AberrationName(correction),
+                et);
+    std::printf("  position_km    % .15e % .15e % .15e\n",
+                s.position_km.x(),
+                s.position_km.y(),
+                s.position_km.z());
+    std::printf("  velocity_km_s  % .15e % .15e % .15e\n",
+                s.velocity_km_s.x(),
+                s.velocity_km_s.y(),
+                s.velocity_km_s.z());
+    std::printf("  range_km %.15e  light_time_s %.15e\n", s.position_km.norm(), light_time_s);
+  }
+  if (args.json) std::printf("%s\n", out.dump(1).c_str());
+  return kExitOk;
+}
+
+int RunTime(const SpiceArgs& args, const CommonOptions& common) {
+  const spice::KernelSet kernels = LoadKernels(args);
+  for (const std::string& time : args.times) {
+    const double et = kernels.EtFromText(time, "--time");
+    if (common.quiet) continue;
+    std::printf("%s  ET %.9f  UTC %s  TDB-TT %.9f s\n",
+                time.c_str(),
+                et,
+                kernels.leap_seconds().UtcFromEt(et, 6).c_str(),
+                kernels.leap_seconds().TdbMinusTt(et));
+  }
+  return kExitOk;
+}
+
+void AddSpiceCommands(CLI::App& app, const CommonOptions& common, CommandTable& table) {
+  CLI::App* spice =
+      app.add_subcommand("spice", "States and times from SPICE kernels (docs/spice.md)");
+  spice->require_subcommand(1);
+  auto args = std::make_shared<SpiceArgs>();
+  CLI::App* state = spice->add_subcommand(
+      "state",
+      "State of a target seen from an observer (km, km/s, J2000), as SPICE's spkezr gives it");
+  state->add_option("--kernels,-k", args->kernels, "SPK, LSK, text or meta-kernels")->required();
+  state->add_option("--target", args->target, "NAIF id or name")->required();
+  state->add_option("--observer", args->observer, "NAIF id or name")->required();
+  state->add_option("--abcorr", args->abcorr, "NONE, LT, LT+S, CN or CN+S")->capture_default_str();
+  state->add_option("--frame", args->frame, "reference frame (J2000)")->capture_default_str();
+  state->add_option("--time,-t", args->times, "UTC (e.g. 2015-06-19T16:15:47.245) or 'ET seconds'")
+      ->required();
+  state->add_flag("--json", args->json, "print JSON");
+  table.Add(state, [args, &common] { return RunState(*args, common); });
+  auto time_args = std::make_shared<SpiceArgs>();
+  CLI::App* time =
+      spice->add_subcommand("time", "UTC ↔ ET (TDB seconds past J2000) with a leap-seconds kernel");
+  time->add_option("--kernels,-k", time_args->kernels, "an LSK (or a meta-kernel)")->required();
+  time->add_option("--time,-t", time_args->times, "UTC or 'ET seconds'")->required();
+  table.Add(time, [time_args, &common] { return RunTime(*time_args, common); });
+}
+
+CELESTIM_REGISTER_COMMANDS(AddSpiceCommands);
+
+}  // namespace
+}  // namespace celestim

@@ -1,0 +1,52 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// The kernels a user hands over, loaded as SPICE's FURNSH does: SPK files (binary or transfer
+// format) into the ephemeris, text kernels into the pool, meta-kernels by their KERNELS_TO_LOAD
+// (with PATH_SYMBOLS / PATH_VALUES; relative names resolve against the meta-kernel's folder).
+// CK and binary PCK files are recognised and listed as not read yet, with a note.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "spice/ephemeris.h"
+#include "spice/text_kernel.h"
+#include "spice/time.h"
+
+namespace celestim::spice {
+
+class KernelSet {
+ public:
+  // Loads one kernel or meta-kernel. Throws InputError naming the file.
+  void Load(const std::string& path);
+
+  const KernelPool& pool() const { return pool_; }
+  const Ephemeris& ephemeris() const { return ephemeris_; }
+  // The leap seconds of the loaded LSK. Throws InputError when none was loaded.
+  const LeapSeconds& leap_seconds() const;
+  const std::vector<std::string>& loaded() const { return loaded_; }
+  // What was recognised but not read (one line each).
+  const std::vector<std::string>& notes() const { return notes_; }
+
+  // A NAIF id from an integer or a name (the built-in names of the planets, their barycentres,
+  // major moons, the Sun and the SSB, then NAIF_BODY_NAME / NAIF_BODY_CODE of the text kernels).
+  // Throws InputError naming `source`.
+  int BodyId(const std::string& name_or_id, const std::string& source) const;
+  std::string BodyName(int id) const;
+  // ET from "ET 488002614.62" / a number of TDB seconds, or a UTC time (needs the LSK).
+  double EtFromText(const std::string& text, const std::string& source) const;
+
+ private:
+  void LoadMetaKernel(const std::string& path, const KernelPool& meta, int depth);
+  void LoadOne(const std::string& path, int depth);
+
+  KernelPool pool_;
+  Ephemeris ephemeris_;
+  mutable std::optional<LeapSeconds> leap_seconds_;
+  std::vector<std::string> loaded_;
+  std::vector<std::string> notes_;
+};
+
+}  // namespace celestim::spice

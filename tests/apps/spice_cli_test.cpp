@@ -1,0 +1,79 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+// `celestim spice state | time` on the Dawn kernel set of the shared data, through a meta-kernel,
+// and its errors (exit 2 naming the file, the body and the coverage).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "tests/apps/cli_support.h"
+
+#ifndef CELESTIM_SHARED_DIR
+#define CELESTIM_SHARED_DIR ""
+#endif
+
+namespace celestim::cli_test {
+namespace {
+
+const std::string kDawn =
+    std::string(CELESTIM_SHARED_DIR) + "/data/spice/dawn_fc2_ceres_FC21A0038582";
+
+class SpiceCli : public CliTest {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kDawn)) GTEST_SKIP() << kDawn << " not found (shared data absent)";
+    CliTest::SetUp();
+    // A meta-kernel with a path symbol, as missions ship them.
+    Write("dawn.tm",
+          "\\begindata\nPATH_VALUES = ( '" + kDawn +
+              "' )\nPATH_SYMBOLS = ( 'D' )\nKERNELS_TO_LOAD = ( '$D/naif0012.tls'\n"
+              "  '$D/FC21A0038582_15170161546F6F_0.xsp'\n"
+              "  '$D/FC21A0038582_15170161546F6F_1.xsp' )\n\\begintext\n");
+  }
+};
+
+TEST_F(SpiceCli, StateMatchesTheIsd) {
+  const RunResult run =
+      Run("spice state -k " + Path("dawn.tm") +
+          " --target DAWN --observer CERES --abcorr LT+S -t 'ET 488002614.62294483' --json");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json states = nlohmann::json::parse(run.output);
+  ASSERT_EQ(states.size(), 1u);
+  // dawnfc_isd.json, instrument_position at its centre time.
+  const double expected[3] = {-678.145360419934, 2026.1409618562566, -4375.770027129584};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(states[0]["position_km"][i].get<double>(), expected[i], 4869.5 * 1e-9);
+  }
+}
+
+TEST_F(SpiceCli, TimeReadsUtcAndTheLeapSecond) {
+  const RunResult run =
+      Run("spice time -k " + Path("dawn.tm") + " -t 2016-12-31T23:59:60.5 -t 'ET 0'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("UTC 2016-12-31T23:59:60.500000"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("ET 0.000000000  UTC 2000-01-01T11:58:55.816073"), std::string::npos)
+      << run.output;
+}
+
+TEST_F(SpiceCli, ErrorsNameTheBodyTheTimeAndTheFile) {
+  RunResult run =
+      Run("spice state -k " + Path("dawn.tm") + " --target DAWN --observer CERES -t 2020-01-01");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("no SPK segment gives body -203 at ET 631108869.18"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("coverage [488001146.576440, 488001877.240439]"), std::string::npos)
+      << run.output;
+  run =
+      Run("spice state -k " + Path("dawn.tm") + " --target NOWHERE --observer CERES -t 2020-01-01");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("--target: no body named 'NOWHERE'"), std::string::npos) << run.output;
+  Write("cut.xsp", "DAFETF NAIF DAF ENCODED TRANSFER FILE\n'DAF/SPK '\n'2'\n'6'\n");
+  run = Run("spice state -k " + Path("cut.xsp") + " --target 1 --observer 0 -t 'ET 0'");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("cut.xsp"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("truncated"), std::string::npos) << run.output;
+}
+
+}  // namespace
+}  // namespace celestim::cli_test
