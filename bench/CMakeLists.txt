@@ -38,3 +38,7 @@ target_compile_definitions(celestim_mission_bench PRIVATE CELESTIM_SHARED_DIR="$
 add_executable(celestim_realism_bench realism_bench.cpp)
 target_link_libraries(celestim_realism_bench PRIVATE celestim::mission celestim_flags)
 target_compile_definitions(celestim_realism_bench PRIVATE CELESTIM_SHARED_DIR="${CELESTIM_SHARED_DIR}")
+
+add_executable(celestim_spice_bench spice_bench.cpp)
+target_link_libraries(celestim_spice_bench PRIVATE celestim::spice benchmark::benchmark celestim_flags)
+target_compile_definitions(celestim_spice_bench PRIVATE CELESTIM_SHARED_DIR="${CELESTIM_SHARED_DIR}")
