@@ -3,8 +3,10 @@
 celestim_add_library(
   NAME spice
   SRCS daf.cpp
+       ck.cpp
        ephemeris.cpp
        kernel_set.cpp
+       sclk.cpp
        spk.cpp
        text_kernel.cpp
        time.cpp

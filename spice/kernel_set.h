@@ -5,13 +5,19 @@
 // The kernels a user hands over, loaded as SPICE's FURNSH does: SPK files (binary or transfer
 // format) into the ephemeris, text kernels into the pool, meta-kernels by their KERNELS_TO_LOAD
 // (with PATH_SYMBOLS / PATH_VALUES; relative names resolve against the meta-kernel's folder).
-// CK and binary PCK files are recognised and listed as not read yet, with a note.
+// CK files give the orientation of CK frames (through the spacecraft clock of the SCLK kernel);
+// binary PCK files are recognised and listed as not read yet, with a note.
 
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+#include <map>
+
+#include "spice/ck.h"
 #include "spice/ephemeris.h"
+#include "spice/sclk.h"
 #include "spice/text_kernel.h"
 #include "spice/time.h"
 
@@ -30,6 +36,13 @@ class KernelSet {
   // What was recognised but not read (one line each).
   const std::vector<std::string>& notes() const { return notes_; }
 
+  // The rotation J2000 → `frame` (v_frame = R · v_J2000) at `et` for a CK frame, chained through
+  // the CK segments' reference frames down to J2000. Throws InputError naming the frame, the time
+  // and the CK coverage where no segment gives it.
+  Eigen::Matrix3d CkFrameFromJ2000(int frame, double et) const;
+  // The spacecraft clock of NAIF clock id `clock_id` (from the loaded SCLK kernel).
+  const SpacecraftClock& Clock(int clock_id) const;
+
   // A NAIF id from an integer or a name (the built-in names of the planets, their barycentres,
   // major moons, the Sun and the SSB, then NAIF_BODY_NAME / NAIF_BODY_CODE of the text kernels).
   // Throws InputError naming `source`.
@@ -44,6 +57,8 @@ class KernelSet {
 
   KernelPool pool_;
   Ephemeris ephemeris_;
+  std::vector<CkSegment> ck_segments_;
+  mutable std::map<int, SpacecraftClock> clocks_;
   mutable std::optional<LeapSeconds> leap_seconds_;
   std::vector<std::string> loaded_;
   std::vector<std::string> notes_;

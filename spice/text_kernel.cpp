@@ -82,11 +82,16 @@ class Parser {
   void ParseAssignment(std::map<std::string, PoolValues>& values) {
     SkipSpace();
     const std::size_t name_start = pos_;
+    // Names may hold '+' (FRAME_DAWN_SA+Y); "NAME+=" without a space is still an append.
     while (pos_ < text_.size() && !std::isspace(static_cast<unsigned char>(text_[pos_])) &&
-           text_[pos_] != '=' && text_[pos_] != '+') {
+           text_[pos_] != '=') {
       ++pos_;
     }
-    const std::string name = text_.substr(name_start, pos_ - name_start);
+    std::string name = text_.substr(name_start, pos_ - name_start);
+    if (!name.empty() && name.back() == '+' && pos_ < text_.size() && text_[pos_] == '=') {
+      name.pop_back();
+      --pos_;
+    }
     if (name.empty()) Fail("expected a variable name");
     if (name.size() > 32)
       Fail("variable name '" + name.substr(0, 40) + "' is longer than 32 characters");
