@@ -5,6 +5,7 @@ celestim_add_library(
   SRCS daf.cpp
        ck.cpp
        ephemeris.cpp
+       frames.cpp
        kernel_set.cpp
        sclk.cpp
        spk.cpp

@@ -122,6 +122,25 @@ void KernelSet::LoadOne(const std::string& path, int depth) {
       ephemeris_.Add(SpkSegments(file));
     } else if (file.kind == "CK") {
       for (CkSegment& segment : CkSegments(file)) ck_segments_.push_back(std::move(segment));
+    } else if (file.kind == "PCK") {
+      for (const DafArray& array : file.arrays) {
+        SpkSegment segment;
+        segment.file = path;
+        segment.name = array.name;
+        segment.start_et = array.doubles.at(0);
+        segment.stop_et = array.doubles.at(1);
+        segment.target = array.ints.at(0);
+        segment.center = array.ints.at(1);
+        segment.type = array.ints.at(2);
+        segment.frame = 1;
+        segment.data = array.data;
+        if (segment.type != 2) {
+          throw InputError(path + ": binary PCK segment '" + array.name + "' is of type " +
+                           std::to_string(segment.type) +
+                           "; type 2 (Chebyshev angles) is supported");
+        }
+        pck_segments_.push_back(std::move(segment));
+      }
     } else {
       notes_.push_back(path + ": a " + file.kind +
                        " kernel; celestim reads SPK, LSK and text kernels so far, so orientations "
@@ -187,49 +206,6 @@ const SpacecraftClock& KernelSet::Clock(int clock_id) const {
         clocks_.emplace(clock_id, SpacecraftClock::FromPool(pool_, clock_id, leap_seconds())).first;
   }
   return it->second;
-}
-
-Eigen::Matrix3d KernelSet::CkFrameFromJ2000(int frame, double et) const {
-  Eigen::Matrix3d frame_from_j2000 = Eigen::Matrix3d::Identity();
-  int current = frame;
-  for (int depth = 0; current != 1; ++depth) {
-    if (depth > 16)
-      throw InputError("CK frames from " + std::to_string(frame) + " form a loop of references");
-    // The frame's clock: CK_<id>_SCLK, else the id divided by 1000 (SPICE's default).
-    const auto clock_id = pool_.Number("CK_" + std::to_string(current) + "_SCLK");
-    const int clock = clock_id ? static_cast<int>(*clock_id) : current / 1000;
-    const double ticks = Clock(clock).TicksFromEt(et);
-    const CkSegment* found = nullptr;
-    std::optional<Eigen::Matrix3d> rotation;
-    for (auto it = ck_segments_.rbegin(); it != ck_segments_.rend() && !rotation; ++it) {
-      if (it->frame != current) continue;
-      rotation = it->Rotation(ticks);
-      if (rotation) found = &*it;
-    }
-    if (!rotation) {
-      std::string coverage;
-      for (const CkSegment& s : ck_segments_) {
-        if (s.frame != current) continue;
-        char range[128];
-        std::snprintf(range,
-                      sizeof(range),
-                      "%s[%.3f, %.3f] ticks (%s)",
-                      coverage.empty() ? "" : ", ",
-                      s.start_ticks,
-                      s.stop_ticks,
-                      s.file.substr(s.file.find_last_of('/') + 1).c_str());
-        coverage += range;
-      }
-      char when[96];
-      std::snprintf(when, sizeof(when), "ET %.6f (clock %d: %.3f ticks)", et, clock, ticks);
-      throw InputError(
-          "no CK segment gives frame " + std::to_string(current) + " at " + when + ": " +
-          (coverage.empty() ? "the loaded kernels have none for it" : "coverage " + coverage));
-    }
-    frame_from_j2000 = frame_from_j2000 * *rotation;
-    current = found->reference;
-  }
-  return frame_from_j2000;
 }
 
 int KernelSet::BodyId(const std::string& name_or_id, const std::string& source) const {

@@ -6,7 +6,7 @@
 // format) into the ephemeris, text kernels into the pool, meta-kernels by their KERNELS_TO_LOAD
 // (with PATH_SYMBOLS / PATH_VALUES; relative names resolve against the meta-kernel's folder).
 // CK files give the orientation of CK frames (through the spacecraft clock of the SCLK kernel);
-// binary PCK files are recognised and listed as not read yet, with a note.
+// binary PCK files give body-frame orientations; other DAF kinds are listed with a note.
 
 #include <optional>
 #include <string>
@@ -36,10 +36,17 @@ class KernelSet {
   // What was recognised but not read (one line each).
   const std::vector<std::string>& notes() const { return notes_; }
 
-  // The rotation J2000 → `frame` (v_frame = R · v_J2000) at `et` for a CK frame, chained through
-  // the CK segments' reference frames down to J2000. Throws InputError naming the frame, the time
-  // and the CK coverage where no segment gives it.
-  Eigen::Matrix3d CkFrameFromJ2000(int frame, double et) const;
+  // The rotation J2000 → `frame` (v_frame = R · v_J2000) at `et`, chained through each frame's
+  // relative frame down to J2000: inertial (J2000, ECLIPJ2000), PCK body frames (binary PCK
+  // type 2, else the text PCK's pole and prime meridian with nutation and precession terms), CK
+  // frames, TK frames (ANGLES, MATRIX, QUATERNION) and parameterized Euler dynamic frames (see
+  // docs/spice.md). Throws InputError naming the frame, the time and what is missing.
+  Eigen::Matrix3d FrameFromJ2000(int frame, double et) const;
+  Eigen::Matrix3d CkFrameFromJ2000(int frame, double et) const { return FrameFromJ2000(frame, et); }
+  // A frame's NAIF id from an integer or a name (FRAME_<NAME> of the text kernels, J2000,
+  // ECLIPJ2000, IAU_<body> of the planets, the Moon and the Sun). Throws InputError naming
+  // `source`.
+  int FrameId(const std::string& name_or_id, const std::string& source) const;
   // The spacecraft clock of NAIF clock id `clock_id` (from the loaded SCLK kernel).
   const SpacecraftClock& Clock(int clock_id) const;
 
@@ -54,10 +61,20 @@ class KernelSet {
  private:
   void LoadMetaKernel(const std::string& path, const KernelPool& meta, int depth);
   void LoadOne(const std::string& path, int depth);
+  Eigen::Matrix3d CkRotation(int frame, double et, int& reference) const;
+  Eigen::Matrix3d TkRotation(int frame, int& relative) const;
+  Eigen::Matrix3d EulerRotation(int frame, double et, int& relative) const;
+  Eigen::Matrix3d PckRotation(int frame, int body, double et, int& relative) const;
+  // A keyword of frame `id`, looked up by the id and then by the frame's name.
+  const PoolValues* FrameKeyword(const std::string& prefix,
+                                 int id,
+                                 const std::string& suffix) const;
 
   KernelPool pool_;
   Ephemeris ephemeris_;
   std::vector<CkSegment> ck_segments_;
+  std::vector<SpkSegment>
+      pck_segments_;  // binary PCK type 2: target = body frame, centre = reference
   mutable std::map<int, SpacecraftClock> clocks_;
   mutable std::optional<LeapSeconds> leap_seconds_;
   std::vector<std::string> loaded_;

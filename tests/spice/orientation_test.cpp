@@ -20,17 +20,23 @@ namespace {
 
 using testing::KernelSet;
 
+// Every kernel of a set, the generic planetary PCK (pck000NN.tpc) before the mission's own, as a
+// meta-kernel lists them: later kernels take priority.
 spice::KernelSet LoadSet(const std::string& dir) {
-  std::vector<std::string> files;
+  std::vector<std::string> generic, files;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     std::string ext = entry.path().extension().string();
     for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    if (ext == ".xsp" || ext == ".xc" || ext == ".tls" || ext == ".tsc" || ext == ".tf") {
-      files.push_back(entry.path().string());
+    if (ext == ".xsp" || ext == ".xc" || ext == ".tls" || ext == ".tsc" || ext == ".tf" ||
+        ext == ".ti" || ext == ".tpc" || ext == ".bpc") {
+      const std::string name = entry.path().filename().string();
+      (name.rfind("pck0", 0) == 0 ? generic : files).push_back(entry.path().string());
     }
   }
+  std::sort(generic.begin(), generic.end());
   std::sort(files.begin(), files.end());
   spice::KernelSet kernels;
+  for (const std::string& file : generic) kernels.Load(file);
   for (const std::string& file : files) kernels.Load(file);
   return kernels;
 }
@@ -70,38 +76,69 @@ double AngleBetween(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return Eigen::AngleAxisd(a * b.transpose()).angle();
 }
 
-TEST(CkOrientation, ReproducesTheIsdsInstrumentPointing) {
+// An ISD rotation block (instrument_pointing or body_rotation): its first time-dependent frame
+// against J2000 at every epoch, and its constant rotation (first constant frame ← that frame).
+void CompareRotations(const spice::KernelSet& kernels,
+                      const nlohmann::json& block,
+                      const char* what,
+                      const char* isd) {
+  const int frame = block["time_dependent_frames"][0];
+  double worst_rad = 0;
+  for (std::size_t i = 0; i < block["ephemeris_times"].size(); ++i) {
+    const double et = block["ephemeris_times"][i];
+    std::vector<double> q = block["quaternions"][i];
+    worst_rad = std::max(
+        worst_rad,
+        AngleBetween(kernels.FrameFromJ2000(frame, et), RotationFromSpiceQuaternion(q.data())));
+  }
+  double constant_rad = 0;
+  if (block.contains("constant_frames") && block["constant_frames"].size() > 1) {
+    const int sensor = block["constant_frames"][0];
+    const double et = block["ephemeris_times"][0];
+    const Eigen::Matrix3d ours =
+        kernels.FrameFromJ2000(sensor, et) * kernels.FrameFromJ2000(frame, et).transpose();
+    std::vector<double> m = block["constant_rotation"];
+    const Eigen::Matrix3d truth =
+        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m.data());
+    constant_rad = AngleBetween(ours, truth);
+  }
+  std::printf("%-24s %-19s frame %8d, %3zu epochs: worst %.1e rad; constant rotation %.1e rad\n",
+              isd,
+              what,
+              frame,
+              block["ephemeris_times"].size(),
+              worst_rad,
+              constant_rad);
+  EXPECT_LT(worst_rad, 1e-9) << what;
+  EXPECT_LT(constant_rad, 1e-8) << what;
+}
+
+TEST(Orientation, ReproducesEveryIsdsPointingAndBodyRotation) {
   struct Case {
     const char* set;
     const char* isd;
+    const char* extra_kernel;  // a kernel of another set that this one needs
   };
-  // MRO CTX's CK is relative to a dynamic frame (MRO_MME_OF_DATE), not read yet.
-  const Case cases[] = {{"dawn_fc2_ceres_FC21A0038582", "dawnfc_isd.json"},
-                        {"hayabusa_amica_itokawa_st_2458542208", "hayabusaamica_isd.json"},
-                        {"kaguya_mi_MNA_2B2_01_04192S136E3573", "kaguyami_isis_isd.json"},
-                        {"lro_nac_M103595705LE", "lrolroc_isd.json"},
-                        {"orex_mapcam_20190303T100344", "osirisrex_isd.json"}};
+  const Case cases[] = {
+      {"dawn_fc2_ceres_FC21A0038582", "dawnfc_isd.json", nullptr},
+      {"hayabusa_amica_itokawa_st_2458542208", "hayabusaamica_isd.json", nullptr},
+      {"kaguya_mi_MNA_2B2_01_04192S136E3573", "kaguyami_isis_isd.json", nullptr},
+      // The LRO set has no binary lunar PCK; the Kaguya set's is the one its ISD used.
+      {"lro_nac_M103595705LE",
+       "lrolroc_isd.json",
+       "kaguya_mi_MNA_2B2_01_04192S136E3573/moon_pa_de421_1900-2050.bpc"},
+      {"mro_ctx_B10_013341_1010", "ctx_isd.json", nullptr},
+      {"orex_mapcam_20190303T100344", "osirisrex_isd.json", nullptr}};
   for (const Case& c : cases) {
     const std::string dir = testing::KernelSet(c.set);
     if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " not found (shared data absent)";
     SCOPED_TRACE(c.isd);
-    const spice::KernelSet kernels = LoadSet(dir);
+    spice::KernelSet kernels = LoadSet(dir);
+    if (c.extra_kernel) kernels.Load(testing::KernelSet(c.extra_kernel));
     std::ifstream in(dir + "/" + c.isd);
-    const nlohmann::json pointing = nlohmann::json::parse(in)["instrument_pointing"];
-    const int frame = pointing["time_dependent_frames"][0];
-    double worst_rad = 0;
-    for (std::size_t i = 0; i < pointing["ephemeris_times"].size(); ++i) {
-      const double et = pointing["ephemeris_times"][i];
-      std::vector<double> q = pointing["quaternions"][i];
-      const Eigen::Matrix3d truth = RotationFromSpiceQuaternion(q.data());
-      worst_rad = std::max(worst_rad, AngleBetween(kernels.CkFrameFromJ2000(frame, et), truth));
-    }
-    std::printf("%-24s frame %d, %zu epochs: worst pointing difference %.1e rad\n",
-                c.isd,
-                frame,
-                pointing["ephemeris_times"].size(),
-                worst_rad);
-    EXPECT_LT(worst_rad, 1e-9);
+    const nlohmann::json isd = nlohmann::json::parse(in);
+    CompareRotations(kernels, isd["instrument_pointing"], "instrument pointing", c.isd);
+    CompareRotations(kernels, isd["body_rotation"], "body rotation", c.isd);
   }
 }
 
