@@ -1,9 +1,10 @@
 // Copyright 2026 celestim authors
 // SPDX-License-Identifier: MIT
-// `celestim spice state | time`: states and times from SPICE kernels, printed to compare with
-// other tools (docs/spice.md).
+// `celestim spice state | frame | time`: states, rotations and times from SPICE kernels, printed to
+// compare with other tools (docs/spice.md).
 #include <spdlog/spdlog.h>
 
+#include <Eigen/Geometry>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -19,7 +20,7 @@ namespace {
 
 struct SpiceArgs {
   std::vector<std::string> kernels;
-  std::string target, observer, abcorr = "NONE", frame = "J2000";
+  std::string target, observer, abcorr = "NONE", frame = "J2000", from = "J2000", to;
   std::vector<std::string> times;
   bool json = false;
 };
@@ -35,15 +36,7 @@ spice::KernelSet LoadKernels(const SpiceArgs& args) {
 
 int RunState(const SpiceArgs& args, const CommonOptions& common) {
   const spice::KernelSet kernels = LoadKernels(args);
-  const std::string frame = [&] {
-    std::string f;
-    for (const char c : args.frame)
-      f += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    return f;
-  }();
-  if (frame != "J2000") {
-    throw InputError("spice state: --frame " + args.frame + ": only J2000 is available so far");
-  }
+  const int frame = kernels.FrameId(args.frame, "--frame");
   const int target = kernels.BodyId(args.target, "--target");
   const int observer = kernels.BodyId(args.observer, "--observer");
   const spice::Aberration correction = spice::ParseAberration(args.abcorr, "--abcorr");
@@ -51,8 +44,16 @@ int RunState(const SpiceArgs& args, const CommonOptions& common) {
   for (const std::string& time : args.times) {
     const double et = kernels.EtFromText(time, "--time");
     double light_time_s = 0;
-    const spice::StateVector s =
+    spice::StateVector s =
         kernels.ephemeris().State(target, observer, et, correction, &light_time_s);
+    if (frame != 1) {
+      // Into the frame at `et`: r' = R r, v' = R v + Ṙ r (Ṙ from R at et ± 1 s).
+      const Eigen::Matrix3d r = kernels.FrameFromJ2000(frame, et);
+      const Eigen::Matrix3d rate =
+          0.5 * (kernels.FrameFromJ2000(frame, et + 1) - kernels.FrameFromJ2000(frame, et - 1));
+      s.velocity_km_s = r * s.velocity_km_s + rate * s.position_km;
+      s.position_km = r * s.position_km;
+    }
     if (args.json) {
       out.push_back(
           {{"et", et},
@@ -62,11 +63,12 @@ int RunState(const SpiceArgs& args, const CommonOptions& common) {
       continue;
     }
     if (common.quiet) continue;
-    std::printf("%s (%d) seen from %s (%d), J2000, %s, ET %.6f\n",
+    std::printf("%s (%d) seen from %s (%d), frame %s, %s, ET %.6f\n",
                 kernels.BodyName(target).c_str(),
                 target,
                 kernels.BodyName(observer).c_str(),
                 observer,
+                args.frame.c_str(),
                 spice::AberrationName(correction),
                 et);
     std::printf("  position_km    % .15e % .15e % .15e\n",
@@ -78,6 +80,36 @@ int RunState(const SpiceArgs& args, const CommonOptions& common) {
                 s.velocity_km_s.y(),
                 s.velocity_km_s.z());
     std::printf("  range_km %.15e  light_time_s %.15e\n", s.position_km.norm(), light_time_s);
+  }
+  if (args.json) std::printf("%s\n", out.dump(1).c_str());
+  return kExitOk;
+}
+
+int RunFrame(const SpiceArgs& args, const CommonOptions& common) {
+  const spice::KernelSet kernels = LoadKernels(args);
+  const int from = kernels.FrameId(args.from, "--from"), to = kernels.FrameId(args.to, "--to");
+  nlohmann::json out = nlohmann::json::array();
+  for (const std::string& time : args.times) {
+    const double et = kernels.EtFromText(time, "--time");
+    // v_to = R · v_from.
+    const Eigen::Matrix3d r =
+        kernels.FrameFromJ2000(to, et) * kernels.FrameFromJ2000(from, et).transpose();
+    // SPICE's m2q convention: scalar first, q2m(q) = R.
+    const Eigen::Quaterniond q(r);
+    const double sign = q.w() < 0 ? -1.0 : 1.0;
+    nlohmann::json matrix = nlohmann::json::array();
+    for (int i = 0; i < 3; ++i) matrix.push_back({r(i, 0), r(i, 1), r(i, 2)});
+    out.push_back({{"et", et},
+                   {"matrix", matrix},
+                   {"quaternion_wxyz", {sign * q.w(), sign * q.x(), sign * q.y(), sign * q.z()}}});
+    if (args.json || common.quiet) continue;
+    std::printf("%s → %s at ET %.6f (v_to = R · v_from)\n", args.from.c_str(), args.to.c_str(), et);
+    for (int i = 0; i < 3; ++i) std::printf("  % .15e % .15e % .15e\n", r(i, 0), r(i, 1), r(i, 2));
+    std::printf("  quaternion (w, x, y, z) % .15e % .15e % .15e % .15e\n",
+                sign * q.w(),
+                sign * q.x(),
+                sign * q.y(),
+                sign * q.z());
   }
   if (args.json) std::printf("%s\n", out.dump(1).c_str());
   return kExitOk;
@@ -109,11 +141,24 @@ void AddSpiceCommands(CLI::App& app, const CommonOptions& common, CommandTable& 
   state->add_option("--target", args->target, "NAIF id or name")->required();
   state->add_option("--observer", args->observer, "NAIF id or name")->required();
   state->add_option("--abcorr", args->abcorr, "NONE, LT, LT+S, CN or CN+S")->capture_default_str();
-  state->add_option("--frame", args->frame, "reference frame (J2000)")->capture_default_str();
+  state
+      ->add_option("--frame",
+                   args->frame,
+                   "frame of the state: J2000, ECLIPJ2000, IAU_MARS, a kernel's frame name or id")
+      ->capture_default_str();
   state->add_option("--time,-t", args->times, "UTC (e.g. 2015-06-19T16:15:47.245) or 'ET seconds'")
       ->required();
   state->add_flag("--json", args->json, "print JSON");
   table.Add(state, [args, &common] { return RunState(*args, common); });
+  auto frame_args = std::make_shared<SpiceArgs>();
+  CLI::App* frame = spice->add_subcommand(
+      "frame", "Rotation between two frames (v_to = R · v_from), as SPICE's pxform");
+  frame->add_option("--kernels,-k", frame_args->kernels, "kernels or meta-kernels")->required();
+  frame->add_option("--from", frame_args->from, "frame name or id")->capture_default_str();
+  frame->add_option("--to", frame_args->to, "frame name or id")->required();
+  frame->add_option("--time,-t", frame_args->times, "UTC or 'ET seconds'")->required();
+  frame->add_flag("--json", frame_args->json, "print JSON");
+  table.Add(frame, [frame_args, &common] { return RunFrame(*frame_args, common); });
   auto time_args = std::make_shared<SpiceArgs>();
   CLI::App* time =
       spice->add_subcommand("time", "UTC ↔ ET (TDB seconds past J2000) with a leap-seconds kernel");

@@ -534,6 +534,14 @@ BodyDesc ReadBody(const nlohmann::json& json, const std::string& file) {
   BodyDesc body;
   body.source_file = file;
   body.name = root.StringOr("name", std::filesystem::path(file).stem().string());
+  // The name becomes a folder of the label outputs (labels/<map>/<body>/): a path component.
+  if (body.name.empty() || body.name.size() > 128 || body.name == "." || body.name == ".." ||
+      body.name.find_first_of(std::string("/\\\0", 3)) != std::string::npos) {
+    root.FailMember(
+        "name",
+        "must be 1 to 128 characters without '/', '\\' or NUL, and not '.' or '..' (it names "
+        "the body's label folders)");
+  }
   body.pass_index_given = root.Has("pass_index");
   body.pass_index = root.IntOr("pass_index", body.pass_index);
   if (body.pass_index < 1 || body.pass_index > 65535) {

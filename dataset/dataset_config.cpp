@@ -36,12 +36,20 @@ constexpr std::uint64_t kDerivedSeedStream = 0x7365656473ULL;
 // "scene": {...} or "scene": "file.json" (relative to the dataset file): the object, with the file
 // its relative paths resolve against.
 std::string InlineFile(nlohmann::json& member,
+                       const std::string& key,
                        const std::string& dataset_file,
                        const std::string& inline_file = "") {
   if (!member.is_string()) return inline_file.empty() ? dataset_file : inline_file;
-  fs::path path = member.get<std::string>();
+  const std::string name = member.get<std::string>();
+  fs::path path = name;
   if (path.is_relative()) path = fs::path(dataset_file).parent_path() / path;
-  member = ParseJsonFile(path.string());
+  try {
+    member = ParseJsonFile(path.string());
+  } catch (const InputError& e) {
+    // Say which field named the file: the file's own message may not mention the dataset.
+    throw InputError(dataset_file + ": /" + key + " names the file " + JsonValueText(name) + ": " +
+                     e.what());
+  }
   return path.string();
 }
 
@@ -321,7 +329,7 @@ DatasetConfig ReadDatasetConfig(const nlohmann::json& json,
     corto_unit_m = unit.AsFiniteNumber();
     if (!(corto_unit_m > 0)) unit.Fail("must be > 0 m (metres per Blender unit)");
   }
-  const std::string scene_file = InlineFile(doc["scene"], source_file);
+  const std::string scene_file = InlineFile(doc["scene"], "scene", source_file);
   if (doc["body"].is_string() && IsShapeFile(doc["body"].get<std::string>())) {
     // A shape file as the body, as CORTO takes one: a Body with the default material.
     fs::path shape = doc["body"].get<std::string>();
@@ -332,11 +340,11 @@ DatasetConfig ReadDatasetConfig(const nlohmann::json& json,
                               "JSON to choose the material (docs/config.md)");
     config.body_file = source_file;
   } else {
-    config.body_file = InlineFile(doc["body"], source_file, body_file);
+    config.body_file = InlineFile(doc["body"], "body", source_file, body_file);
   }
   ImportCortoSceneInPlace(doc, scene_file, config.warnings);
   std::string noise_file = source_file;
-  if (doc.contains("noise")) noise_file = InlineFile(doc["noise"], source_file);
+  if (doc.contains("noise")) noise_file = InlineFile(doc["noise"], "noise", source_file);
 
   const JsonReader root(doc, source_file);
   root.Ignore("format");

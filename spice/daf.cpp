@@ -155,8 +155,13 @@ class TransferReader {
     file.path = path_;
     NextLine();  // "DAFETF NAIF DAF ENCODED TRANSFER FILE"
     file.kind = KindFromIdWord(Unquote(NextLine()), path_);
-    file.nd = static_cast<int>(Number(Unquote(NextLine())));
-    file.ni = static_cast<int>(Number(Unquote(NextLine())));
+    const double nd = Number(Unquote(NextLine())), ni = Number(Unquote(NextLine()));
+    if (!(nd >= 0 && nd <= 124 && ni >= 2 && ni <= 250)) {
+      Fail("ND, NI = " + std::to_string(nd) + ", " + std::to_string(ni) +
+           " is not a DAF summary format");
+    }
+    file.nd = static_cast<int>(nd);
+    file.ni = static_cast<int>(ni);
     if (file.nd < 0 || file.nd > 124 || file.ni < 2 || file.ni > 250) {
       Fail("ND = " + std::to_string(file.nd) + ", NI = " + std::to_string(file.ni) +
            " is not a DAF summary format");

@@ -110,7 +110,14 @@ std::string Ephemeris::CoverageText(int body) const {
                   s.file.substr(s.file.find_last_of('/') + 1).c_str());
     text += range;
   }
-  return text.empty() ? "the loaded kernels have no segment for it" : "coverage " + text;
+  if (!text.empty()) return "coverage " + text;
+  std::string files;
+  for (const SpkSegment& s : segments_) {
+    const std::string name = s.file.substr(s.file.find_last_of('/') + 1);
+    if (files.find(name) == std::string::npos) files += (files.empty() ? "" : ", ") + name;
+  }
+  return files.empty() ? "no SPK kernel is loaded"
+                       : "the loaded SPK kernels (" + files + ") have no segment for it";
 }
 
 StateVector Ephemeris::SsbState(int body, double et) const {

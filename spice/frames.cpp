@@ -16,6 +16,16 @@ namespace {
 constexpr double kDegree = M_PI / 180.0;
 
 // SPICE's ROTATE: the frame rotation by `angle` about axis 1, 2 or 3.
+Eigen::Matrix3d Rotate(int axis, double angle);
+
+// A rotation about the axis numbered `axis` (1, 2 or 3) of a kernel's AXES list.
+Eigen::Matrix3d RotateAbout(double axis, double angle, const std::string& what) {
+  if (axis != 1 && axis != 2 && axis != 3) {
+    throw InputError(what + ": axis " + std::to_string(axis) + " is not 1, 2 or 3");
+  }
+  return Rotate(static_cast<int>(axis), angle);
+}
+
 Eigen::Matrix3d Rotate(int axis, double angle) {
   const double c = std::cos(angle), s = std::sin(angle);
   Eigen::Matrix3d m;
@@ -79,9 +89,9 @@ const PoolValues* KernelSet::FrameKeyword(const std::string& prefix,
 int KernelSet::FrameId(const std::string& name_or_id, const std::string& source) const {
   char* end = nullptr;
   const long id = std::strtol(name_or_id.c_str(), &end, 10);
-  if (!name_or_id.empty() && *end == '\0') return static_cast<int>(id);
+  if (!name_or_id.empty() && *end == '\0') return IntegerValue(static_cast<double>(id), source);
   const std::string name = Upper(name_or_id);
-  if (const auto v = pool_.Number("FRAME_" + name)) return static_cast<int>(*v);
+  if (const auto v = pool_.Number("FRAME_" + name)) return IntegerValue(*v, "FRAME_" + name);
   for (const BuiltInFrame& f : kBuiltIn) {
     if (name == f.name) return f.id;
   }
@@ -108,16 +118,22 @@ Eigen::Matrix3d KernelSet::FrameFromJ2000(int frame, double et) const {
       if (f.id == current) body = f.body;
     }
     if (frame_class && *frame_class == 2) {
-      step = PckRotation(current, class_id ? static_cast<int>(*class_id) : current, et, relative);
+      step = PckRotation(
+          current,
+          class_id ? IntegerValue(*class_id, FrameText(current) + " CLASS_ID") : current,
+          et,
+          relative);
     } else if (frame_class && *frame_class == 3) {
-      step = CkRotation(class_id ? static_cast<int>(*class_id) : current, et, relative);
+      step =
+          CkRotation(class_id ? IntegerValue(*class_id, FrameText(current) + " CLASS_ID") : current,
+                     et,
+                     relative);
     } else if (frame_class && *frame_class == 4) {
       step = TkRotation(current, relative);
     } else if (frame_class && *frame_class == 5) {
       step = EulerRotation(current, et, relative);
     } else if (frame_class) {
-      throw InputError(FrameText(current) + ": frame class " +
-                       std::to_string(static_cast<int>(*frame_class)) +
+      throw InputError(FrameText(current) + ": frame class " + std::to_string(*frame_class) +
                        " is not one of 2 (PCK), 3 (CK), 4 (TK), 5 (dynamic)");
     } else if (body != 0) {
       step = PckRotation(current, body, et, relative);
@@ -140,7 +156,8 @@ Eigen::Matrix3d KernelSet::FrameFromJ2000(int frame, double et) const {
 Eigen::Matrix3d KernelSet::CkRotation(int frame, double et, int& reference) const {
   // The frame's clock: CK_<id>_SCLK, else the id divided by 1000 (SPICE's default).
   const auto clock_id = pool_.Number("CK_" + std::to_string(frame) + "_SCLK");
-  const int clock = clock_id ? static_cast<int>(*clock_id) : frame / 1000;
+  const int clock =
+      clock_id ? IntegerValue(*clock_id, "CK_" + std::to_string(frame) + "_SCLK") : frame / 1000;
   const double ticks = Clock(clock).TicksFromEt(et);
   for (auto it = ck_segments_.rbegin(); it != ck_segments_.rend(); ++it) {
     if (it->frame != frame) continue;
@@ -181,7 +198,7 @@ Eigen::Matrix3d KernelSet::TkRotation(int frame, int& relative) const {
   const PoolValues& relative_value = need("_RELATIVE");
   relative = !relative_value.strings.empty()
                  ? FrameId(relative_value.strings[0], FrameText(frame) + " RELATIVE")
-                 : static_cast<int>(relative_value.numbers.at(0));
+                 : IntegerValue(relative_value.numbers.at(0), FrameText(frame) + " RELATIVE");
   const PoolValues& spec = need("_SPEC");
   const std::string kind = spec.strings.empty() ? "" : Upper(spec.strings[0]);
   if (kind == "MATRIX") {
@@ -215,9 +232,10 @@ Eigen::Matrix3d KernelSet::TkRotation(int frame, int& relative) const {
   if (angles.size() != 3 || axes.size() != 3)
     throw InputError(FrameText(frame) + ": TKFRAME ANGLES and AXES need 3 values");
   // R(relative ← frame) = [a1]ax1 · [a2]ax2 · [a3]ax3.
-  const Eigen::Matrix3d relative_from_frame = Rotate(static_cast<int>(axes[0]), angles[0] * scale) *
-                                              Rotate(static_cast<int>(axes[1]), angles[1] * scale) *
-                                              Rotate(static_cast<int>(axes[2]), angles[2] * scale);
+  const std::string what = FrameText(frame) + " TKFRAME AXES";
+  const Eigen::Matrix3d relative_from_frame = RotateAbout(axes[0], angles[0] * scale, what) *
+                                              RotateAbout(axes[1], angles[1] * scale, what) *
+                                              RotateAbout(axes[2], angles[2] * scale, what);
   return relative_from_frame.transpose();
 }
 
@@ -249,9 +267,10 @@ Eigen::Matrix3d KernelSet::EulerRotation(int frame, double et, int& relative) co
     for (std::size_t k = c.size(); k-- > 0;) value = value * t + c[k];
     angle[i] = value * scale;
   }
-  const Eigen::Matrix3d relative_from_frame = Rotate(static_cast<int>(axes[0]), angle[0]) *
-                                              Rotate(static_cast<int>(axes[1]), angle[1]) *
-                                              Rotate(static_cast<int>(axes[2]), angle[2]);
+  const std::string what = FrameText(frame) + " AXES";
+  const Eigen::Matrix3d relative_from_frame = RotateAbout(axes[0], angle[0], what) *
+                                              RotateAbout(axes[1], angle[1], what) *
+                                              RotateAbout(axes[2], angle[2], what);
   return relative_from_frame.transpose();
 }
 
@@ -276,8 +295,7 @@ Eigen::Matrix3d KernelSet::PckRotation(int frame, int body, double et, int& rela
                      "_POLE_RA / _POLE_DEC / _PM");
   }
   if (const auto ref = pool_.Number("BODY" + b + "_CONSTANTS_REF_FRAME"); ref && *ref != 1) {
-    throw InputError("BODY" + b +
-                     "_CONSTANTS_REF_FRAME = " + std::to_string(static_cast<int>(*ref)) +
+    throw InputError("BODY" + b + "_CONSTANTS_REF_FRAME = " + std::to_string(*ref) +
                      ": only J2000 (1) PCK constants are supported");
   }
   relative = 1;

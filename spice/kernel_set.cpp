@@ -211,13 +211,14 @@ const SpacecraftClock& KernelSet::Clock(int clock_id) const {
 int KernelSet::BodyId(const std::string& name_or_id, const std::string& source) const {
   char* end = nullptr;
   const long id = std::strtol(name_or_id.c_str(), &end, 10);
-  if (!name_or_id.empty() && *end == '\0') return static_cast<int>(id);
+  if (!name_or_id.empty() && *end == '\0') return IntegerValue(static_cast<double>(id), source);
   const std::string wanted = Canonical(name_or_id);
   // Text kernels first: later definitions take priority, as in SPICE.
   const std::vector<std::string> names = pool_.Strings("NAIF_BODY_NAME");
   const std::vector<double> codes = pool_.Numbers("NAIF_BODY_CODE");
   for (std::size_t i = std::min(names.size(), codes.size()); i-- > 0;) {
-    if (Canonical(names[i]) == wanted) return static_cast<int>(codes[i]);
+    if (Canonical(names[i]) == wanted)
+      return IntegerValue(codes[i], "NAIF_BODY_CODE of '" + names[i] + "'");
   }
   for (const NamedBody& body : kBodies) {
     if (wanted == body.name) return body.id;
@@ -230,7 +231,7 @@ std::string KernelSet::BodyName(int id) const {
   const std::vector<std::string> names = pool_.Strings("NAIF_BODY_NAME");
   const std::vector<double> codes = pool_.Numbers("NAIF_BODY_CODE");
   for (std::size_t i = std::min(names.size(), codes.size()); i-- > 0;) {
-    if (static_cast<int>(codes[i]) == id) return names[i];
+    if (codes[i] == id) return names[i];
   }
   for (const NamedBody& body : kBodies) {
     if (body.id == id) return body.name;

@@ -41,7 +41,7 @@ SpacecraftClock SpacecraftClock::FromPool(const KernelPool& pool,
   const std::vector<double> type = Required(pool, "SCLK_DATA_TYPE_" + n);
   if (type[0] != 1) {
     throw InputError("spacecraft clock " + std::to_string(clock_id) + ": SCLK type " +
-                     std::to_string(static_cast<int>(type[0])) + " is not supported (type 1 is)");
+                     std::to_string(type[0]) + " is not supported (type 1 is)");
   }
   const auto system = pool.Number("SCLK01_TIME_SYSTEM_" + n);
   clock.parallel_is_tt_ = system && *system == 2;
@@ -87,7 +87,8 @@ double SpacecraftClock::TicksFromString(const std::string& text) const {
   int partition = 0;
   const std::size_t slash = text.find('/');
   if (slash != std::string::npos) {
-    partition = std::atoi(text.substr(0, slash).c_str());
+    partition = static_cast<int>(
+        std::clamp(std::strtol(text.substr(0, slash).c_str(), nullptr, 10), -1L, 1000000L));
     fields_text = text.substr(slash + 1);
     if (partition < 1 || partition > static_cast<int>(partition_start_.size())) {
       throw InputError("spacecraft clock " + std::to_string(id_) + ": '" + text +

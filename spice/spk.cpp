@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 
 #include "core/errors.h"
 
@@ -54,6 +55,7 @@ StateVector EvaluateChebyshev(const SpkSegment& s, double et) {
                 std::to_string(components));
   }
   const double index_d = std::floor((et - init) / intlen);
+  if (!std::isfinite(index_d)) Corrupt(s, "its trailer is not finite");
   const std::size_t index = static_cast<std::size_t>(std::clamp(index_d, 0.0, n_d - 1));
   const double* record = d.data() + index * rsize;
   const double mid = record[0], radius = record[1];
@@ -221,10 +223,12 @@ StateVector EvaluateInterpolated(const SpkSegment& s, double et) {
   const double n_d = d[d.size() - 1], p_d = d[d.size() - 2];
   if (!(n_d >= 1 && n_d < 1e8)) Corrupt(s, "state count " + std::to_string(n_d));
   const auto n = static_cast<std::size_t>(n_d);
-  const auto window = static_cast<std::size_t>(p_d) + 1;
-  if (!(p_d >= 0) || window > n || window > 27) {
-    Corrupt(s, "a window of " + std::to_string(window) + " states over " + std::to_string(n));
+  if (!(p_d >= 0 && p_d + 1 <= n_d && p_d < 27)) {
+    char text[96];
+    std::snprintf(text, sizeof(text), "a window of %.17g states over %zu", p_d + 1, n);
+    Corrupt(s, text);
   }
+  const auto window = static_cast<std::size_t>(p_d) + 1;
   if (d.size() != 7 * n + (n - 1) / 100 + 2)
     Corrupt(s, "its length does not match " + std::to_string(n) + " states");
   const double* states = d.data();

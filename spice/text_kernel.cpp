@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -214,6 +215,15 @@ long DaysFromJ2000Date(long year, int month, int day) {
 }
 
 }  // namespace
+
+int IntegerValue(double value, const std::string& what) {
+  if (!(std::abs(value) <= 2147483647.0) || value != std::floor(value)) {
+    char text[64];
+    std::snprintf(text, sizeof(text), "%.17g", value);
+    throw InputError(what + ": " + text + " is not an integer in the range of a NAIF id");
+  }
+  return static_cast<int>(value);
+}
 
 double CalendarSecondsPastJ2000(const std::string& text, const std::string& source) {
   // Day of year: "2015-170T16:15:46.345" (PDS labels), "2015-170 // 16:15".

@@ -43,6 +43,10 @@ class KernelPool {
   std::map<std::string, PoolValues> values_;
 };
 
+// A kernel value that must be an integer (a NAIF id, an axis, a count): throws InputError naming
+// `what` when it is not one within the range of int.
+int IntegerValue(double value, const std::string& what);
+
 // Seconds past J2000 (2000-01-01 12:00:00) of a calendar date, without leap seconds: "1972-JAN-1",
 // "2018-09-28/01:15:03.00", "2015-06-16T15:46:15.123", "2015 JUN 16 15:46:15". Throws
 // InputError naming `source` for text it cannot read.

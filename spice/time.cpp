@@ -96,6 +96,10 @@ double LeapSeconds::EtFromUtc(const std::string& utc, const std::string& source)
 }
 
 std::string LeapSeconds::UtcFromEt(double et, int decimals) const {
+  if (!(std::abs(et) < 3e11)) {  // ±9500 years: beyond, calendar years no longer have 4 digits
+    throw InputError("ET " + std::to_string(et) +
+                     " is outside the years −7500 … 11500 that UTC text covers");
+  }
   // TT from TDB: TDB − TT varies by < 3e-10 s per second, so two fixed-point steps are exact.
   double tt = et - TdbMinusTt(et);
   tt = et - TdbMinusTt(tt);

@@ -73,6 +73,46 @@ def png_bytes(width=64, height=64):
             + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
 
 
+def transfer_number(x):
+    """A number as the SPICE transfer format writes it: hexadecimal mantissa ^ exponent."""
+    import math
+    if x == 0:
+        return "0^0"
+    sign = "-" if x < 0 else ""
+    m, e = math.frexp(abs(x))  # abs(x) = m · 2^e, 0.5 ≤ m < 1
+    e16 = -((-e) // 4)  # ceil(e / 4)
+    mantissa = abs(x) / 16.0 ** e16  # in [1/16, 1)
+    digits = format(int(round(mantissa * 16 ** 14)), "X").rjust(14, "0").rstrip("0") or "0"
+    return f"{sign}{digits}^{'-' if e16 < 0 else ''}{format(abs(e16), 'X')}"
+
+
+def transfer_spk():
+    """A one-segment SPK (type 2, one record: body 5 about the barycentre) in transfer format."""
+    record = [0.0, 100.0, 10.0, 1.0, 0.5, 20.0, -1.0, 0.25, 30.0, 2.0, 0.125]
+    data = record + [-100.0, 200.0, float(len(record)), 1.0]
+    lines = ["DAFETF NAIF DAF ENCODED TRANSFER FILE", "'DAF/SPK '", "'2'", "'6'",
+             "'" + "celestim mutation seed".ljust(60) + "'", f"BEGIN_ARRAY 1 {len(data)}",
+             "'" + "seed".ljust(40) + "'", f"'{transfer_number(-100.0)}'", f"'{transfer_number(100.0)}'",
+             "'5'", "'0'", "'1'", "'2'", str(len(data))]
+    lines += [f"'{transfer_number(v)}'" for v in data]
+    lines += [f"END_ARRAY 1 {len(data)}", "TOTAL_ARRAYS 1", " ~NAIF/SPC BEGIN COMMENTS~",
+              " ~NAIF/SPC END COMMENTS~"]
+    return ("\n".join(lines) + "\n").encode()
+
+
+LSK = b"""KPL/LSK
+\\begindata
+DELTET/DELTA_T_A = 32.184
+DELTET/K = 1.657D-3
+DELTET/EB = 1.671D-2
+DELTET/M = ( 6.239996D0 1.99096871D-7 )
+DELTET/DELTA_AT = ( 10, @1972-JAN-1 36, @2015-JUL-1 37, @2017-JAN-1 )
+NAIF_BODY_NAME += ( 'SEED BODY' )
+NAIF_BODY_CODE += ( 5 )
+\\begintext
+"""
+
+
 def dump(value):
     return json.dumps(value, indent=1).encode()
 
@@ -126,6 +166,13 @@ def kinds():
                                ["mission", "import", "frame.img", "-o", "out"]),
         "FITS image": lambda: ({"frame.fits": frames["3-navcam.fits"][1:]}, "frame.fits",
                                ["mission", "import", "frame.fits", "-o", "out"]),
+        "SPICE SPK (transfer)": lambda: ({"seed.xsp": transfer_spk(), "seed.tls": LSK}, "seed.xsp",
+                                         ["spice", "state", "-k", "seed.tls", "-k", "seed.xsp",
+                                          "--target", "5", "--observer", "0", "-t", "ET 10"]),
+        "SPICE text kernel": lambda: ({"seed.xsp": transfer_spk(), "seed.tls": LSK}, "seed.tls",
+                                      ["spice", "state", "-k", "seed.tls", "-k", "seed.xsp",
+                                       "--target", "SEED BODY", "--observer", "0",
+                                       "-t", "2000-01-01T12:00:10"]),
     }
     return table
 
@@ -215,6 +262,8 @@ def mutate_text_numbers(data, rng):
 
 
 def mutate(kind, data, rng):
+    if kind == "SPICE SPK (transfer)" and rng.random() < 0.5:
+        return mutate_text_numbers(data, rng)
     if kind.endswith("JSON") or kind.startswith("CORTO"):
         return mutate_json(data, rng)
     if kind in ("PNG image", "PLY mesh (binary)", "FITS image") or rng.random() < 0.4:

@@ -4,6 +4,8 @@
 // and its errors (exit 2 naming the file, the body and the coverage).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -25,11 +27,15 @@ class SpiceCli : public CliTest {
     if (!fs::exists(kDawn)) GTEST_SKIP() << kDawn << " not found (shared data absent)";
     CliTest::SetUp();
     // A meta-kernel with a path symbol, as missions ship them.
-    Write("dawn.tm",
-          "\\begindata\nPATH_VALUES = ( '" + kDawn +
-              "' )\nPATH_SYMBOLS = ( 'D' )\nKERNELS_TO_LOAD = ( '$D/naif0012.tls'\n"
-              "  '$D/FC21A0038582_15170161546F6F_0.xsp'\n"
-              "  '$D/FC21A0038582_15170161546F6F_1.xsp' )\n\\begintext\n");
+    Write(
+        "dawn.tm",
+        "\\begindata\nPATH_VALUES = ( '" + kDawn +
+            "' )\nPATH_SYMBOLS = ( 'D' )\nKERNELS_TO_LOAD = ( '$D/naif0012.tls'\n"
+            "  '$D/FC21A0038582_15170161546F6F_0.xsp'\n"
+            "  '$D/FC21A0038582_15170161546F6F_1.xsp'\n"
+            "  '$D/dawn_v15.tf' '$D/DAWN_203_SCLKSCET.00091.tsc'\n"
+            "  '$D/dawn_sc_150615_150621_0_sliced_-203000.xc' '$D/dawn_fc_v3_0_sliced_-203120.xc'\n"
+            "  '$D/pck00009.tpc' '$D/dawn_ceres_v05.tpc' '$D/dawn_ceres_v00.tf' )\n\\begintext\n");
   }
 };
 
@@ -38,13 +44,40 @@ TEST_F(SpiceCli, StateMatchesTheIsd) {
       Run("spice state -k " + Path("dawn.tm") +
           " --target DAWN --observer CERES --abcorr LT+S -t 'ET 488002614.62294483' --json");
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  const nlohmann::json states = nlohmann::json::parse(run.output);
+  const nlohmann::json states = nlohmann::json::parse(run.output.substr(run.output.find('[')));
   ASSERT_EQ(states.size(), 1u);
   // dawnfc_isd.json, instrument_position at its centre time.
   const double expected[3] = {-678.145360419934, 2026.1409618562566, -4375.770027129584};
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(states[0]["position_km"][i].get<double>(), expected[i], 4869.5 * 1e-9);
   }
+}
+
+TEST_F(SpiceCli, FrameMatchesTheIsdsPointingAndStateTurnsIntoTheBodyFrame) {
+  RunResult run = Run("spice frame -k " + Path("dawn.tm") +
+                      " --from J2000 --to DAWN_FC2 -t 'ET 488002614.62294483' --json");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json frames = nlohmann::json::parse(run.output.substr(run.output.find('[')));
+  // dawnfc_isd.json instrument_pointing (J2000 → DAWN_FC2, −203120), up to the quaternion's sign.
+  const double truth[4] = {
+      0.5213647259158684, -0.17475033868107043, 0.13616771930072985, -0.8240749322251953};
+  double same = 0, opposite = 0;
+  for (int i = 0; i < 4; ++i) {
+    same = std::max(same, std::abs(frames[0]["quaternion_wxyz"][i].get<double>() - truth[i]));
+    opposite =
+        std::max(opposite, std::abs(frames[0]["quaternion_wxyz"][i].get<double>() + truth[i]));
+  }
+  EXPECT_LT(std::min(same, opposite), 1e-11) << run.output;
+  // The spacecraft in the Ceres body frame: the same range as in J2000.
+  run =
+      Run("spice state -k " + Path("dawn.tm") +
+          " --target DAWN --observer CERES --abcorr LT+S --frame CERES_FIXED -t 'ET 488002614.62294483' --json");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json state = nlohmann::json::parse(run.output.substr(run.output.find('[')));
+  const double range = std::hypot(state[0]["position_km"][0].get<double>(),
+                                  state[0]["position_km"][1].get<double>(),
+                                  state[0]["position_km"][2].get<double>());
+  EXPECT_NEAR(range, 4869.547377, 1e-6);
 }
 
 TEST_F(SpiceCli, TimeReadsUtcAndTheLeapSecond) {

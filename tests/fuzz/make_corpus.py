@@ -172,13 +172,70 @@ def protocol():
             "2-error.bin": b"2" + error + error_json}
 
 
+LSK_AND_SCLK = """KPL/LSK
+\\begindata
+DELTET/DELTA_T_A = 32.184
+DELTET/K = 1.657D-3
+DELTET/EB = 1.671D-2
+DELTET/M = ( 6.239996D0 1.99096871D-7 )
+DELTET/DELTA_AT = ( 10, @1972-JAN-1 36, @2015-JUL-1 37, @2017-JAN-1 )
+SCLK_KERNEL_ID = ( @2018-09-28/01:15:03.00 )
+SCLK_DATA_TYPE_5 = ( 1 )
+SCLK01_TIME_SYSTEM_5 = ( 2 )
+SCLK01_N_FIELDS_5 = ( 2 )
+SCLK01_MODULI_5 = ( 4294967296 256 )
+SCLK01_OFFSETS_5 = ( 0 0 )
+SCLK_PARTITION_START_5 = ( 0.0 )
+SCLK_PARTITION_END_5 = ( 1.0995116277750E+12 )
+SCLK01_COEFFICIENTS_5 = ( 0.0 -6.3E+08 1.0 1.0E+11 -2.4E+08 1.0000001 )
+FRAME_SEED+Y = -5001
+TEXT += 'it''s'
+\\begintext
+"""
+
+
+def transfer_number(x):
+    """A number as the SPICE transfer format writes it: hexadecimal mantissa ^ exponent."""
+    if x == 0:
+        return "0^0"
+    sign = "-" if x < 0 else ""
+    _, e = math.frexp(abs(x))
+    e16 = -((-e) // 4)
+    digits = format(int(round(abs(x) / 16.0 ** e16 * 16 ** 14)), "X").rjust(14, "0").rstrip("0") or "0"
+    return f"{sign}{digits}^{'-' if e16 < 0 else ''}{format(abs(e16), 'X')}"
+
+
+def transfer_daf(kind, ints, start, stop, data, nd=2, ni=6):
+    lines = ["DAFETF NAIF DAF ENCODED TRANSFER FILE", f"'DAF/{kind.ljust(4)}'", f"'{nd}'", f"'{ni}'",
+             "'" + "seed".ljust(60) + "'", f"BEGIN_ARRAY 1 {len(data)}", "'" + "seed".ljust(40) + "'",
+             f"'{transfer_number(start)}'", f"'{transfer_number(stop)}'"]
+    lines += [f"'{format(v, 'X') if v >= 0 else '-' + format(-v, 'X')}'" for v in ints]
+    lines += [str(len(data))] + [f"'{transfer_number(v)}'" for v in data]
+    lines += [f"END_ARRAY 1 {len(data)}", "TOTAL_ARRAYS 1"]
+    return ("\n".join(lines) + "\n").encode()
+
+
+def spice():
+    chebyshev = [0.0, 100.0, 10.0, 1.0, 0.5, 20.0, -1.0, 0.25, 30.0, 2.0, 0.125, -100.0, 200.0, 11.0, 1.0]
+    # Type 13: three states (Hermite window of 2) at -10, 0, 10 s.
+    states = [1, 2, 3, 0.1, 0.2, 0.3, 2, 4, 6, 0.1, 0.2, 0.3, 3, 6, 9, 0.1, 0.2, 0.3]
+    hermite = states + [-10.0, 0.0, 10.0] + [1.0, 3.0]
+    # CK type 3: two quaternions (with rates) in one interpolation interval.
+    ck = [1, 0, 0, 0, 0, 0, 0, 0.9238795325112867, 0, 0, 0.3826834323650898, 0, 0, 0.001]
+    ck += [1000.0, 2000.0] + [1000.0] + [1.0, 2.0]
+    return {"0-lsk-sclk.tk": ("0" + LSK_AND_SCLK).encode(),
+            "1-spk2.xsp": b"1" + transfer_daf("SPK", [5, 0, 1, 2], -100.0, 100.0, chebyshev),
+            "1-spk13.xsp": b"1" + transfer_daf("SPK", [-5, 5, 1, 13], -10.0, 10.0, hermite),
+            "1-ck3.xc": b"1" + transfer_daf("CK", [-5000, 1, 3, 1], 1000.0, 2000.0, ck)}
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     out = Path(sys.argv[1])
     corpora = {"config_json_fuzzer": config_json(), "mesh_fuzzer": mesh(),
                "pvl_fuzzer": pvl(), "mission_image_fuzzer": mission_image(),
-               "protocol_fuzzer": protocol()}
+               "protocol_fuzzer": protocol(), "spice_fuzzer": spice()}
     for fuzzer, seeds in corpora.items():
         folder = out / fuzzer
         folder.mkdir(parents=True, exist_ok=True)

@@ -181,5 +181,33 @@ TEST(Ephemeris, LaterSegmentsTakePriority) {
   EXPECT_DOUBLE_EQ(state.position_km.z(), 2.0);
 }
 
+TEST(Ephemeris, UnsupportedAndCorruptSegmentsNameTheFileSegmentAndType) {
+  SpkSegment s;
+  s.file = "odd.bsp";
+  s.name = "odd";
+  s.target = -999;
+  s.type = 17;
+  s.start_et = -1;
+  s.stop_et = 1;
+  s.data = {1, 2, 3};
+  const auto message = [&] {
+    try {
+      s.Evaluate(0.0);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message(),
+            "odd.bsp: SPK segment 'odd' (body -999, type 17): SPK type 17 is not supported");
+  s.type = 2;  // a type-2 trailer that does not match the data
+  s.data = {0.0, 100.0, 1.0, 2.0, 3.0, -100.0, 200.0, 5.0, 7.0};
+  EXPECT_NE(message().find("record size and count do not match its length"), std::string::npos)
+      << message();
+  s.type = 13;
+  s.data = {1, 2, 3, 4, 5, 6, 0.0, 3.0, 1.0};  // one state, a window of 4
+  EXPECT_NE(message().find("a window of 4 states over 1"), std::string::npos) << message();
+}
+
 }  // namespace
 }  // namespace celestim::spice
