@@ -1,7 +1,7 @@
 // Copyright 2026 celestim authors
 // SPDX-License-Identifier: MIT
-// `celestim spice state | frame | time`: states, rotations and times from SPICE kernels, printed to
-// compare with other tools (docs/spice.md).
+// `celestim spice state | frame | geometry | time`: states, rotations and times from SPICE kernels,
+// printed to compare with other tools (docs/spice.md).
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Geometry>
@@ -12,7 +12,11 @@
 #include <vector>
 
 #include "apps/command_registry.h"
+#include "core/config_io.h"
 #include "core/errors.h"
+#include "core/image_io.h"
+#include "core/json_reader.h"
+#include "spice/kernel_geometry.h"
 #include "spice/kernel_set.h"
 
 namespace celestim {
@@ -115,6 +119,25 @@ int RunFrame(const SpiceArgs& args, const CommonOptions& common) {
   return kExitOk;
 }
 
+struct GeometryArgs {
+  std::string input, output;
+};
+
+int RunGeometry(const GeometryArgs& args, const CommonOptions& common) {
+  const nlohmann::json json = ParseJsonFile(args.input);
+  if (!spice::IsKernelGeometry(json)) {
+    throw InputError(args.input + ": names no \"kernels\": not a kernel geometry (docs/spice.md)");
+  }
+  const GeometryDesc geometry = spice::GeometryFromKernels(json, args.input);
+  WriteTextAtomically(args.output, GeometryToJson(geometry).dump(2) + "\n");
+  if (!common.quiet) {
+    std::printf("celestim: %zu samples from the kernels into %s\n",
+                geometry.samples.size(),
+                args.output.c_str());
+  }
+  return kExitOk;
+}
+
 int RunTime(const SpiceArgs& args, const CommonOptions& common) {
   const spice::KernelSet kernels = LoadKernels(args);
   for (const std::string& time : args.times) {
@@ -159,6 +182,13 @@ void AddSpiceCommands(CLI::App& app, const CommonOptions& common, CommandTable& 
   frame->add_option("--time,-t", frame_args->times, "UTC or 'ET seconds'")->required();
   frame->add_flag("--json", frame_args->json, "print JSON");
   table.Add(frame, [frame_args, &common] { return RunFrame(*frame_args, common); });
+  auto geometry_args = std::make_shared<GeometryArgs>();
+  CLI::App* geometry = spice->add_subcommand(
+      "geometry",
+      "Write the Geometry JSON that a kernel geometry file gives (render takes the file itself)");
+  geometry->add_option("input", geometry_args->input, "kernel geometry JSON")->required();
+  geometry->add_option("-o,--output", geometry_args->output, "Geometry JSON to write")->required();
+  table.Add(geometry, [geometry_args, &common] { return RunGeometry(*geometry_args, common); });
   auto time_args = std::make_shared<SpiceArgs>();
   CLI::App* time =
       spice->add_subcommand("time", "UTC ↔ ET (TDB seconds past J2000) with a leap-seconds kernel");

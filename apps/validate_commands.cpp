@@ -13,6 +13,7 @@
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/render_job.h"
+#include "spice/kernel_geometry.h"
 #include "validation/pipeline.h"
 #include "validation/template_sources.h"
 
@@ -44,7 +45,9 @@ int RunValidate(const ValidateArgs& args, const CommonOptions& common) {
         args.job_files.bodies.empty()) {
       throw InputError("validate: --sweep needs --scene, --geometry and --body");
     }
-    const RenderJob job = LoadRenderJob(args.job_files);
+    RenderJobFiles files = args.job_files;
+    files.geometry_reader = spice::KernelGeometryIfAny;  // a Geometry file may name SPICE kernels
+    const RenderJob job = LoadRenderJob(files);
     for (const std::string& warning : job.warnings) spdlog::warn("{}", warning);
     templates = TemplatesFromSweep(job, ReadTemplateSweep(args.sweep));
   }

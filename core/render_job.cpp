@@ -62,7 +62,10 @@ RenderJob LoadRenderJob(const RenderJobFiles& files) {
   }
   if (!files.geometry.empty()) {
     const nlohmann::json geometry_json = ParseJsonFile(files.geometry);
-    job.geometry = IsCortoGeometry(geometry_json)
+    std::optional<GeometryDesc> other;
+    if (files.geometry_reader) other = files.geometry_reader(geometry_json, files.geometry);
+    job.geometry = other ? std::move(*other)
+                   : IsCortoGeometry(geometry_json)
                        ? ImportCortoGeometry(geometry_json, files.geometry, files.corto_unit_m)
                        : ReadGeometry(geometry_json, files.geometry);
   }

@@ -5,7 +5,10 @@
 // A render job: a scene, a geometry with N samples and the bodies, read from native or CORTO
 // files and cross-checked, plus the body meshes built from their shape descriptions.
 
+#include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +30,10 @@ struct RenderJobFiles {
                                     // scene, whose poses come from elsewhere)
   std::vector<std::string> bodies;  // native Body JSON, one per body in geometry order
   double corto_unit_m = 1.0;        // metres per Blender unit, for CORTO files
+  // Geometry formats of higher modules (SPICE kernels: spice/kernel_geometry.h): given the parsed
+  // geometry JSON and its file, the geometry, or nothing when the JSON is not of its format.
+  std::function<std::optional<GeometryDesc>(const nlohmann::json&, const std::string&)>
+      geometry_reader;
 };
 
 // Reads and validates every file (format detected from the top-level keys), and checks that each

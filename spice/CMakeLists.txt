@@ -6,6 +6,7 @@ celestim_add_library(
        ck.cpp
        ephemeris.cpp
        frames.cpp
+       kernel_geometry.cpp
        kernel_set.cpp
        sclk.cpp
        spk.cpp

@@ -151,6 +151,11 @@ void KernelSet::LoadOne(const std::string& path, int depth) {
   }
   KernelPool kernel;
   kernel.LoadTextKernel(path);
+  if (!kernel.HasDataSection()) {
+    throw InputError(path +
+                     ": neither a DAF kernel (binary or transfer format) nor a text kernel with a "
+                     "\\begindata section");
+  }
   if (kernel.Has("KERNELS_TO_LOAD")) {
     LoadMetaKernel(path, kernel, depth);
     loaded_.push_back(path);
@@ -189,6 +194,14 @@ void KernelSet::LoadMetaKernel(const std::string& path, const KernelPool& meta, 
   }
 }
 
+std::string KernelSet::LoadedText() const {
+  std::string text;
+  for (const std::string& path : loaded_) {
+    text += (text.empty() ? "" : ", ") + std::filesystem::path(path).filename().string();
+  }
+  return text.empty() ? "no kernel" : text;
+}
+
 const LeapSeconds& KernelSet::leap_seconds() const {
   if (!leap_seconds_) {
     if (!pool_.Has("DELTET/DELTA_AT")) {
@@ -223,8 +236,10 @@ int KernelSet::BodyId(const std::string& name_or_id, const std::string& source) 
   for (const NamedBody& body : kBodies) {
     if (wanted == body.name) return body.id;
   }
-  throw InputError(source + ": no body named '" + name_or_id +
-                   "' (give its NAIF id, or load a kernel with NAIF_BODY_NAME / NAIF_BODY_CODE)");
+  throw InputError(
+      source + ": no body named '" + name_or_id +
+      "' (give its NAIF id, or load a kernel with NAIF_BODY_NAME / NAIF_BODY_CODE; loaded: " +
+      LoadedText() + ")");
 }
 
 std::string KernelSet::BodyName(int id) const {

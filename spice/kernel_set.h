@@ -33,6 +33,8 @@ class KernelSet {
   // The leap seconds of the loaded LSK. Throws InputError when none was loaded.
   const LeapSeconds& leap_seconds() const;
   const std::vector<std::string>& loaded() const { return loaded_; }
+  // The loaded files' names, for messages.
+  std::string LoadedText() const;
   // What was recognised but not read (one line each).
   const std::vector<std::string>& notes() const { return notes_; }
 

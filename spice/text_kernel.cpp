@@ -28,6 +28,8 @@ class Parser {
  public:
   Parser(const std::string& text, std::string source) : text_(text), source_(std::move(source)) {}
 
+  bool saw_data() const { return saw_data_; }
+
   void Parse(std::map<std::string, PoolValues>& values) {
     bool in_data = false;
     while (pos_ < text_.size()) {
@@ -37,6 +39,7 @@ class Parser {
       const std::string trimmed = Trim(line);
       if (trimmed == "\\begindata") {
         in_data = true;
+        saw_data_ = true;
         pos_ = line_end + 1;
         ++line_number_;
         continue;
@@ -191,6 +194,7 @@ class Parser {
   std::string source_;
   std::size_t pos_ = 0;
   int line_number_ = 1;
+  bool saw_data_ = false;
 };
 
 int MonthFromName(const std::string& name) {
@@ -297,8 +301,10 @@ void KernelPool::LoadTextKernel(const std::string& path) {
 
 void KernelPool::LoadText(const std::string& text, const std::string& source) {
   std::map<std::string, PoolValues> parsed = values_;
-  Parser(text, source).Parse(parsed);
+  Parser parser(text, source);
+  parser.Parse(parsed);
   values_ = std::move(parsed);  // nothing half-loaded when the kernel is refused
+  has_data_section_ = has_data_section_ || parser.saw_data();
 }
 
 const PoolValues* KernelPool::Find(const std::string& name) const {

@@ -31,6 +31,8 @@ class KernelPool {
   void LoadText(const std::string& text, const std::string& source);
 
   bool Has(const std::string& name) const { return values_.count(name) > 0; }
+  // Whether any loaded text had a \begindata section (an empty one counts).
+  bool HasDataSection() const { return has_data_section_; }
   const PoolValues* Find(const std::string& name) const;
   std::optional<double> Number(const std::string& name, std::size_t index = 0) const;
   std::vector<double> Numbers(const std::string& name) const;
@@ -41,6 +43,7 @@ class KernelPool {
 
  private:
   std::map<std::string, PoolValues> values_;
+  bool has_data_section_ = false;
 };
 
 // A kernel value that must be an integer (a NAIF id, an axis, a count): throws InputError naming

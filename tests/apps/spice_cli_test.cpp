@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "tests/apps/cli_support.h"
 
@@ -69,15 +70,34 @@ TEST_F(SpiceCli, FrameMatchesTheIsdsPointingAndStateTurnsIntoTheBodyFrame) {
   }
   EXPECT_LT(std::min(same, opposite), 1e-11) << run.output;
   // The spacecraft in the Ceres body frame: the same range as in J2000.
-  run =
-      Run("spice state -k " + Path("dawn.tm") +
-          " --target DAWN --observer CERES --abcorr LT+S --frame CERES_FIXED -t 'ET 488002614.62294483' --json");
+  run = Run("spice state -k " + Path("dawn.tm") +
+            " --target DAWN --observer CERES --abcorr LT+S --frame CERES_FIXED -t 'ET "
+            "488002614.62294483' --json");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json state = nlohmann::json::parse(run.output.substr(run.output.find('[')));
   const double range = std::hypot(state[0]["position_km"][0].get<double>(),
                                   state[0]["position_km"][1].get<double>(),
                                   state[0]["position_km"][2].get<double>());
   EXPECT_NEAR(range, 4869.547377, 1e-6);
+}
+
+TEST_F(SpiceCli, RenderTakesAGeometryThatNamesKernels) {
+  Write("kernels.json", R"({"kernels": ["dawn.tm"], "times": ["ET 488002614.62294483"],
+    "observer": "DAWN", "camera_frame": "DAWN_FC2", "bodies": [{"body": "CERES", "frame": "CERES_FIXED"}]})");
+  // Dawn FC2: 1024 px over 5.47°; Ceres, 4870 km away and 470 km in radius, fills the frame.
+  Write("scene.json", R"({"camera": {"fov_deg": 5.47, "resolution_px": [64, 64]},
+    "image": {"bit_depth": 8, "radiance_full_scale_W_m2_sr": 30}, "sun": {"irradiance_W_m2": 166}})");
+  Write("ceres.json", R"({"name": "ceres", "shape": {"sphere": {"radius_m": 470000}},
+    "material": {"model": "lambert", "albedo": 0.09}})");
+  RunResult run = Run("spice geometry " + Path("kernels.json") + " -o " + Path("geometry.json"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("1 samples from the kernels"), std::string::npos) << run.output;
+  run = Run("render --scene " + Path("scene.json") + " --geometry " + Path("kernels.json") +
+            " --body " + Path("ceres.json") + " -o " + Path("out"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const cv::Mat image = cv::imread(Path("out/img/000000.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(image.empty());
+  EXPECT_GT(cv::countNonZero(image), 64 * 64 / 2) << "Ceres fills the field";
 }
 
 TEST_F(SpiceCli, TimeReadsUtcAndTheLeapSecond) {

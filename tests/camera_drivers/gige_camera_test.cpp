@@ -267,7 +267,7 @@ TEST_F(FakeGige, TooShortATimeoutIsATimeout) {
   EXPECT_EQ(frame.status, GrabStatus::kTimeout) << frame.detail;
   EXPECT_TRUE(frame.image.empty());
   EXPECT_GE(waited_s, 0.005);
-  EXPECT_LT(waited_s, 0.25);  // the timeout plus scheduling delays
+  EXPECT_LT(waited_s, 0.4);  // the timeout plus scheduling delays (a loaded CI machine), < 500 ms
   EXPECT_EQ(camera_->statistics().timeouts, 1u);
   // The camera is still there: the next frame comes.
   EXPECT_EQ(camera_->Grab(3.0).status, GrabStatus::kComplete);

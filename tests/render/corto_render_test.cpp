@@ -86,13 +86,17 @@ TEST(CortoImport, ThreeSamplesRenderWhereNativePosesPutTheBody) {
         {{"shape", {{"procedural", {{"seed", 5}, {"frequency", 30}, {"mean_radius_m", 1000}}}}},
          {"material", {{"model", "lambert"}, {"albedo", 0.3}}}});
 
-  const RenderJob corto = LoadRenderJob({(dir / "corto_scene.json").string(),
-                                         (dir / "corto_geometry.json").string(),
-                                         {(dir / "body.json").string()},
-                                         /*corto_unit_m=*/1000.0});
-  const RenderJob native = LoadRenderJob({(dir / "scene.json").string(),
-                                          (dir / "geometry.json").string(),
-                                          {(dir / "body.json").string()}});
+  RenderJobFiles corto_files;
+  corto_files.scene = (dir / "corto_scene.json").string();
+  corto_files.geometry = (dir / "corto_geometry.json").string();
+  corto_files.bodies = {(dir / "body.json").string()};
+  corto_files.corto_unit_m = 1000.0;
+  const RenderJob corto = LoadRenderJob(corto_files);
+  RenderJobFiles native_files;
+  native_files.scene = (dir / "scene.json").string();
+  native_files.geometry = (dir / "geometry.json").string();
+  native_files.bodies = {(dir / "body.json").string()};
+  const RenderJob native = LoadRenderJob(native_files);
   ASSERT_EQ(corto.geometry.samples.size(), 3u);
   const auto mesh = BuildBodyMesh(native.bodies[0]);
   Renderer renderer;
