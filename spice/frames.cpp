@@ -91,7 +91,8 @@ int KernelSet::FrameId(const std::string& name_or_id, const std::string& source)
   const long id = std::strtol(name_or_id.c_str(), &end, 10);
   if (!name_or_id.empty() && *end == '\0') return IntegerValue(static_cast<double>(id), source);
   const std::string name = Upper(name_or_id);
-  if (const auto v = pool_.Number("FRAME_" + name)) return IntegerValue(*v, "FRAME_" + name);
+  if (const auto v = pool_.Number("FRAME_" + name))
+    return IntegerValue(*v, pool_.Find("FRAME_" + name)->source + ": FRAME_" + name);
   for (const BuiltInFrame& f : kBuiltIn) {
     if (name == f.name) return f.id;
   }
@@ -120,14 +121,22 @@ Eigen::Matrix3d KernelSet::FrameFromJ2000(int frame, double et) const {
     if (frame_class && *frame_class == 2) {
       step = PckRotation(
           current,
-          class_id ? IntegerValue(*class_id, FrameText(current) + " CLASS_ID") : current,
+          class_id
+              ? IntegerValue(*class_id,
+                             pool_.Find("FRAME_" + std::to_string(current) + "_CLASS_ID")->source +
+                                 ": " + FrameText(current) + " CLASS_ID")
+              : current,
           et,
           relative);
     } else if (frame_class && *frame_class == 3) {
-      step =
-          CkRotation(class_id ? IntegerValue(*class_id, FrameText(current) + " CLASS_ID") : current,
-                     et,
-                     relative);
+      step = CkRotation(
+          class_id
+              ? IntegerValue(*class_id,
+                             pool_.Find("FRAME_" + std::to_string(current) + "_CLASS_ID")->source +
+                                 ": " + FrameText(current) + " CLASS_ID")
+              : current,
+          et,
+          relative);
     } else if (frame_class && *frame_class == 4) {
       step = TkRotation(current, relative);
     } else if (frame_class && *frame_class == 5) {
@@ -156,8 +165,11 @@ Eigen::Matrix3d KernelSet::FrameFromJ2000(int frame, double et) const {
 Eigen::Matrix3d KernelSet::CkRotation(int frame, double et, int& reference) const {
   // The frame's clock: CK_<id>_SCLK, else the id divided by 1000 (SPICE's default).
   const auto clock_id = pool_.Number("CK_" + std::to_string(frame) + "_SCLK");
-  const int clock =
-      clock_id ? IntegerValue(*clock_id, "CK_" + std::to_string(frame) + "_SCLK") : frame / 1000;
+  const int clock = clock_id
+                        ? IntegerValue(*clock_id,
+                                       pool_.Find("CK_" + std::to_string(frame) + "_SCLK")->source +
+                                           ": CK_" + std::to_string(frame) + "_SCLK")
+                        : frame / 1000;
   const double ticks = Clock(clock).TicksFromEt(et);
   for (auto it = ck_segments_.rbegin(); it != ck_segments_.rend(); ++it) {
     if (it->frame != frame) continue;
@@ -198,7 +210,8 @@ Eigen::Matrix3d KernelSet::TkRotation(int frame, int& relative) const {
   const PoolValues& relative_value = need("_RELATIVE");
   relative = !relative_value.strings.empty()
                  ? FrameId(relative_value.strings[0], FrameText(frame) + " RELATIVE")
-                 : IntegerValue(relative_value.numbers.at(0), FrameText(frame) + " RELATIVE");
+                 : IntegerValue(relative_value.numbers.at(0),
+                                relative_value.source + ": " + FrameText(frame) + " RELATIVE");
   const PoolValues& spec = need("_SPEC");
   const std::string kind = spec.strings.empty() ? "" : Upper(spec.strings[0]);
   if (kind == "MATRIX") {

@@ -205,9 +205,14 @@ std::string KernelSet::LoadedText() const {
 const LeapSeconds& KernelSet::leap_seconds() const {
   if (!leap_seconds_) {
     if (!pool_.Has("DELTET/DELTA_AT")) {
-      throw InputError("no leap-seconds kernel is loaded: UTC times need one (e.g. naif0012.tls)");
+      throw InputError("no leap-seconds kernel is loaded (loaded: " + LoadedText() +
+                       "): UTC times need one (e.g. naif0012.tls)");
     }
-    leap_seconds_ = LeapSeconds::FromPool(pool_);
+    try {
+      leap_seconds_ = LeapSeconds::FromPool(pool_);
+    } catch (const InputError& e) {
+      throw InputError(std::string(e.what()) + " (loaded: " + LoadedText() + ")");
+    }
   }
   return *leap_seconds_;
 }
@@ -215,8 +220,12 @@ const LeapSeconds& KernelSet::leap_seconds() const {
 const SpacecraftClock& KernelSet::Clock(int clock_id) const {
   auto it = clocks_.find(clock_id);
   if (it == clocks_.end()) {
-    it =
-        clocks_.emplace(clock_id, SpacecraftClock::FromPool(pool_, clock_id, leap_seconds())).first;
+    try {
+      it = clocks_.emplace(clock_id, SpacecraftClock::FromPool(pool_, clock_id, leap_seconds()))
+               .first;
+    } catch (const InputError& e) {
+      throw InputError(std::string(e.what()) + " (loaded: " + LoadedText() + ")");
+    }
   }
   return it->second;
 }
@@ -231,7 +240,9 @@ int KernelSet::BodyId(const std::string& name_or_id, const std::string& source) 
   const std::vector<double> codes = pool_.Numbers("NAIF_BODY_CODE");
   for (std::size_t i = std::min(names.size(), codes.size()); i-- > 0;) {
     if (Canonical(names[i]) == wanted)
-      return IntegerValue(codes[i], "NAIF_BODY_CODE of '" + names[i] + "'");
+      return IntegerValue(
+          codes[i],
+          pool_.Find("NAIF_BODY_CODE")->source + ": NAIF_BODY_CODE of '" + names[i] + "'");
   }
   for (const NamedBody& body : kBodies) {
     if (wanted == body.name) return body.id;
