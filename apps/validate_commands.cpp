@@ -4,7 +4,9 @@
 // SSIM). docs/validation.md.
 #include <spdlog/spdlog.h>
 
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,6 +15,7 @@
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/render_job.h"
+#include "mission/mission_image.h"
 #include "spice/kernel_geometry.h"
 #include "validation/pipeline.h"
 #include "validation/template_sources.h"
@@ -29,10 +32,21 @@ struct ValidateArgs {
   ValidationOptions options;
 };
 
+// The real frame: a PNG or TIFF as stored, or a mission frame (ISIS3, FITS, PDS3, PDS4) on
+// [0, 1] as the camera saw it (docs/mission.md, "Readers").
+cv::Mat ReadRealImage(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".png" || ext == ".tif" || ext == ".tiff" || ext == ".jpg" || ext == ".jpeg")
+    return ReadImage(path);
+  const MissionImage image = ReadMissionImage(path);
+  return CameraViewImage(image, UnitImage(image));
+}
+
 int RunValidate(const ValidateArgs& args, const CommonOptions& common) {
   ValidationOptions options = args.options;
   options.progress = !common.no_progress && !common.quiet;
-  const cv::Mat real = ReadImage(args.real);
+  const cv::Mat real = ReadRealImage(args.real);
   std::vector<TemplateSource> templates;
   if (!args.templates.empty() == !args.sweep.empty()) {
     throw InputError(

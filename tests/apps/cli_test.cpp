@@ -105,6 +105,36 @@ TEST_F(CelestimCli, ValidateRanksTemplatesFromAFolder) {
             2);
 }
 
+TEST_F(CelestimCli, ValidateReadsARealFrameInAMissionFormat) {
+  Write("scene.json", R"({"camera": {"resolution_px": [96, 96], "fov_deg": 25},
+                          "image": {"bit_depth": 8}})");
+  Write("geometry.json", kGeometry);
+  Write("body.json", kBody);
+  Write("mesh.obj", kTetrahedron);
+  ASSERT_EQ(Run("render --scene " + Path("scene.json") + " --geometry " + Path("geometry.json") +
+                " --body " + Path("body.json") + " -o " + Path("out"))
+                .exit_code,
+            0);
+  // Sample 1 as a PDS3 frame with an attached label: 6 records of 96 bytes, then the pixels.
+  const cv::Mat pixels = cv::imread(Path("out/img/000001.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(pixels.type(), CV_8UC1);
+  std::string label =
+      "PDS_VERSION_ID = PDS3\r\nRECORD_TYPE = FIXED_LENGTH\r\nRECORD_BYTES = 96\r\n^IMAGE = 7\r\n"
+      "INSTRUMENT_ID = \"TEST\"\r\nTARGET_NAME = \"TETRAHEDRON\"\r\nSTART_TIME = "
+      "2020-01-01T00:00:00\r\n"
+      "OBJECT = IMAGE\r\n  LINES = 96\r\n  LINE_SAMPLES = 96\r\n  SAMPLE_TYPE = "
+      "UNSIGNED_INTEGER\r\n"
+      "  SAMPLE_BITS = 8\r\nEND_OBJECT = IMAGE\r\nEND\r\n";
+  ASSERT_LE(label.size(), 6u * 96);
+  label.resize(6 * 96, ' ');
+  Write("frame.img",
+        label + std::string(reinterpret_cast<const char*>(pixels.data), pixels.total()));
+  const RunResult run = Run("validate --real " + Path("frame.img") + " --templates " +
+                            Path("out/img") + " --top-m 2 --top-l 1 -o " + Path("report"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("1. " + Path("out/img/000001.png")), std::string::npos) << run.output;
+}
+
 TEST_F(CelestimCli, NoiseAppliesAConfigToRenderedImages) {
   Write("scene.json", kScene);
   Write("geometry.json", kGeometry);
