@@ -239,8 +239,11 @@ std::string RawImageVrt(const PvlNode& object,
 MissionImage ReadFitsImage(const std::string& path) {
   int status = 0;
   fitsfile* raw = nullptr;
-  if (fits_open_image(&raw, path.c_str(), READONLY, &status)) FailFits(path, status, "open");
+  // cfitsio may leave the file open when it opens it but finds no image in it: close it whatever
+  // the status says.
+  const int open_status = fits_open_image(&raw, path.c_str(), READONLY, &status);
   std::unique_ptr<fitsfile, FitsCloser> file(raw);
+  if (open_status) FailFits(path, status, "open");
   MissionImage image;
   image.path = path;
   image.metadata.format = "FITS";

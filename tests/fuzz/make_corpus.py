@@ -143,8 +143,10 @@ def mission_image():
             "</Observation_Area><File_Area_Observational><File><file_name>x.img</file_name></File>"
             "<Array_2D_Image><offset unit=\"byte\">0</offset><Axis_Array><elements>4</elements>"
             "</Axis_Array></Array_2D_Image></File_Area_Observational></Product_Observational>\n")
+    # A header cfitsio opens but finds no image in (NUL inside NAXIS): it once leaked the handle.
+    no_image = fits().replace(b"NAXIS   =                    2", b"NAXIS   =                   \x002", 1)
     return {"0-isis.cub": b"0" + cube, "1-pds3.img": b"1" + pds3, "2-pds4.xml": b"2" + pds4.encode(),
-            "3-navcam.fits": b"3" + fits()}
+            "3-navcam.fits": b"3" + fits(), "3-no-image.fits": b"3" + no_image}
 
 
 def request_frame(payload, request_type=1, request_id=3):
