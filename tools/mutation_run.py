@@ -73,28 +73,15 @@ def png_bytes(width=64, height=64):
             + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
 
 
-def transfer_number(x):
-    """A number as the SPICE transfer format writes it: hexadecimal mantissa ^ exponent."""
-    import math
-    if x == 0:
-        return "0^0"
-    sign = "-" if x < 0 else ""
-    m, e = math.frexp(abs(x))  # abs(x) = m · 2^e, 0.5 ≤ m < 1
-    e16 = -((-e) // 4)  # ceil(e / 4)
-    mantissa = abs(x) / 16.0 ** e16  # in [1/16, 1)
-    digits = format(int(round(mantissa * 16 ** 14)), "X").rjust(14, "0").rstrip("0") or "0"
-    return f"{sign}{digits}^{'-' if e16 < 0 else ''}{format(abs(e16), 'X')}"
-
-
 def transfer_spk():
     """A one-segment SPK (type 2, one record: body 5 about the barycentre) in transfer format."""
     record = [0.0, 100.0, 10.0, 1.0, 0.5, 20.0, -1.0, 0.25, 30.0, 2.0, 0.125]
     data = record + [-100.0, 200.0, float(len(record)), 1.0]
     lines = ["DAFETF NAIF DAF ENCODED TRANSFER FILE", "'DAF/SPK '", "'2'", "'6'",
              "'" + "celestim mutation seed".ljust(60) + "'", f"BEGIN_ARRAY 1 {len(data)}",
-             "'" + "seed".ljust(40) + "'", f"'{transfer_number(-100.0)}'", f"'{transfer_number(100.0)}'",
+             "'" + "seed".ljust(40) + "'", f"'{make_corpus.transfer_number(-100.0)}'", f"'{make_corpus.transfer_number(100.0)}'",
              "'5'", "'0'", "'1'", "'2'", str(len(data))]
-    lines += [f"'{transfer_number(v)}'" for v in data]
+    lines += [f"'{make_corpus.transfer_number(v)}'" for v in data]
     lines += [f"END_ARRAY 1 {len(data)}", "TOTAL_ARRAYS 1", " ~NAIF/SPC BEGIN COMMENTS~",
               " ~NAIF/SPC END COMMENTS~"]
     return ("\n".join(lines) + "\n").encode()
