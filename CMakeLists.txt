@@ -38,6 +38,7 @@ pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8>=0.8.26)
 pkg_check_modules(LIBV4L2 REQUIRED IMPORTED_TARGET libv4l2)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 pkg_check_modules(CFITSIO REQUIRED IMPORTED_TARGET cfitsio)
+find_package(LibXml2 REQUIRED)
 find_package(GDAL 3 REQUIRED)
 
 add_subdirectory(core)

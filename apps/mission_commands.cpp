@@ -14,6 +14,7 @@
 #include "core/errors.h"
 #include "core/reflectance_catalog.h"
 #include "mission/fit.h"
+#include "mission/kernel_observation.h"
 #include "mission/observation.h"
 #include "mission/reproduce.h"
 #include "render/psf.h"
@@ -21,7 +22,42 @@
 namespace celestim {
 namespace {
 
+// Geometry beyond the file's own: keyword maps and SPICE kernels.
+struct GeometryArgs {
+  std::vector<std::string> kernels, keyword_maps;
+  std::string spacecraft, instrument, target;
+  GeometrySources Sources() const {
+    GeometrySources sources;
+    sources.keyword_map_files = keyword_maps;
+    sources.kernels.kernels = kernels;
+    sources.kernels.spacecraft = spacecraft;
+    sources.kernels.instrument = instrument;
+    sources.kernels.target = target;
+    return sources;
+  }
+};
+
+void AddGeometryOptions(CLI::App* command, GeometryArgs& args) {
+  command->add_option("--kernels",
+                      args.kernels,
+                      "SPICE kernels or meta-kernels giving the geometry at the label's epoch "
+                      "(repeatable; docs/mission.md)");
+  command->add_option("--keyword-map",
+                      args.keyword_maps,
+                      "Keyword map JSON: where the label holds the geometry (repeatable; tried "
+                      "before the built-in maps)");
+  command->add_option(
+      "--spacecraft", args.spacecraft, "NAIF name or id of the spacecraft (default: the map's)");
+  command->add_option("--instrument",
+                      args.instrument,
+                      "NAIF name or id of the instrument (default: the map's; {KEYWORD} is "
+                      "replaced by the label's value)");
+  command->add_option(
+      "--target", args.target, "NAIF name or id of the target (default: the map's)");
+}
+
 struct MissionArgs {
+  GeometryArgs geometry;
   std::string image;
   std::string shape;
   std::string shape_unit;  // "", "km", "m"
@@ -36,6 +72,7 @@ struct MissionArgs {
 };
 
 struct FitArgs {
+  GeometryArgs geometry;
   std::string image, shape, shape_unit, output_dir;
   std::string model = "lunar_lambert";
   double albedo = 0.1;
@@ -68,7 +105,7 @@ void PrintDerived(const DerivedGeometry& d) {
 }
 
 int RunImport(const MissionArgs& args, const CommonOptions& common) {
-  const MissionImage image = ReadMissionImage(args.image);
+  const MissionImage image = ReadMissionImageWithGeometry(args.image, args.geometry.Sources());
   ImportOptions options;
   options.shape_file = args.shape;
   options.shape_scale_to_m = ShapeScale(args.shape_unit);
@@ -89,6 +126,7 @@ int RunImport(const MissionArgs& args, const CommonOptions& common) {
 
 int RunReproduce(const MissionArgs& args, const CommonOptions& common) {
   ReproduceOptions options;
+  options.geometry = args.geometry.Sources();
   options.import.shape_file = args.shape;
   options.import.shape_scale_to_m = ShapeScale(args.shape_unit);
   options.validation.top_m = args.top_m;
@@ -144,7 +182,7 @@ int RunReproduce(const MissionArgs& args, const CommonOptions& common) {
 }
 
 int RunFit(const FitArgs& args, const CommonOptions& common) {
-  const MissionImage image = ReadMissionImage(args.image);
+  const MissionImage image = ReadMissionImageWithGeometry(args.image, args.geometry.Sources());
   ImportOptions import;
   import.shape_file = args.shape;
   import.shape_scale_to_m = ShapeScale(args.shape_unit);
@@ -188,6 +226,7 @@ int RunFit(const FitArgs& args, const CommonOptions& common) {
 }
 
 struct RealismArgs {
+  GeometryArgs geometry;
   std::string image, shape, shape_unit, output_dir;
   std::vector<int> bins = {1, 2, 4, 8};
   double margin_fraction = 0.25;
@@ -195,6 +234,7 @@ struct RealismArgs {
 
 int RunRealism(const RealismArgs& args, const CommonOptions& common) {
   ReproduceOptions options;
+  options.geometry = args.geometry.Sources();
   options.import.shape_file = args.shape;
   options.import.shape_scale_to_m = ShapeScale(args.shape_unit);
   options.margin_fraction = args.margin_fraction;
@@ -225,6 +265,7 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
   import_command->add_option(
       "--shape-unit", import_args->shape_unit, "km or m (default: from the label's radii)");
   import_command->add_option("-o,--output", import_args->output_dir, "Output folder")->required();
+  AddGeometryOptions(import_command, import_args->geometry);
   table.Add(import_command, [import_args, &common] { return RunImport(*import_args, common); });
 
   auto reproduce_args = std::make_shared<MissionArgs>();
@@ -260,6 +301,7 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
                         "Sweep the model and PSF of a `mission fit` output folder instead of the "
                         "five default models");
   reproduce->add_option("-o,--output", reproduce_args->output_dir, "Output folder")->required();
+  AddGeometryOptions(reproduce, reproduce_args->geometry);
   table.Add(reproduce, [reproduce_args, &common] { return RunReproduce(*reproduce_args, common); });
 
   auto realism_args = std::make_shared<RealismArgs>();
@@ -279,6 +321,7 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
                    "Fraction of each side cut from the templates before NCC (default 0.25)")
       ->check(CLI::Range(0.0, 0.4));
   realism->add_option("-o,--output", realism_args->output_dir, "Output folder")->required();
+  AddGeometryOptions(realism, realism_args->geometry);
   table.Add(realism, [realism_args, &common] { return RunRealism(*realism_args, common); });
 
   auto fit_args = std::make_shared<FitArgs>();
@@ -307,6 +350,7 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
          "--supersampling", fit_args->supersampling, "Angle maps at k × the resolution (default 3)")
       ->check(CLI::Range(1, 8));
   fit->add_option("-o,--output", fit_args->output_dir, "Output folder")->required();
+  AddGeometryOptions(fit, fit_args->geometry);
   table.Add(fit, [fit_args, &common] { return RunFit(*fit_args, common); });
 }
 

@@ -33,21 +33,31 @@ CameraModel ReadCamera(const JsonReader& camera) {
   if (has_fov == has_focal) {
     camera.Fail("give exactly one of fov_deg or focal_length_mm (with pixel_pitch_um)");
   }
-  double f_px = 0;
+  // Pixel height over width (vertical over horizontal pitch): raw frames of some line-scan and
+  // framing cameras are read with taller or wider pixels, so fy = fx / pixel_aspect.
+  double aspect = 1.0;
+  if (camera.Has("pixel_aspect")) {
+    aspect = camera.Number("pixel_aspect");
+    if (!(aspect >= 1e-3 && aspect <= 1e3))
+      camera.FailMember("pixel_aspect", "must be in [0.001, 1000] (pixel height / width)");
+  }
+  double f_px = 0;  // along the image width (x)
   if (has_fov) {
     const JsonReader fov = camera.Child("fov_deg");
     const double fov_deg = fov.AsFiniteNumber();
     if (!(fov_deg > 0 && fov_deg < 180)) fov.Fail("field of view must be in (0, 180) degrees");
     const std::string axis = camera.StringOr("fov_axis", "width");
-    double extent_px = width;
+    bool across_height = false;
     if (axis == "height") {
-      extent_px = height;
+      across_height = true;
     } else if (axis == "larger") {
-      extent_px = std::max(width, height);
+      across_height = height > width;
     } else if (axis != "width") {
       camera.FailMember("fov_axis", "expected \"width\", \"height\" or \"larger\"");
     }
+    const double extent_px = across_height ? height : width;
     f_px = 0.5 * extent_px / std::tan(0.5 * fov_deg * kDegToRad);
+    if (across_height) f_px *= aspect;  // the field of view fixed fy
   } else {
     const double focal_mm = camera.Number("focal_length_mm");
     if (!(focal_mm > 0)) camera.FailMember("focal_length_mm", "focal length must be positive");
@@ -71,7 +81,7 @@ CameraModel ReadCamera(const JsonReader& camera) {
     d->CheckAllKeysRead();
   }
   camera.CheckAllKeysRead();
-  CameraModel model(width, height, f_px, f_px, cx, cy, distortion);
+  CameraModel model(width, height, f_px, f_px / aspect, cx, cy, distortion);
   if (model.CornerDistortedRadius() >= model.MaxDistortedRadius()) {
     camera.FailMember(
         "distortion",
@@ -585,7 +595,7 @@ nlohmann::json SceneToJson(const SceneDesc& scene) {
   nlohmann::json camera = {{"resolution_px", {c.width(), c.height()}},
                            {"fov_deg", 2.0 * std::atan(0.5 * c.width() / c.fx()) / kDegToRad},
                            {"principal_point_px", {c.cx(), c.cy()}}};
-  if (c.fx() != c.fy()) throw InputError("SceneToJson: non-square pixels cannot be written yet");
+  if (c.fx() != c.fy()) camera["pixel_aspect"] = c.fx() / c.fy();
   if (!c.distortion().IsZero()) {
     const auto& d = c.distortion();
     camera["distortion"] = {{"k1", d.k1}, {"k2", d.k2}, {"k3", d.k3}, {"p1", d.p1}, {"p2", d.p2}};

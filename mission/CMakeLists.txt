@@ -9,13 +9,20 @@ celestim_add_library(
        isis_cube.cpp
        mission_image.cpp
        pds_fits_image.cpp
+       keyword_geometry.cpp
        observation.cpp
   PUBLIC_LINK_LIBS celestim::core Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
-  PRIVATE_LINK_LIBS PkgConfig::CFITSIO GDAL::GDAL opencv_imgproc opencv_imgcodecs)
+  PRIVATE_LINK_LIBS PkgConfig::CFITSIO GDAL::GDAL LibXml2::LibXml2 opencv_imgproc opencv_imgcodecs)
+# Geometry of a mission image from SPICE kernels (mission import --kernels).
+celestim_add_library(
+  NAME mission_kernels
+  SRCS kernel_observation.cpp
+  PUBLIC_LINK_LIBS celestim::mission_readers
+  PRIVATE_LINK_LIBS celestim::spice)
 celestim_add_library(
   NAME mission
   SRCS reproduce.cpp
        fit.cpp
-  PUBLIC_LINK_LIBS celestim::mission_readers celestim::core celestim::render celestim::validation
+  PUBLIC_LINK_LIBS celestim::mission_readers celestim::mission_kernels celestim::core celestim::render celestim::validation
                    celestim::noise Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
   PRIVATE_LINK_LIBS opencv_imgproc opencv_imgcodecs)

@@ -14,6 +14,7 @@
 #include "core/image_io.h"
 #include "mission/gdal_raster.h"
 #include "mission/isis_cube.h"
+#include "mission/keyword_geometry.h"
 #include "mission/pvl.h"
 
 namespace celestim {
@@ -135,6 +136,15 @@ std::optional<ObservationGeometry> IsisGeometry(const IsisCube& cube, double et)
   geometry.body_from_j2000 = FrameFromJ2000(*rotation, et);
   geometry.spacecraft_from_body_km = PositionAt(*position, et);
   geometry.sun_from_body_km = PositionAt(*sun, et);
+  geometry.provenance = {
+      "body orientation: BodyRotation table (J2000 → body-fixed, SPICE q2m), transposed to "
+      "body → J2000",
+      "camera: instrument frame from InstrumentPointing (J2000 → spacecraft) and "
+      "ConstantRotation (spacecraft → instrument); +X samples, +Y lines, +Z boresight = "
+      "celestim camera frame",
+      "spacecraft: InstrumentPosition table (target → spacecraft)",
+      "Sun: SunPosition table (target → Sun); positions as stored by spiceinit (no further "
+      "light-time or aberration correction)"};
   return geometry;
 }
 
@@ -164,10 +174,12 @@ std::optional<CameraIntrinsics> IsisCamera(const PvlNode& label, int width, int 
   camera.pixel_pitch_mm = std::abs(transx[1]);
   camera.columns_reversed = transx[1] < 0;
   camera.rows_reversed = transy[2] < 0;
-  double fx = camera.focal_length_mm / camera.pixel_pitch_mm, fy = fx;
+  // Rows and columns may have different pitches (non-square pixels): fx ≠ fy.
+  double fx = camera.focal_length_mm / camera.pixel_pitch_mm;
+  double fy = camera.focal_length_mm / std::abs(transy[2]);
   // ISIS sample/line coordinates put the first pixel's centre at 1.0: celestim = ISIS − 0.5.
   double cx_isis = 0, cy_isis = 0;
-  camera.source = "NaifKeywords " + ins + "FOCAL_LENGTH, TRANSX, CCD_CENTER";
+  camera.source = "NaifKeywords " + ins + "FOCAL_LENGTH, TRANSX, TRANSY, CCD_CENTER";
   if (naif->Has(ins + "OPENCV_OD_F")) {
     const std::vector<double> f = naif->Numbers(ins + "OPENCV_OD_F");
     const std::vector<double> c = naif->Numbers(ins + "OPENCV_OD_C");
@@ -190,6 +202,9 @@ std::optional<CameraIntrinsics> IsisCamera(const PvlNode& label, int width, int 
       throw InputError(naif->Where() + ": " + ins + "CCD_CENTER needs 2 values");
     cx_isis = centre[0], cy_isis = centre[1];
   }
+  camera.source +=
+      "; ISIS pixel coordinates (first centre at 1.0) − 0.5 = celestim; scaled to the stored "
+      "image by the AlphaCube reduction";
   double alpha_start_s = 0.5, alpha_start_l = 0.5;
   if (const PvlNode* alpha = label.Child("IsisCube").FindChild("AlphaCube")) {
     alpha_start_s = alpha->Number("AlphaStartingSample");
@@ -337,7 +352,9 @@ MissionImage ReadRasterImage(const std::string& path) {
 
 // ---- dispatch -------------------------------------------------------------------------------
 
-MissionImage ReadMissionImage(const std::string& path) {
+namespace {
+
+MissionImage ReadByFormat(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": no such file");
   const std::string ext = Extension(path);
@@ -350,6 +367,16 @@ MissionImage ReadMissionImage(const std::string& path) {
                    "' (expected .cub, .fits/.fit/.fts, .img/.lbl, .xml, .tif/.tiff, .png)");
 }
 
+}  // namespace
+
+MissionImage ReadMissionImage(const std::string& path) { return ReadMissionImage(path, {}); }
+
+MissionImage ReadMissionImage(const std::string& path, const std::vector<KeywordMap>& user_maps) {
+  MissionImage image = ReadByFormat(path);
+  ApplyKeywordGeometry(&image, user_maps);
+  return image;
+}
+
 std::vector<std::string> MissingGeometry(const MissionImage& image) {
   const MissionMetadata& meta = image.metadata;
   std::vector<std::string> missing;
@@ -358,6 +385,17 @@ std::vector<std::string> MissingGeometry(const MissionImage& image) {
       missing.push_back(
           "camera model: focal length and pixel pitch (instrument kernel IK, or "
           "NaifKeywords INS<code>_FOCAL_LENGTH / TRANSX)");
+    return missing;
+  }
+  if (!meta.keyword_map.empty()) {
+    missing = meta.keyword_missing;
+    if (!meta.camera)
+      missing.push_back("camera model: focal length, pixel pitch, principal point, distortion (" +
+                        (meta.instrument.empty() ? std::string() : meta.instrument + " ") +
+                        "instrument kernel IK, with --kernels)");
+    for (std::string& line : missing) {
+      if (line.find("--kernels") == std::string::npos) line += "; or give kernels (--kernels)";
+    }
     return missing;
   }
   const std::string when = meta.utc ? " at " + *meta.utc : "";

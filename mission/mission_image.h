@@ -10,10 +10,12 @@
 //                        tables spiceinit attaches (mission/isis_cube.h), read by celestim
 //   .fits .fit .fts      FITS through cfitsio (BSCALE/BZERO applied, header keywords)
 //   .img .lbl            PDS3 through GDAL's PDS driver, attached or detached label (PVL)
-//   .xml                 PDS4 through GDAL's PDS4 driver
+//   .xml                 PDS4 through GDAL's PDS4 driver (every element of the label as a
+//                        keyword "PDS4/<path of element names>", via libxml2)
 //   .tif .tiff .png      processed frames (8/16-bit DN or float), through OpenCV
-// Geometry (ObservationGeometry) is filled only when the file carries all of it (an ISIS cube
-// after spiceinit); MissingGeometry() names what is absent.
+// Geometry (ObservationGeometry) is filled only when the file carries all of it: an ISIS cube
+// after spiceinit, or a label whose keywords a keyword map reads (mission/keyword_geometry.h);
+// MissingGeometry() names what is absent. Kernels fill the rest (mission/kernel_observation.h).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -53,6 +55,8 @@ struct ObservationGeometry {
   Eigen::Vector3d sun_from_body_km;         // target centre → Sun
   Eigen::Matrix3d camera_from_j2000;        // instrument frame (+Z boresight, +X samples, +Y lines)
   Eigen::Matrix3d body_from_j2000;          // target body-fixed frame
+  // Where each item came from and how it was converted, in words (for import.json).
+  std::vector<std::string> provenance;
 };
 
 struct MissionMetadata {
@@ -69,6 +73,10 @@ struct MissionMetadata {
   // for TAGCAMS it is the boresight).
   std::optional<double> reference_ra_deg, reference_dec_deg;
   std::map<std::string, std::string> keywords;  // every label keyword, "Group/Name" → text
+  // The keyword map (mission/keyword_geometry.h) that matched the label, and what it could not
+  // find there (one line each); empty when none matched.
+  std::string keyword_map;
+  std::vector<std::string> keyword_missing;
 };
 
 struct MissionImage {
@@ -81,9 +89,13 @@ struct MissionImage {
   MissionMetadata metadata;
 };
 
-// Reads any supported file. Throws InputError naming the file and, for a missing or bad label
-// entry, the keyword.
+struct KeywordMap;
+
+// Reads any supported file, then the label's geometry keywords through the first keyword map
+// that matches it (`user_maps` first, then the built-in ones). Throws InputError naming the file
+// and, for a missing or bad label entry, the keyword.
 MissionImage ReadMissionImage(const std::string& path);
+MissionImage ReadMissionImage(const std::string& path, const std::vector<KeywordMap>& user_maps);
 
 MissionImage ReadIsisImage(const std::string& path);
 MissionImage ReadFitsImage(const std::string& path);

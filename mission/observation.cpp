@@ -124,16 +124,8 @@ ImportedScene ImportScene(const MissionImage& image, const ImportOptions& option
   notes.push_back("inertial frame: J2000 (EME2000) axes, origin at the centre of " +
                   (meta.target.empty() ? std::string("the target") : meta.target) +
                   ", metres (km from the file × 1000)");
-  notes.push_back(
-      "body orientation: BodyRotation table (J2000 → body-fixed, SPICE q2m), "
-      "transposed to body → J2000");
-  notes.push_back(
-      "camera: instrument frame from InstrumentPointing (J2000 → spacecraft) and "
-      "ConstantRotation (spacecraft → instrument); +X samples, +Y lines, +Z "
-      "boresight = celestim camera frame");
-  notes.push_back("camera model: " + meta.camera->source +
-                  "; ISIS pixel coordinates (first centre at 1.0) − 0.5 = celestim; scaled to "
-                  "the stored image by the AlphaCube reduction");
+  notes.insert(notes.end(), g.provenance.begin(), g.provenance.end());
+  notes.push_back("camera model: " + meta.camera->source);
   if (meta.camera->rows_reversed || meta.camera->columns_reversed)
     notes.push_back(std::string("mirror: the stored frame's ") +
                     (meta.camera->rows_reversed ? "lines run along the instrument's -Y" : "") +
@@ -142,26 +134,19 @@ ImportedScene ImportScene(const MissionImage& image, const ImportOptions& option
                     " (TRANSX/TRANSY < 0), so it is the camera view flipped; the scene "
                     "renders the camera view (principal point and tangential distortion "
                     "mirrored), and comparisons flip the real frame the same way");
-  notes.push_back(
-      "Sun: SunPosition table (target → Sun); positions as stored by spiceinit "
-      "(no further light-time or aberration correction)");
-
   RenderJob& job = imported.job;
   SceneDesc& scene = job.scene;
-  // Scene files hold square pixels; a reduction by 2592/259 across and 1944/194 down leaves
-  // them 0.1 % apart, i.e. under 0.1 px at the edge of such a frame, so the mean is used.
   const CameraIntrinsics& k = *meta.camera;
-  const double f_px = std::sqrt(k.fx_px * k.fy_px);
-  scene.camera = CameraModel(k.width_px, k.height_px, f_px, f_px, k.cx_px, k.cy_px, k.distortion);
+  scene.camera =
+      CameraModel(k.width_px, k.height_px, k.fx_px, k.fy_px, k.cx_px, k.cy_px, k.distortion);
   if (k.fx_px != k.fy_px) {
-    char text[200];
+    char text[160];
     std::snprintf(text,
                   sizeof text,
-                  "pixels made square: fx %.4f, fy %.4f px -> %.4f px (%.3f %% apart)",
+                  "non-square pixels: fx %.6f px, fy %.6f px (pixel_aspect %.6f)",
                   k.fx_px,
                   k.fy_px,
-                  f_px,
-                  100.0 * std::abs(k.fx_px - k.fy_px) / f_px);
+                  k.fx_px / k.fy_px);
     notes.push_back(text);
   }
   scene.sun.distance_au = imported.derived.sun_distance_au;
@@ -186,7 +171,7 @@ ImportedScene ImportScene(const MissionImage& image, const ImportOptions& option
     if (options.shape_scale_to_m > 0)
       notes.push_back("shape unit: " + std::to_string(options.shape_scale_to_m) +
                       " m per unit (given)");
-    notes.push_back("shape frame: taken to be the body-fixed frame of the BodyRotation table");
+    notes.push_back("shape frame: taken to be the body-fixed frame of the body orientation above");
     body.material = options.material;
     body.shape.smooth_normals = options.smooth_normals;
     body.shape.auto_smooth_normals = options.auto_smooth_normals;

@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 // FITS (cfitsio), PDS3 and PDS4 (GDAL) readers of mission/mission_image.h.
 #include <fitsio.h>
+#include <libxml/parser.h>
+#include <libxml/tree.h>
 
 #include <algorithm>
 #include <cctype>
@@ -366,6 +368,7 @@ MissionImage ReadPds3Image(const std::string& path) {
     std::string text;
     for (std::size_t i = 0; i < k.value.elements.size(); ++i)
       text += (i ? ", " : "") + k.value.elements[i];
+    if (!k.value.unit.empty()) text += " <" + k.value.unit + ">";
     meta.keywords[k.name] = text;
   }
   image.unit = UnitFromText(object.OptionalString("UNIT").value_or(""));
@@ -384,7 +387,18 @@ MissionImage ReadPds3Image(const std::string& path) {
   if (label.Has("EXPOSURE_DURATION")) {
     const double value = label.Number("EXPOSURE_DURATION");
     const std::string unit = Lowercase(label.FindKeyword("EXPOSURE_DURATION")->value.unit);
-    meta.exposure_s = unit == "ms" || unit == "msec" ? value * 1e-3 : value;
+    if (unit == "ms" || unit == "msec" || unit == "millisecond" || unit == "milliseconds") {
+      meta.exposure_s = value * 1e-3;
+    } else if (unit == "us" || unit == "microsecond" || unit == "microseconds") {
+      meta.exposure_s = value * 1e-6;
+    } else if (unit.empty() || unit == "s" || unit == "sec" || unit == "second" ||
+               unit == "seconds") {
+      meta.exposure_s = value;
+    } else {
+      throw InputError(label_path + ": keyword EXPOSURE_DURATION unit <" +
+                       label.FindKeyword("EXPOSURE_DURATION")->value.unit +
+                       "> is not a time unit (s, ms, us)");
+    }
   }
   return image;
 }
@@ -423,6 +437,46 @@ std::string XmlElementText(const std::string& xml, const std::string& name, bool
 
 }  // namespace
 
+namespace {
+
+// Every element of a PDS4 label that holds text, as "PDS4/<element names from the root's child
+// down>" → text (plus " <unit>" when the element has a unit attribute). A repeated path keeps
+// its first value. Namespace prefixes are dropped.
+void FlattenXml(xmlNode* node, const std::string& prefix, std::map<std::string, std::string>* out) {
+  for (xmlNode* child = node->children; child; child = child->next) {
+    if (child->type != XML_ELEMENT_NODE) continue;
+    const std::string path = prefix + "/" + reinterpret_cast<const char*>(child->name);
+    bool has_element = false;
+    for (xmlNode* c = child->children; c; c = c->next) has_element |= c->type == XML_ELEMENT_NODE;
+    if (has_element) {
+      FlattenXml(child, path, out);
+      continue;
+    }
+    xmlChar* content = xmlNodeGetContent(child);
+    std::string text = content ? Trim(reinterpret_cast<const char*>(content)) : "";
+    xmlFree(content);
+    if (xmlChar* unit = xmlGetProp(child, reinterpret_cast<const xmlChar*>("unit"))) {
+      text += std::string(" <") + reinterpret_cast<const char*>(unit) + ">";
+      xmlFree(unit);
+    }
+    out->emplace(path, text);
+  }
+}
+
+void Pds4Keywords(const std::string& xml, const std::string& path, MissionMetadata* meta) {
+  if (xml.empty()) return;
+  xmlDoc* doc = xmlReadMemory(xml.data(),
+                              static_cast<int>(xml.size()),
+                              path.c_str(),
+                              nullptr,
+                              XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING);
+  if (!doc) throw InputError(path + ": the PDS4 label is not well-formed XML");
+  std::unique_ptr<xmlDoc, void (*)(xmlDoc*)> owner(doc, xmlFreeDoc);
+  if (xmlNode* root = xmlDocGetRootElement(doc)) FlattenXml(root, "PDS4", &meta->keywords);
+}
+
+}  // namespace
+
 MissionImage ReadPds4Image(const std::string& path) {
   const GdalBand band = ReadGdalBand(path, "PDS4", 1);
   MissionImage image;
@@ -446,7 +500,7 @@ MissionImage ReadPds4Image(const std::string& path) {
   meta.spacecraft = section_tag("Observing_System_Component", "name");
   image.unit = UnitFromText(section_tag("Element_Array", "unit"));
   if (image.unit == PixelUnit::kUnknown) image.unit = PixelUnit::kDn;
-  if (!start.empty()) meta.keywords["PDS4/start_date_time"] = start;
+  Pds4Keywords(xml, path, &meta);
   if (band.scale == 1.0 && band.offset == 0.0) {
     const std::string type = section_tag("Element_Array", "data_type");
     if (type == "UnsignedByte") image.full_scale = 255.0;

@@ -252,7 +252,7 @@ ReproduceResult Reproduce(const std::string& image_path,
   namespace fs = std::filesystem;
   ReproduceResult result;
   auto start = std::chrono::steady_clock::now();
-  const MissionImage image = ReadMissionImage(image_path);
+  const MissionImage image = ReadMissionImageWithGeometry(image_path, options.geometry);
   if (options.import.shape_file.empty())
     throw InputError(image_path + ": reproduce needs the target's shape model (--shape)");
   result.scene = ImportScene(image, options.import);

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "mission/kernel_observation.h"
 #include "mission/observation.h"
 #include "validation/pipeline.h"
 #include "validation/realism.h"
@@ -36,6 +37,7 @@ namespace celestim {
 
 struct ReproduceOptions {
   ImportOptions import;
+  GeometrySources geometry;  // keyword maps and kernels besides the file's own geometry
   std::vector<ReflectanceDesc> models = DefaultSweepModels();
   std::vector<double> albedos = {0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08, 0.10, 0.12, 0.15};
   int num_intensities = 10;

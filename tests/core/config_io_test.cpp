@@ -285,6 +285,38 @@ TEST(ConfigIo, WrittenJsonReadsBackTheSame) {
   EXPECT_EQ(*g2.samples[1].sun.position_m, *geometry.samples[1].sun.position_m);
 }
 
+// pixel_aspect = pixel height / width: fy = fx / aspect; a field of view across the height fixes
+// fy. Written back, the camera reads the same.
+TEST(ConfigIo, NonSquarePixelsReadAndWriteBack) {
+  const auto camera = [](const std::string& fields) {
+    return Scene(R"({"camera": {"resolution_px": [400, 100], )" + fields +
+                 R"(}, "sun": {"irradiance_W_m2": 1000}})")
+        .camera;
+  };
+  const CameraModel wide = camera(R"("fov_deg": 40, "pixel_aspect": 2)");
+  EXPECT_NEAR(wide.fx(), 200.0 / std::tan(20.0 * std::numbers::pi / 180.0), 1e-9);
+  EXPECT_NEAR(wide.fy(), wide.fx() / 2.0, 1e-9);
+  const CameraModel tall = camera(R"("fov_deg": 10, "fov_axis": "height", "pixel_aspect": 0.5)");
+  EXPECT_NEAR(tall.fy(), 50.0 / std::tan(5.0 * std::numbers::pi / 180.0), 1e-9);
+  EXPECT_NEAR(tall.fx(), tall.fy() * 0.5, 1e-9);
+  const CameraModel pitch =
+      camera(R"("focal_length_mm": 50, "pixel_pitch_um": 10, "pixel_aspect": 1.5)");
+  EXPECT_NEAR(pitch.fx(), 5000.0, 1e-9);
+  EXPECT_NEAR(pitch.fy(), 5000.0 / 1.5, 1e-9);
+  SceneDesc scene =
+      Scene(R"({"camera": {"resolution_px": [400, 100], "fov_deg": 40, "pixel_aspect": 2},
+                             "sun": {"irradiance_W_m2": 1000}})");
+  const SceneDesc again = ReadScene(SceneToJson(scene), "again.json");
+  EXPECT_NEAR(again.camera.fx(), scene.camera.fx(), 1e-9);
+  EXPECT_NEAR(again.camera.fy(), scene.camera.fy(), 1e-9);
+  try {
+    camera(R"("fov_deg": 40, "pixel_aspect": 0)");
+    ADD_FAILURE() << "pixel_aspect 0 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("pixel_aspect"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace celestim
 

@@ -132,6 +132,37 @@ INSTANTIATE_TEST_SUITE_P(PhaseAngles,
                            return "phase_" + std::to_string(static_cast<int>(info.param)) + "deg";
                          });
 
+// Pixels twice as tall as wide (fy = fx / 2): the silhouette is the ellipse of semi-axes
+// fx·R/√(D² − R²) across and fy·R/√(D² − R²) down, and the radiance at each pixel is still the
+// analytic value where its ray meets the sphere.
+TEST_F(LambertSphere, NonSquarePixelsGiveTheAnalyticEllipse) {
+  SphereScene s = MakeSphereScene(0.3);
+  s.scene.camera =
+      CameraModel(kSize, kSize / 2, kFocalPx, kFocalPx / 2.0, kSize / 2.0, kSize / 4.0);
+  Renderer renderer;
+  renderer.AddBody(mesh_, ReflectanceDesc{"lambert", {{"albedo", kAlbedo}}}, 1);
+  const RenderedFrame frame = renderer.Render(s.scene, s.sample);
+  const double semi_x_px = kFocalPx / std::sqrt(kDistance * kDistance - 1.0);
+  const double semi_y_px = semi_x_px / 2.0;
+  // Area of the ellipse, and its widest row and tallest column.
+  EXPECT_NEAR(frame.stats.hit_pixels / (std::numbers::pi * semi_x_px * semi_y_px), 1.0, 0.01);
+  int widest = 0, tallest = 0;
+  const cv::Mat lit = frame.radiance > 0;
+  for (int row = 0; row < lit.rows; ++row)
+    widest = std::max(widest, cv::countNonZero(lit.row(row)));
+  for (int col = 0; col < lit.cols; ++col)
+    tallest = std::max(tallest, cv::countNonZero(lit.col(col)));
+  EXPECT_NEAR(widest, 2 * semi_x_px, 2.0);
+  EXPECT_NEAR(tallest, 2 * semi_y_px, 2.0);
+  // The centre pixel's radiance: the ray through it meets the sphere where cos i is known.
+  const Eigen::Vector3d dir = s.scene.camera.Unproject({kSize / 2.0 + 40.5, kSize / 4.0 - 20.5});
+  const auto hit = HitUnitSphere(s.sample.camera.position_m, dir);
+  ASSERT_TRUE(hit);
+  const double expected =
+      kAlbedo * hit->dot(*s.sample.sun.direction) / std::numbers::pi * kIrradiance;
+  EXPECT_NEAR(frame.radiance.at<float>(kSize / 4 - 21, kSize / 2 + 40) / expected, 1.0, 0.01);
+}
+
 TEST(Renderer, EmptyViewIsBlack) {
   SphereScene s = MakeSphereScene(0.3);
   s.sample.bodies[0].position_m = {100, 0, 0};  // far outside the field of view
