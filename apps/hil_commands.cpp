@@ -135,8 +135,9 @@ void AddHilCommands(CLI::App& app, const CommonOptions& common, CommandTable& ta
       "run", "Render, show, grab and save every pose set of a scene list (resumable)");
   run->add_option("--scenes",
                   run_args->scenes,
-                  "Trajectory CSV, or a scenario folder: scene.json, geometry.json and body*.json, "
-                  "or CORTO's scene/, geometry/ and body/")
+                  "Trajectory CSV, a Geometry JSON (poses, or SPICE kernels and times), or a "
+                  "scenario folder: scene.json, geometry.json and body*.json, or CORTO's scene/, "
+                  "geometry/ and body/")
       ->required();
   run->add_option("--corto-unit-m",
                   run_args->corto_unit_m,

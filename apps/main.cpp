@@ -16,6 +16,8 @@
 #include "apps/command_registry.h"
 #include "camera_drivers/camera.h"
 #include "core/errors.h"
+#include "core/render_job.h"
+#include "spice/kernel_geometry.h"
 
 namespace celestim {
 namespace {
@@ -24,6 +26,9 @@ int Main(int argc, char** argv) {
   // Beyond RLIMIT_FSIZE a write fails with EFBIG (reported with the file's path, temporaries
   // removed) instead of the process dying of SIGXFSZ mid-file.
   std::signal(SIGXFSZ, SIG_IGN);
+  // Geometry files may name SPICE kernels wherever they are read (render, validate, dataset
+  // trajectories, hil scenes).
+  RegisterGeometryReader(spice::KernelGeometryIfAny);
   CLI::App app{"celestim: synthetic images of celestial bodies with exact labels"};
   app.require_subcommand(1);
   // Options a subcommand does not know fall through to here, so the common flags may follow the

@@ -17,7 +17,6 @@
 #include "core/label_catalog.h"
 #include "core/render_job.h"
 #include "render/job_runner.h"
-#include "spice/kernel_geometry.h"
 
 namespace celestim {
 namespace {
@@ -96,7 +95,6 @@ void ParseSampleRange(const std::string& text, JobRunOptions& options) {
 
 int RunRender(const RenderArgs& args, const CommonOptions& common) {
   RenderJobFiles files = args.files;
-  files.geometry_reader = spice::KernelGeometryIfAny;  // a Geometry file may name SPICE kernels
   RenderJob job = LoadRenderJob(files);
   if (!args.labels.empty()) job.scene.outputs.labels = ParseLabelList(args.labels, "--labels");
   for (const std::string& warning : job.warnings) spdlog::warn("{}", warning);

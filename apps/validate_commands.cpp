@@ -16,7 +16,6 @@
 #include "core/image_io.h"
 #include "core/render_job.h"
 #include "mission/mission_image.h"
-#include "spice/kernel_geometry.h"
 #include "validation/pipeline.h"
 #include "validation/template_sources.h"
 
@@ -60,7 +59,6 @@ int RunValidate(const ValidateArgs& args, const CommonOptions& common) {
       throw InputError("validate: --sweep needs --scene, --geometry and --body");
     }
     RenderJobFiles files = args.job_files;
-    files.geometry_reader = spice::KernelGeometryIfAny;  // a Geometry file may name SPICE kernels
     const RenderJob job = LoadRenderJob(files);
     for (const std::string& warning : job.warnings) spdlog::warn("{}", warning);
     templates = TemplatesFromSweep(job, ReadTemplateSweep(args.sweep));

@@ -48,6 +48,37 @@ void CheckRenderJob(const RenderJob& job) {
   }
 }
 
+namespace {
+
+std::vector<GeometryReader>& GeometryReaders() {
+  static std::vector<GeometryReader> readers;
+  return readers;
+}
+
+GeometryDesc GeometryFromJson(const nlohmann::json& json,
+                              const std::string& path,
+                              double corto_unit_m,
+                              const GeometryReader& first) {
+  if (first) {
+    if (std::optional<GeometryDesc> g = first(json, path)) return std::move(*g);
+  }
+  for (const GeometryReader& reader : GeometryReaders()) {
+    if (std::optional<GeometryDesc> g = reader(json, path)) return std::move(*g);
+  }
+  return IsCortoGeometry(json) ? ImportCortoGeometry(json, path, corto_unit_m)
+                               : ReadGeometry(json, path);
+}
+
+}  // namespace
+
+void RegisterGeometryReader(GeometryReader reader) {
+  GeometryReaders().push_back(std::move(reader));
+}
+
+GeometryDesc LoadGeometryFile(const std::string& path, double corto_unit_m) {
+  return GeometryFromJson(ParseJsonFile(path), path, corto_unit_m, {});
+}
+
 RenderJob LoadRenderJob(const RenderJobFiles& files) {
   RenderJob job;
   const nlohmann::json scene_json = ParseJsonFile(files.scene);
@@ -61,13 +92,8 @@ RenderJob LoadRenderJob(const RenderJobFiles& files) {
     job.scene = ReadScene(scene_json, files.scene);
   }
   if (!files.geometry.empty()) {
-    const nlohmann::json geometry_json = ParseJsonFile(files.geometry);
-    std::optional<GeometryDesc> other;
-    if (files.geometry_reader) other = files.geometry_reader(geometry_json, files.geometry);
-    job.geometry = other ? std::move(*other)
-                   : IsCortoGeometry(geometry_json)
-                       ? ImportCortoGeometry(geometry_json, files.geometry, files.corto_unit_m)
-                       : ReadGeometry(geometry_json, files.geometry);
+    job.geometry = GeometryFromJson(
+        ParseJsonFile(files.geometry), files.geometry, files.corto_unit_m, files.geometry_reader);
   }
   for (const std::string& path : files.bodies) {
     if (IsShapeFile(path)) {

@@ -24,16 +24,28 @@ struct RenderJob {
   std::vector<std::string> warnings;  // settings read but not reproduced (e.g. from CORTO files)
 };
 
+// A Geometry format of a higher module (SPICE kernels: spice/kernel_geometry.h): given the parsed
+// JSON and its file, the geometry, or nothing when the JSON is not of its format.
+using GeometryReader =
+    std::function<std::optional<GeometryDesc>(const nlohmann::json&, const std::string&)>;
+
+// Registers a format every Geometry file read through LoadGeometryFile / LoadRenderJob may be
+// in (render, dataset trajectories, hil scenes alike). The celestim command registers the SPICE
+// reader once at start, before any thread reads a file.
+void RegisterGeometryReader(GeometryReader reader);
+
+// A Geometry JSON file: a registered format, CORTO's (at `corto_unit_m` metres per unit) or
+// celestim's. Throws InputError naming the file and field.
+GeometryDesc LoadGeometryFile(const std::string& path, double corto_unit_m = 1.0);
+
 struct RenderJobFiles {
   std::string scene;                // native or CORTO scene JSON
   std::string geometry;             // native or CORTO geometry JSON; empty: no samples (a bench's
                                     // scene, whose poses come from elsewhere)
   std::vector<std::string> bodies;  // native Body JSON, one per body in geometry order
   double corto_unit_m = 1.0;        // metres per Blender unit, for CORTO files
-  // Geometry formats of higher modules (SPICE kernels: spice/kernel_geometry.h): given the parsed
-  // geometry JSON and its file, the geometry, or nothing when the JSON is not of its format.
-  std::function<std::optional<GeometryDesc>(const nlohmann::json&, const std::string&)>
-      geometry_reader;
+  // A geometry format tried before the registered ones (RegisterGeometryReader).
+  GeometryReader geometry_reader;
 };
 
 // Reads and validates every file (format detected from the top-level keys), and checks that each

@@ -93,6 +93,25 @@ std::vector<Eigen::Vector3d> ReadTrajectory(const JsonReader& field, const std::
   fs::path path = field.AsString();
   if (path.is_relative()) path = fs::path(file).parent_path() / path;
   const nlohmann::json json = ParseJsonFile(path.string());
+  if (!json.is_object() || !json.contains("positions_m")) {
+    // A Geometry file (poses, or SPICE kernels and times): the camera relative to the first
+    // body, in that body's own frame.
+    const GeometryDesc geometry = LoadGeometryFile(path.string());
+    std::vector<Eigen::Vector3d> out;
+    for (std::size_t i = 0; i < geometry.samples.size(); ++i) {
+      const GeometrySample& s = geometry.samples[i];
+      if (s.bodies.empty())
+        field.Fail("'" + path.string() + "' sample " + std::to_string(i) + " has no body");
+      const Eigen::Vector3d p =
+          s.bodies[0].orientation.conjugate() * (s.camera.position_m - s.bodies[0].position_m);
+      if (!(p.norm() > 0))
+        field.Fail("'" + path.string() + "' sample " + std::to_string(i) +
+                   ": the camera is at the body centre");
+      out.push_back(p);
+    }
+    if (out.empty()) field.Fail("'" + path.string() + "' has no samples");
+    return out;
+  }
   const JsonReader root(json, path.string());
   const JsonReader positions = root.Child("positions_m");
   std::vector<Eigen::Vector3d> out;

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cctype>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
@@ -232,7 +233,11 @@ std::string TrajectoryCsv(const GeometryDesc& geometry) {
 RenderJob LoadScenes(const std::string& path, const RenderJob& bench_job, double corto_unit_m) {
   if (fs::is_directory(path)) return LoadRenderJob(FindScenarioFiles(path, corto_unit_m));
   RenderJob job = bench_job;
-  job.geometry = LoadTrajectoryCsv(path, bench_job.bodies.size());
+  // A Geometry JSON (poses, CORTO's, or SPICE kernels and times), else a trajectory CSV.
+  std::string extension = fs::path(path).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  job.geometry = extension == ".json" ? LoadGeometryFile(path, corto_unit_m)
+                                      : LoadTrajectoryCsv(path, bench_job.bodies.size());
   CheckRenderJob(job);
   return job;
 }

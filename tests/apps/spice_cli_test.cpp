@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -21,6 +22,11 @@ namespace {
 
 const std::string kDawn =
     std::string(CELESTIM_SHARED_DIR) + "/data/spice/dawn_fc2_ceres_FC21A0038582";
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
 
 class SpiceCli : public CliTest {
  protected:
@@ -98,6 +104,53 @@ TEST_F(SpiceCli, RenderTakesAGeometryThatNamesKernels) {
   const cv::Mat image = cv::imread(Path("out/img/000000.png"), cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(image.empty());
   EXPECT_GT(cv::countNonZero(image), 64 * 64 / 2) << "Ceres fills the field";
+}
+
+// A dataset flown along a trajectory from the kernels: the camera where Dawn was relative to
+// Ceres, in Ceres' body-fixed frame, over 10 s.
+TEST_F(SpiceCli, DatasetTrajectoryFromKernels) {
+  Write("orbit.json", R"({"kernels": ["dawn.tm"],
+    "span": {"start": "ET 488002610", "stop": "ET 488002620", "step_s": 5},
+    "observer": "DAWN", "camera_frame": "DAWN_FC2", "bodies": [{"body": "CERES", "frame": "CERES_FIXED"}]})");
+  Write("ds.json", R"({"samples": 2, "seed": 1,
+    "scene": {"camera": {"resolution_px": [16, 16], "fov_deg": 20},
+              "image": {"bit_depth": 8, "radiance_full_scale_W_m2_sr": 300}},
+    "body": {"shape": {"sphere": {"radius_m": 470000, "frequency": 8}},
+             "material": {"model": "lambert", "albedo": 0.09}},
+    "viewpoint": {"direction": {"mode": "trajectory", "file": "orbit.json"},
+                  "sun": {"phase_deg": 30}},
+    "labels": ["l1"]})");
+  const RunResult run = Run("dataset generate " + Path("ds.json") + " -o " + Path("out"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::vector<fs::path> fragments;
+  for (const auto& entry : fs::directory_iterator(Path("out/manifest.d"))) {
+    fragments.push_back(entry.path());
+  }
+  ASSERT_EQ(fragments.size(), 2u);
+  std::sort(fragments.begin(), fragments.end());
+  std::ifstream in(fragments[0]);
+  const nlohmann::json line = nlohmann::json::parse(in);
+  // 4869.5 km from Ceres' centre at the image epoch (the ISD's range), 4.6 s later.
+  EXPECT_NEAR(line["viewpoint"]["range_m"].get<double>(), 4869.5e3, 2e3) << line.dump();
+}
+
+// `mission import` of the Dawn FC label with the kernels: without the instrument kernel the
+// camera model is named missing (exit 2); with it, the scene is written with the ISD's range.
+TEST_F(SpiceCli, MissionImportFromALabelAndKernels) {
+  const std::string label = ReadFile(kDawn + "/FC21A0038582_15170161546F6F_pds3.lbl");
+  ASSERT_LE(label.size(), 25u * 512u);
+  Write("fc.img", label + std::string(25 * 512 - label.size(), ' ') + std::string(1 << 21, '\0'));
+  RunResult run = Run("mission import " + Path("fc.img") + " --kernels " + Path("dawn.tm") +
+                      " -o " + Path("scene"));
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("camera model"), std::string::npos) << run.output;
+  run = Run("mission import " + Path("fc.img") + " --kernels " + Path("dawn.tm") + " --kernels " +
+            kDawn + "/dawn_fc_v10.ti --kernels " + kDawn + "/dawnfcAddendum002.ti -o " +
+            Path("scene"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("range 4869.547"), std::string::npos) << run.output;
+  const nlohmann::json scene = nlohmann::json::parse(ReadFile(Path("scene/scene.json")));
+  EXPECT_NEAR(scene["camera"]["pixel_aspect"].get<double>(), 0.014 / 0.0140088, 1e-9);
 }
 
 TEST_F(SpiceCli, TimeReadsUtcAndTheLeapSecond) {
