@@ -220,9 +220,47 @@ void ApplyKernelGeometry(MissionImage* image,
 
 namespace {
 
+// A line-scan frame with its own pose tables: the kernels give the line times (SCLK, LSK), the
+// tables the pose at each.
+void ApplyLineTimes(MissionImage* image, const KernelSet& kernels) {
+  MissionMetadata& meta = image->metadata;
+  const LineScan& scan = *meta.line_scan;
+  const spice::SpacecraftClock& clock = kernels.Clock(scan.clock_id);
+  const double clock_et = clock.EtFromTicks(clock.TicksFromString(scan.clock_start));
+  meta.row_geometry.clear();
+  for (int row = 0; row < image->pixels.rows; ++row) {
+    const std::optional<ObservationGeometry> g = image->geometry_at(scan.RowEt(clock_et, row));
+    if (!g)
+      throw InputError(image->path + ": the cube's tables give no pose at row " +
+                       std::to_string(row));
+    meta.row_geometry.push_back(*g);
+  }
+  const int middle = image->pixels.rows / 2;
+  ObservationGeometry g = meta.row_geometry[middle];
+  char line[400];
+  std::snprintf(line,
+                sizeof line,
+                "line scan: %d rows, row r at ET %.6f + %.9f s × r (clock %s = ET %.6f; %s); "
+                "row %d's pose below, every row's in geometry.json",
+                image->pixels.rows,
+                scan.RowEt(clock_et, 0),
+                scan.line_period_s * scan.lines_per_row,
+                scan.clock_start.c_str(),
+                clock_et,
+                scan.rule.c_str(),
+                middle);
+  g.provenance.insert(g.provenance.begin(), line);
+  meta.geometry = g;
+  meta.ephemeris_time_s = g.ephemeris_time_s;
+}
+
 void ApplyKernels(MissionImage* image, const KeywordMap* map, const KernelImportOptions& options) {
   KernelSet kernels;
   for (const std::string& path : options.kernels) kernels.Load(path);
+  if (image->metadata.line_scan && image->geometry_at) {
+    ApplyLineTimes(image, kernels);
+    return;
+  }
   const KeywordMap empty;
   const KeywordMap& m = map ? *map : empty;
   const std::string where = image->path + ": ";

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <regex>
 
@@ -167,16 +169,31 @@ std::optional<CameraIntrinsics> IsisCamera(const PvlNode& label, int width, int 
   const std::vector<double> transy = naif->Numbers(ins + "TRANSY");
   if (transx.size() != 3 || transy.size() != 3)
     throw InputError(naif->Where() + ": keywords " + ins + "TRANSX/TRANSY need 3 values");
-  if (transx[2] != 0 || transy[1] != 0 || transx[1] == 0 || transy[2] == 0)
+  // Focal-plane x, y per sample and per line: samples along x (most cameras), or along y with
+  // lines along x (LRO NAC): celestim's +X follows the samples, +Y the lines, in either case.
+  const bool samples_along_x = transx[1] != 0 && transy[2] != 0 && transx[2] == 0 && transy[1] == 0;
+  const bool samples_along_y = transy[1] != 0 && transx[2] != 0 && transx[1] == 0 && transy[2] == 0;
+  if (!samples_along_x && !samples_along_y)
     throw InputError(naif->Where() + ": keywords " + ins +
-                     "TRANSX/TRANSY describe a rotated detector (only axis-aligned ones are "
-                     "supported)");
-  camera.pixel_pitch_mm = std::abs(transx[1]);
-  camera.columns_reversed = transx[1] < 0;
-  camera.rows_reversed = transy[2] < 0;
+                     "TRANSX/TRANSY describe a detector rotated off the focal-plane axes (only "
+                     "axis-aligned or swapped axes are supported)");
+  const double per_sample = samples_along_x ? transx[1] : transy[1];
+  const double per_line = samples_along_x ? transy[2] : transx[2];
+  camera.pixel_pitch_mm = std::abs(per_sample);
+  if (samples_along_x) {
+    camera.columns_reversed = per_sample < 0;
+    camera.rows_reversed = per_line < 0;
+  } else {
+    // +X_camera = sign · Y_instrument, +Y_camera = sign · X_instrument would be a mirror
+    // (left-handed with +Z kept): the rows are taken against the instrument's X, i.e. mirrored.
+    const double sx = per_sample > 0 ? 1.0 : -1.0;
+    camera.camera_from_instrument << 0, sx, 0, -sx, 0, 0, 0, 0, 1;
+    camera.columns_reversed = false;
+    camera.rows_reversed = (per_line > 0) == (per_sample > 0);
+  }
   // Rows and columns may have different pitches (non-square pixels): fx ≠ fy.
   double fx = camera.focal_length_mm / camera.pixel_pitch_mm;
-  double fy = camera.focal_length_mm / std::abs(transy[2]);
+  double fy = camera.focal_length_mm / std::abs(per_line);
   // ISIS sample/line coordinates put the first pixel's centre at 1.0: celestim = ISIS − 0.5.
   double cx_isis = 0, cy_isis = 0;
   camera.source = "NaifKeywords " + ins + "FOCAL_LENGTH, TRANSX, TRANSY, CCD_CENTER";
@@ -196,11 +213,19 @@ std::optional<CameraIntrinsics> IsisCamera(const PvlNode& label, int width, int 
     cx_isis = c[0], cy_isis = c[1];
     camera.distortion = {k[0], k[1], k[2], p[0], p[1]};
     camera.source = "NaifKeywords " + ins + "OPENCV_OD_F, OPENCV_OD_C, OPENCV_OD_K, OPENCV_OD_P";
-  } else {
+  } else if (naif->Has(ins + "CCD_CENTER")) {
     const std::vector<double> centre = naif->Numbers(ins + "CCD_CENTER");
     if (centre.size() != 2)
       throw InputError(naif->Where() + ": " + ins + "CCD_CENTER needs 2 values");
     cx_isis = centre[0], cy_isis = centre[1];
+  } else if (naif->Has(ins + "BORESIGHT_SAMPLE")) {
+    // Line-scan detectors (LRO NAC) give the boresight's sample; the line is the detector's.
+    cx_isis = naif->Number(ins + "BORESIGHT_SAMPLE");
+    cy_isis = 0.5 * (height + 1);
+    camera.source = "NaifKeywords " + ins + "FOCAL_LENGTH, TRANSX, TRANSY, BORESIGHT_SAMPLE";
+  } else {
+    throw InputError(naif->Where() + ": no " + ins + "CCD_CENTER or " + ins +
+                     "BORESIGHT_SAMPLE: the principal point is not known");
   }
   camera.source +=
       "; ISIS pixel coordinates (first centre at 1.0) − 0.5 = celestim; scaled to the stored "
@@ -229,6 +254,60 @@ std::optional<CameraIntrinsics> IsisCamera(const PvlNode& label, int width, int 
     camera.distortion.p1 = -camera.distortion.p1;
   }
   return camera;
+}
+
+// A line-scan cube (its Instrument group gives LineExposureDuration): the timing of its rows.
+// LRO NAC (ISIS's LroNarrowAngleCamera): the clock's preroll count, plus CONSTANT_TIME_OFFSET
+// and ADDITIONAL_PREROLL lines, at LineExposureDuration × (1 + MULTIPLI_LINE_ERROR) +
+// ADDITIVE_LINE_ERROR per line. Other line-scan cubes: the clock's start count and
+// LineExposureDuration per line.
+std::optional<LineScan> IsisLineScan(const PvlNode& label,
+                                     std::optional<CameraIntrinsics>& camera) {
+  const PvlNode& isis_cube = label.Child("IsisCube");
+  const PvlNode* instrument = isis_cube.FindChild("Instrument");
+  if (!instrument || !instrument->Has("LineExposureDuration")) return std::nullopt;
+  LineScan scan;
+  scan.line_period_s = Seconds(*instrument, "LineExposureDuration");
+  const PvlNode* naif = label.FindChild("NaifKeywords");
+  const PvlNode* kernels = isis_cube.FindChild("Kernels");
+  const int frame_code = kernels && kernels->Has("NaifFrameCode")
+                             ? static_cast<int>(kernels->Integer("NaifFrameCode"))
+                             : 0;
+  scan.clock_id = frame_code < -1000 ? frame_code / 1000 : frame_code;
+  const std::string ins = "INS" + std::to_string(frame_code) + "_";
+  const auto naif_number = [&](const std::string& name) {
+    return naif && naif->Has(ins + name) ? naif->Number(ins + name) : 0.0;
+  };
+  if (instrument->Has("SpacecraftClockPrerollCount") && naif &&
+      naif->Has(ins + "ADDITIONAL_PREROLL")) {
+    scan.line_period_s = scan.line_period_s * (1.0 + naif_number("MULTIPLI_LINE_ERROR")) +
+                         naif_number("ADDITIVE_LINE_ERROR");
+    scan.clock_start = instrument->String("SpacecraftClockPrerollCount");
+    scan.clock_offset_s = naif_number("CONSTANT_TIME_OFFSET") +
+                          naif_number("ADDITIONAL_PREROLL") * scan.line_period_s;
+    scan.rule = "LRO NAC: SpacecraftClockPrerollCount + " + ins + "CONSTANT_TIME_OFFSET + " + ins +
+                "ADDITIONAL_PREROLL lines; LineExposureDuration × (1 + " + ins +
+                "MULTIPLI_LINE_ERROR) + ADDITIVE_LINE_ERROR per line";
+  } else {
+    scan.clock_start = instrument->String("SpacecraftClockStartCount");
+    scan.rule = "SpacecraftClockStartCount; LineExposureDuration per line";
+  }
+  if (const PvlNode* alpha = isis_cube.FindChild("AlphaCube")) {
+    scan.lines_per_row = (alpha->Number("AlphaEndingLine") - alpha->Number("AlphaStartingLine")) /
+                         alpha->Number("BetaLines");
+    scan.first_line = alpha->Number("AlphaStartingLine") + 0.5 * scan.lines_per_row;
+  }
+  if (camera) {
+    // Rows are times, not detector lines: nothing to flip; the detector line is on the optical
+    // axis along track (v = 0.5 of a one-row camera), as ISIS's line-scan models put it.
+    camera->rows_reversed = false;
+    camera->cy_px = 0.5;
+    camera->fy_px = camera->fx_px;
+    scan.line_camera = CameraModel(
+        camera->width_px, 1, camera->fx_px, camera->fy_px, camera->cx_px, 0.5, camera->distortion);
+    camera->source += "; line-scan: one detector line, on the optical axis along track";
+  }
+  return scan;
 }
 
 }  // namespace
@@ -302,7 +381,33 @@ MissionImage ReadIsisImage(const std::string& path) {
     }
   }
   meta.camera = IsisCamera(cube.label, image.pixels.cols, image.pixels.rows);
-  if (meta.ephemeris_time_s) meta.geometry = IsisGeometry(cube, *meta.ephemeris_time_s);
+  meta.line_scan = IsisLineScan(cube.label, meta.camera);
+  if (meta.ephemeris_time_s && !meta.line_scan)
+    meta.geometry = IsisGeometry(cube, *meta.ephemeris_time_s);
+  if (FindTable(cube, "InstrumentPointing")) {
+    auto tables = std::make_shared<const IsisCube>(std::move(cube));
+    image.geometry_at = [tables, path](double et) {
+      // The tables are interpolated between their records, never extrapolated.
+      for (const char* name : {"InstrumentPointing", "InstrumentPosition"}) {
+        const IsisTable* table = FindTable(*tables, name);
+        if (!table || table->records.size() < 2) continue;
+        const std::size_t column = table->Column("ET");
+        const double first = table->records.front()[column], last = table->records.back()[column];
+        if (et < first - 1e-6 || et > last + 1e-6) {
+          char text[200];
+          std::snprintf(text,
+                        sizeof text,
+                        ": table %s covers ET %.6f to %.6f, not ET %.6f",
+                        name,
+                        first,
+                        last,
+                        et);
+          throw InputError(path + text);
+        }
+      }
+      return IsisGeometry(*tables, et);
+    };
+  }
   return image;
 }
 
@@ -380,6 +485,15 @@ MissionImage ReadMissionImage(const std::string& path, const std::vector<Keyword
 std::vector<std::string> MissingGeometry(const MissionImage& image) {
   const MissionMetadata& meta = image.metadata;
   std::vector<std::string> missing;
+  if (meta.line_scan && meta.row_geometry.empty()) {
+    missing.push_back("line times of this line-scan frame (" + meta.line_scan->rule +
+                      "): the spacecraft clock kernel (SCLK, clock " +
+                      std::to_string(meta.line_scan->clock_id) +
+                      ") and the leap-seconds kernel (LSK), given with --kernels");
+    if (!image.geometry_at)
+      missing.push_back("the poses along the frame: an ISIS cube with spiceinit's tables");
+    return missing;
+  }
   if (meta.geometry) {
     if (!meta.camera)
       missing.push_back(

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <functional>
 #include <map>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -45,7 +46,31 @@ struct CameraIntrinsics {
   // or lines run against the instrument's +X/+Y). cx/cy/distortion above are for the view, the
   // stored frame flipped back (CameraViewImage).
   bool columns_reversed = false, rows_reversed = false;
+  // celestim's camera frame (+X along samples, +Y along lines) in the instrument frame's axes:
+  // the identity unless the detector's samples run along the instrument's Y (TRANSY's sample
+  // term, as LRO NAC's), where rows/columns swap axes.
+  Eigen::Matrix3d camera_from_instrument = Eigen::Matrix3d::Identity();
   CameraModel Model() const;
+};
+
+// A line-scan (push-broom) frame: every stored row is its own exposure, at its own time and pose.
+// Row r (0-based) is exposed at
+//   ET(clock_start) + clock_offset_s + (first_line + r · lines_per_row − 0.5) · line_period_s
+// with first_line the full image's line (ISIS numbering, first line's centre at 1) of row 0's
+// centre.
+struct LineScan {
+  double line_period_s = 0;
+  double first_line = 1;
+  double lines_per_row = 1;
+  std::string clock_start;  // spacecraft clock count (needs the SCLK kernel)
+  int clock_id = 0;         // NAIF clock id
+  double clock_offset_s = 0;
+  std::string rule;  // the timing rule, in words
+  // The detector line's camera: width × 1 px, its row at the line (v = 0.5).
+  CameraModel line_camera;
+  double RowEt(double clock_et, int row) const {
+    return clock_et + clock_offset_s + (first_line + row * lines_per_row - 0.5) * line_period_s;
+  }
 };
 
 // Everything in J2000 (EME2000), km, at the image epoch, as a spiceinit'ed cube stores it.
@@ -77,6 +102,10 @@ struct MissionMetadata {
   // find there (one line each); empty when none matched.
   std::string keyword_map;
   std::vector<std::string> keyword_missing;
+  // Line-scan frames: the timing, and once the times are known (kernels) one geometry per stored
+  // row; `geometry` is then the middle row's.
+  std::optional<LineScan> line_scan;
+  std::vector<ObservationGeometry> row_geometry;
 };
 
 struct MissionImage {
@@ -87,6 +116,9 @@ struct MissionImage {
   // 8-bit frame); nullopt when unknown (physical units). Used to map the image to [0, 1].
   std::optional<double> full_scale;
   MissionMetadata metadata;
+  // The file's geometry at any ephemeris time (an ISIS cube's tables, interpolated); empty when
+  // the file has none.
+  std::function<std::optional<ObservationGeometry>(double et)> geometry_at;
 };
 
 struct KeywordMap;

@@ -138,7 +138,19 @@ ImportedScene ImportScene(const MissionImage& image, const ImportOptions& option
   SceneDesc& scene = job.scene;
   const CameraIntrinsics& k = *meta.camera;
   scene.camera =
-      CameraModel(k.width_px, k.height_px, k.fx_px, k.fy_px, k.cx_px, k.cy_px, k.distortion);
+      meta.line_scan
+          ? meta.line_scan->line_camera
+          : CameraModel(k.width_px, k.height_px, k.fx_px, k.fy_px, k.cx_px, k.cy_px, k.distortion);
+  if (meta.line_scan)
+    notes.push_back("line scan: the scene's camera is the detector line (" +
+                    std::to_string(k.width_px) +
+                    " × 1 px); geometry.json has one sample per "
+                    "row, in row order (render them with RenderLineScan, or each as a 1-row "
+                    "image)");
+  if (!k.camera_from_instrument.isIdentity())
+    notes.push_back(
+        "camera axes: the detector's samples run along the instrument's Y (TRANSY), so "
+        "celestim's camera frame is the instrument frame turned about the boresight");
   if (k.fx_px != k.fy_px) {
     char text[160];
     std::snprintf(text,
@@ -156,10 +168,17 @@ ImportedScene ImportScene(const MissionImage& image, const ImportOptions& option
   scene.render.samples_per_pixel = options.samples_per_pixel;
   scene.render.shadows = true;
 
-  GeometrySample sample;
-  sample.camera.position_m = g.spacecraft_from_body_km * 1000.0;
-  sample.camera.orientation = Eigen::Quaterniond(g.camera_from_j2000.transpose()).normalized();
-  sample.sun.position_m = g.sun_from_body_km * 1000.0;
+  const auto sample_of = [&](const ObservationGeometry& at) {
+    GeometrySample sample;
+    sample.camera.position_m = at.spacecraft_from_body_km * 1000.0;
+    sample.camera.orientation =
+        Eigen::Quaterniond(
+            Eigen::Matrix3d(k.camera_from_instrument * at.camera_from_j2000).transpose())
+            .normalized();
+    sample.sun.position_m = at.sun_from_body_km * 1000.0;
+    return sample;
+  };
+  GeometrySample sample = sample_of(g);
   if (!options.shape_file.empty()) {
     BodyDesc body;
     body.name = meta.target.empty() ? "target" : Lowercase(meta.target);
@@ -180,7 +199,21 @@ ImportedScene ImportScene(const MissionImage& image, const ImportOptions& option
     body_pose.orientation = Eigen::Quaterniond(g.body_from_j2000.transpose()).normalized();
     sample.bodies.push_back(body_pose);
   }
-  job.geometry.samples.push_back(sample);
+  if (!meta.line_scan) {
+    job.geometry.samples.push_back(sample);
+    return imported;
+  }
+  // One sample per row, each with the body as the tables give it at that row's time (origin at
+  // the target's centre, J2000 axes).
+  for (const ObservationGeometry& row : meta.row_geometry) {
+    GeometrySample s = sample_of(row);
+    if (!options.shape_file.empty()) {
+      Pose body_pose;
+      body_pose.orientation = Eigen::Quaterniond(row.body_from_j2000.transpose()).normalized();
+      s.bodies.push_back(body_pose);
+    }
+    job.geometry.samples.push_back(s);
+  }
   return imported;
 }
 

@@ -3,6 +3,7 @@ set(render_sources
     frame_tracer.cpp
     job_runner.cpp
     label_writers.cpp
+    line_scan.cpp
     lunar_reference.cpp
     photometric_models.cpp
     photometry.cpp

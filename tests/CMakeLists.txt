@@ -103,7 +103,7 @@ celestim_add_test(
 celestim_add_test(
   MODULE mission
   SRCS ${mission_test_sources}
-  LINK_LIBS celestim::mission celestim::render PkgConfig::CFITSIO GDAL::GDAL opencv_imgcodecs
+  LINK_LIBS celestim::mission celestim::spice celestim::render PkgConfig::CFITSIO GDAL::GDAL opencv_imgcodecs
             opencv_imgproc)
 
 # The SIGKILL and Slurm tests run the celestim command.

@@ -1,0 +1,163 @@
+// Copyright 2026 celestim authors
+// SPDX-License-Identifier: MIT
+// Line-scan (push-broom) frames: the LRO NAC crop of the shared data imported row by row (line
+// times from its spacecraft clock, poses from its spiceinit tables) against an independent
+// evaluation of ISIS's LRO NAC camera model, and RenderLineScan's stacking of rows.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+
+#include "core/procedural_body.h"
+#include "mission/isis_cube.h"
+#include "mission/kernel_observation.h"
+#include "mission/observation.h"
+#include "render/line_scan.h"
+#include "spice/kernel_set.h"
+#include "test_support.h"
+
+namespace celestim {
+namespace {
+
+namespace fs = std::filesystem;
+using testing_support::SharedData;
+
+const std::string kCrop = SharedData("moon/lro-nac/M143947267L.cal.echo.crop.cub");
+const std::string kLroKernels = SharedData("spice/lro_nac_M103595705LE");
+
+// The two records of `table` around `et`, linearly interpolated (quaternions: slerp), as the
+// cube's tables are meant to be read between records.
+std::vector<double> Interpolated(const IsisTable& table, double et, bool quaternion) {
+  const std::size_t t = table.Column("ET");
+  std::size_t b = 1;
+  while (b + 1 < table.records.size() && table.records[b][t] < et) ++b;
+  const std::vector<double>&ra = table.records[b - 1], &rb = table.records[b];
+  const double f = (et - ra[t]) / (rb[t] - ra[t]);
+  std::vector<double> out = ra;
+  if (quaternion) {
+    const Eigen::Quaterniond q = Eigen::Quaterniond(ra[0], ra[1], ra[2], ra[3])
+                                     .slerp(f, Eigen::Quaterniond(rb[0], rb[1], rb[2], rb[3]));
+    out[0] = q.w(), out[1] = q.x(), out[2] = q.y(), out[3] = q.z();
+  } else {
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] = ra[k] + f * (rb[k] - ra[k]);
+  }
+  return out;
+}
+
+TEST(LineScan, LroNacCropRowsAgreeWithIsisCameraModelWithinATenthOfAPixel) {
+  if (!fs::exists(kCrop) || !fs::exists(kLroKernels)) GTEST_SKIP() << "shared data absent";
+  // Without the clock the line times are not known: named, with what gives them.
+  const MissionImage bare = ReadMissionImage(kCrop);
+  ASSERT_TRUE(bare.metadata.line_scan);
+  const std::vector<std::string> missing = MissingGeometry(bare);
+  ASSERT_FALSE(missing.empty());
+  EXPECT_NE(missing[0].find("SCLK, clock -85"), std::string::npos) << missing[0];
+
+  GeometrySources sources;
+  sources.kernels.kernels = {kLroKernels + "/naif0012.tls",
+                             kLroKernels + "/lro_clkcor_2019283_v00.tsc"};
+  const MissionImage image = ReadMissionImageWithGeometry(kCrop, sources);
+  ASSERT_EQ(image.metadata.row_geometry.size(), 400u);
+  ImportOptions options;
+  const ImportedScene scene = ImportScene(image, options);
+  ASSERT_EQ(scene.job.geometry.samples.size(), 400u);
+  const CameraModel& line = scene.job.scene.camera;
+  ASSERT_EQ(line.height(), 1);
+
+  // ISIS's LRO NAC model, evaluated here from the label: line l of the full image (first
+  // line's centre at 1) is exposed at ET(preroll count) + 1024 lines + (l − 0.5) lines, one line
+  // = 0.3632 ms × 1.0045; sample s looks along (0, 0.007 (s − 2548), 699.62) mm in LRO_LROCNACL.
+  spice::KernelSet kernels;
+  for (const std::string& k : sources.kernels.kernels) kernels.Load(k);
+  const spice::SpacecraftClock& clock = kernels.Clock(-85);
+  const double preroll_et = clock.EtFromTicks(clock.TicksFromString("1/311000799:63569"));
+  const double line_s = 0.3632e-3 * 1.0045;
+  const IsisCube cube = ReadIsisCube(kCrop);
+  const IsisTable& pointing = cube.tables.at("InstrumentPointing");
+  const IsisTable& position = cube.tables.at("InstrumentPosition");
+  // spiceinit cached the tables from the crop's first line on: they start at that line's top
+  // edge, half a line before its centre.
+  const double first_row_et = preroll_et + (1024 + 16000 - 0.5) * line_s;
+  const double table_start = pointing.records.front()[pointing.Column("ET")];
+  std::printf("first row's centre at ET %.7f, the tables start at ET %.7f (%.4f lines before)\n",
+              first_row_et,
+              table_start,
+              (first_row_et - table_start) / line_s);
+  EXPECT_NEAR(first_row_et - 0.5 * line_s, table_start, 0.01 * line_s);
+  // The import's rows are at the same times.
+  EXPECT_NEAR(image.metadata.row_geometry.front().ephemeris_time_s, first_row_et, 1e-7);
+  EXPECT_NEAR(
+      image.metadata.row_geometry.back().ephemeris_time_s, first_row_et + 399 * line_s, 1e-7);
+
+  const double moon_radius_km = 1737.4;
+  double worst_px = 0;
+  for (int row : {0, 133, 266, 399}) {
+    for (int col : {0, 200, 399}) {
+      const double et = preroll_et + (1024 + (16000 + row) - 0.5) * line_s;
+      const std::vector<double> q = Interpolated(pointing, et, true);
+      const std::vector<double> p = Interpolated(position, et, false);
+      const Eigen::Matrix3d nac_from_j2000 =
+          Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
+      const Eigen::Vector3d spacecraft(
+          p[position.Column("J2000X")], p[position.Column("J2000Y")], p[position.Column("J2000Z")]);
+      const Eigen::Vector3d look =
+          (nac_from_j2000.transpose() * Eigen::Vector3d(0, 0.007 * (3000 + col - 2548), 699.62))
+              .normalized();
+      // The ray meets the Moon's sphere.
+      const double b = spacecraft.dot(look);
+      const double c = spacecraft.squaredNorm() - moon_radius_km * moon_radius_km;
+      ASSERT_GT(b * b - c, 0);
+      const Eigen::Vector3d ground_km = spacecraft + (-b - std::sqrt(b * b - c)) * look;
+      // Where the imported row's camera sees that point.
+      const Pose& camera = scene.job.geometry.samples[row].camera;
+      const Eigen::Vector3d in_camera =
+          camera.orientation.conjugate() * (ground_km * 1000.0 - camera.position_m);
+      const std::optional<Eigen::Vector2d> pixel = line.Project(in_camera);
+      ASSERT_TRUE(pixel);
+      const double error =
+          std::hypot(pixel->x() - (col + 0.5), (pixel->y() - 0.5) * line.fy() / line.fx());
+      worst_px = std::max(worst_px, error);
+    }
+  }
+  std::printf("worst disagreement with the ISIS model: %.4f px\n", worst_px);
+  EXPECT_LT(worst_px, 0.1);
+}
+
+// A line-scan render is its rows stacked in order: each row equals a one-row render at that
+// row's pose, and a camera sweeping across a sphere sees the disc appear and leave.
+TEST(LineScan, RowsAreStackedInOrder) {
+  Renderer renderer(1);
+  renderer.AddBody(std::make_shared<const TriangleMesh>(MakeGeodesicSphere(24)),
+                   ReflectanceDesc{"lambert", {{"albedo", 0.3}}},
+                   1);
+  SceneDesc scene;
+  scene.camera = CameraModel(64, 1, 64.0, 64.0, 32.0, 0.5);
+  scene.sun.irradiance_W_m2 = 1000;
+  scene.outputs.labels = {"depth_range"};
+  std::vector<GeometrySample> rows(48);
+  for (int r = 0; r < 48; ++r) {
+    rows[r].camera.position_m = {0, -2.4 + 0.1 * r, -5};  // sweeping along +Y, looking at +Z
+    rows[r].bodies.push_back(Pose{});
+    rows[r].sun.direction = Eigen::Vector3d(0, 0, -1);
+  }
+  const RenderedFrame frame = RenderLineScan(renderer, scene, rows);
+  ASSERT_EQ(frame.radiance.rows, 48);
+  ASSERT_EQ(frame.labels.at("depth_range").rows, 48);
+  for (int r : {0, 20, 24, 47}) {
+    const RenderedFrame one = renderer.Render(scene, rows[r]);
+    EXPECT_EQ(cv::norm(one.radiance, frame.radiance.row(r), cv::NORM_INF), 0.0) << r;
+    EXPECT_EQ(
+        cv::norm(one.labels.at("depth_range"), frame.labels.at("depth_range").row(r), cv::NORM_INF),
+        0.0);
+  }
+  // The unit sphere is under the line while |y| < 1: rows 15..32 (y = −0.9 … 0.8).
+  EXPECT_EQ(cv::countNonZero(frame.radiance.row(10)), 0);
+  EXPECT_GT(cv::countNonZero(frame.radiance.row(24)), 10);
+  EXPECT_EQ(cv::countNonZero(frame.radiance.row(40)), 0);
+  scene.camera = CameraModel(64, 2, 64.0, 64.0, 32.0, 1.0);
+  EXPECT_THROW(RenderLineScan(renderer, scene, rows), InputError);
+}
+
+}  // namespace
+}  // namespace celestim
