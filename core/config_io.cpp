@@ -80,6 +80,7 @@ CameraModel ReadCamera(const JsonReader& camera) {
     distortion.p2 = d->NumberOr("p2", 0);
     d->CheckAllKeysRead();
   }
+  camera.Ignore("line_scan");  // read by ReadScene
   camera.CheckAllKeysRead();
   CameraModel model(width, height, f_px, f_px / aspect, cx, cy, distortion);
   if (model.CornerDistortedRadius() >= model.MaxDistortedRadius()) {
@@ -481,6 +482,10 @@ SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
   SceneDesc scene;
   scene.source_file = file;
   scene.camera = ReadCamera(root.Child("camera"));
+  scene.line_scan = root.Child("camera").BoolOr("line_scan", false);
+  if (scene.line_scan && scene.camera.height() != 1)
+    root.Child("camera").FailMember(
+        "line_scan", "a line-scan camera is its detector line: resolution_px must be [width, 1]");
   if (auto sun = root.OptionalChild("sun")) ReadSun(*sun, scene.sun);
   if (auto image = root.OptionalChild("image")) {
     scene.image.bit_depth = image->IntOr("bit_depth", scene.image.bit_depth);
@@ -596,6 +601,7 @@ nlohmann::json SceneToJson(const SceneDesc& scene) {
                            {"fov_deg", 2.0 * std::atan(0.5 * c.width() / c.fx()) / kDegToRad},
                            {"principal_point_px", {c.cx(), c.cy()}}};
   if (c.fx() != c.fy()) camera["pixel_aspect"] = c.fx() / c.fy();
+  if (scene.line_scan) camera["line_scan"] = true;
   if (!c.distortion().IsZero()) {
     const auto& d = c.distortion();
     camera["distortion"] = {{"k1", d.k1}, {"k2", d.k2}, {"k3", d.k3}, {"p1", d.p1}, {"p2", d.p2}};

@@ -147,6 +147,9 @@ struct RenderSettings {
 
 struct SceneDesc {
   CameraModel camera = CameraModel::FromFieldOfView(1024, 1024, 0.1745329251994330);
+  // A line-scan (push-broom) camera: `camera` is the detector line (width × 1 px) and a
+  // Geometry's samples are the rows of one frame, in order, each at its own pose.
+  bool line_scan = false;
   SunDesc sun;
   ImageDesc image;
   std::optional<SensorDesc> sensor;

@@ -141,12 +141,12 @@ ImportedScene ImportScene(const MissionImage& image, const ImportOptions& option
       meta.line_scan
           ? meta.line_scan->line_camera
           : CameraModel(k.width_px, k.height_px, k.fx_px, k.fy_px, k.cx_px, k.cy_px, k.distortion);
+  scene.line_scan = meta.line_scan.has_value();
   if (meta.line_scan)
     notes.push_back("line scan: the scene's camera is the detector line (" +
                     std::to_string(k.width_px) +
-                    " × 1 px); geometry.json has one sample per "
-                    "row, in row order (render them with RenderLineScan, or each as a 1-row "
-                    "image)");
+                    " × 1 px, camera.line_scan); geometry.json has one sample per row, in row "
+                    "order: celestim render makes them one frame");
   if (!k.camera_from_instrument.isIdentity())
     notes.push_back(
         "camera axes: the detector's samples run along the instrument's Y (TRANSY), so "

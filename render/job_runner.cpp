@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "render/job_runner.h"
 
+#include "render/line_scan.h"
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -69,7 +71,18 @@ void WriteSampleOutputs(const SceneDesc& scene,
                         std::size_t index,
                         const SampleFiles& files) {
   const Film film(scene);
-  const cv::Mat electrons = film.Electrons(frame.radiance);
+  cv::Mat electrons;
+  if (scene.line_scan) {
+    // Every row was seen by the same detector line: its pixels' solid angles, row by row.
+    for (int r = 0; r < frame.radiance.rows; ++r) {
+      const cv::Mat row = film.Electrons(frame.radiance.row(r));
+      if (row.empty()) break;  // no sensor: radiance straight to DN
+      if (electrons.empty()) electrons.create(frame.radiance.size(), row.type());
+      row.copyTo(electrons.row(r));
+    }
+  } else {
+    electrons = film.Electrons(frame.radiance);
+  }
   if (!files.image_png.empty()) WritePng(files.image_png, film.Digital(frame.radiance, electrons));
   if (!files.radiance_tiff.empty()) WriteFloatTiff(files.radiance_tiff, frame.radiance);
   if (!files.electrons_tiff.empty()) WriteFloatTiff(files.electrons_tiff, electrons);
@@ -135,6 +148,40 @@ void CheckOrRecordJob(const RenderJob& job, const JobRunOptions& options) {
   WriteTextAtomically(path, nlohmann::json({{"job", fingerprint}}).dump(2) + "\n");
 }
 
+// A line-scan job is one frame: every sample is a row of it, written as sample 0.
+JobRunResult RunLineScanJob(const RenderJob& job,
+                            const Renderer& renderer,
+                            const JobRunOptions& options,
+                            JobRunResult result) {
+  SampleResult sample;
+  sample.index = 0;
+  sample.files = SampleOutputFiles(job, options.output_dir, 0);
+  bool all_present = options.resume;
+  for (const std::string& f : sample.files.All()) all_present &= std::filesystem::exists(f);
+  if (all_present) {
+    sample.skipped = true;
+  } else {
+    RenderedFrame frame;
+    try {
+      ProgressBar progress("render rows", job.geometry.samples.size(), options.progress);
+      frame = RenderLineScan(
+          renderer, job.scene, job.geometry.samples, [&](int) { progress.Advance(); });
+      progress.Finish();
+    } catch (const InputError& e) {
+      throw InputError(job.geometry.source_file + ": line-scan frame: " + e.what());
+    }
+    double max_value = 0;
+    cv::minMaxLoc(frame.radiance, nullptr, &max_value);
+    sample.max_radiance = static_cast<float>(max_value);
+    sample.stats = frame.stats;
+    WriteSampleOutputs(job.scene, frame, 0, sample.files);
+  }
+  result.samples.push_back(std::move(sample));
+  WriteManifest(options.output_dir,
+                {ManifestLine(0, result.samples.back().files, options.output_dir)});
+  return result;
+}
+
 }  // namespace
 
 JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
@@ -156,6 +203,7 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
                      std::to_string(options.end_sample) + " select none of the " +
                      std::to_string(n) + " samples of " + job.geometry.source_file);
   }
+  if (job.scene.line_scan) return RunLineScanJob(job, *renderer, options, std::move(result));
   const std::size_t count = end - options.first_sample;
   ProgressBar progress("render", count, options.progress && count > 1);
   std::size_t rendered = 0;

@@ -18,7 +18,8 @@ void PasteRow(const cv::Mat& row, int r, int height, cv::Mat* frame) {
 
 RenderedFrame RenderLineScan(const Renderer& renderer,
                              const SceneDesc& scene,
-                             const std::vector<GeometrySample>& rows) {
+                             const std::vector<GeometrySample>& rows,
+                             const std::function<void(int row)>& on_row) {
   if (scene.camera.height() != 1)
     throw InputError("line-scan render: the camera must be the detector line (1 px high), not " +
                      std::to_string(scene.camera.height()));
@@ -39,6 +40,7 @@ RenderedFrame RenderLineScan(const Renderer& renderer,
       frame.l1 = std::move(row.l1);
       frame.l1["line_scan"] = {{"rows", height}, {"record_of_row", r}};
     }
+    if (on_row) on_row(r);
   }
   frame.stats.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -153,6 +153,33 @@ TEST_F(SpiceCli, MissionImportFromALabelAndKernels) {
   EXPECT_NEAR(scene["camera"]["pixel_aspect"].get<double>(), 0.014 / 0.0140088, 1e-9);
 }
 
+// A push-broom frame flown from the kernels: a detector line (camera.line_scan) and a span of
+// times, one per row; `render` writes one frame with a row per time.
+TEST_F(SpiceCli, LineScanFrameFromKernels) {
+  Write("rows.json", R"({"kernels": ["dawn.tm"],
+    "span": {"start": "ET 488002610", "stop": "ET 488002619.9", "step_s": 0.2},
+    "observer": "DAWN", "camera_frame": "DAWN_FC2", "bodies": [{"body": "CERES", "frame": "CERES_FIXED"}]})");
+  Write("line.json", R"({"camera": {"fov_deg": 5.47, "resolution_px": [64, 1], "line_scan": true},
+    "image": {"bit_depth": 8, "radiance_full_scale_W_m2_sr": 30}, "sun": {"irradiance_W_m2": 166}})");
+  Write("ceres.json", R"({"name": "ceres", "shape": {"sphere": {"radius_m": 470000}},
+    "material": {"model": "lambert", "albedo": 0.09}})");
+  RunResult run = Run("render --scene " + Path("line.json") + " --geometry " + Path("rows.json") +
+                      " --body " + Path("ceres.json") + " -o " + Path("out"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const cv::Mat image = cv::imread(Path("out/img/000000.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(image.rows, 50);
+  ASSERT_EQ(image.cols, 64);
+  EXPECT_GT(cv::countNonZero(image), 64 * 50 / 2) << "Ceres fills the line at every row";
+  EXPECT_FALSE(fs::exists(Path("out/img/000001.png")));
+  // A line-scan camera more than one row high is refused, naming the field.
+  Write("tall.json", R"({"camera": {"fov_deg": 5.47, "resolution_px": [64, 2], "line_scan": true},
+    "sun": {"irradiance_W_m2": 166}})");
+  run = Run("render --scene " + Path("tall.json") + " --geometry " + Path("rows.json") +
+            " --body " + Path("ceres.json") + " -o " + Path("tall"));
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("/camera/line_scan"), std::string::npos) << run.output;
+}
+
 TEST_F(SpiceCli, TimeReadsUtcAndTheLeapSecond) {
   const RunResult run =
       Run("spice time -k " + Path("dawn.tm") + " -t 2016-12-31T23:59:60.5 -t 'ET 0'");
