@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -122,6 +123,132 @@ TEST(LineScan, LroNacCropRowsAgreeWithIsisCameraModelWithinATenthOfAPixel) {
   }
   std::printf("worst disagreement with the ISIS model: %.4f px\n", worst_px);
   EXPECT_LT(worst_px, 0.1);
+}
+
+// The spiceinit tables of the LRO NAC cube M103595705LE from its own kernel set (plus the binary
+// lunar PCK of the Kaguya set, which the LRO set lacks): pointing, position, body rotation and
+// Sun at the tables' records; and the tables' first record at the image's first line, as the
+// LRO NAC timing rule puts it.
+TEST(LineScan, LroNacCubeTablesFromItsKernels) {
+  const std::string cube_path = kLroKernels + "/M103595705LE.cub";
+  const std::string pck =
+      SharedData("spice/kaguya_mi_MNA_2B2_01_04192S136E3573/moon_pa_de421_1900-2050.bpc");
+  if (!fs::exists(cube_path) || !fs::exists(pck)) GTEST_SKIP() << "shared data absent";
+  spice::KernelSet kernels;
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(kLroKernels)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext == ".xsp" || ext == ".xc" || ext == ".tls" || ext == ".tsc" || ext == ".tf" ||
+        ext == ".ti" || ext == ".tpc")
+      files.push_back(entry.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  for (const std::string& f : files) kernels.Load(f);
+  kernels.Load(pck);
+  const IsisCube cube = ReadIsisCube(cube_path);
+  const IsisTable& pointing = cube.tables.at("InstrumentPointing");
+  const IsisTable& position = cube.tables.at("InstrumentPosition");
+  const IsisTable& rotation = cube.tables.at("BodyRotation");
+  const IsisTable& sun = cube.tables.at("SunPosition");
+  const auto column = [](const IsisTable& t, const char* name, const std::vector<double>& r) {
+    return r[t.Column(name)];
+  };
+  const auto vector = [&](const IsisTable& t, const std::vector<double>& r) {
+    return Eigen::Vector3d(column(t, "J2000X", r), column(t, "J2000Y", r), column(t, "J2000Z", r));
+  };
+  const auto quaternion = [&](const IsisTable& t, const std::vector<double>& r) {
+    return Eigen::Quaterniond(column(t, "J2000Q0", r),
+                              column(t, "J2000Q1", r),
+                              column(t, "J2000Q2", r),
+                              column(t, "J2000Q3", r))
+        .toRotationMatrix();
+  };
+  // The kernels were sliced to the ISD's epochs (about 10 s of the 54 s image): records outside
+  // are not compared.
+  double worst_pointing = 0, worst_position = 0, worst_rotation = 0;
+  int compared = 0;
+  for (std::size_t i = 0; i < pointing.records.size(); ++i) {
+    const std::vector<double>& r = pointing.records[i];
+    Eigen::Matrix3d from_kernels;
+    try {
+      from_kernels = kernels.FrameFromJ2000(-85600, column(pointing, "ET", r));
+    } catch (const InputError&) {
+      continue;
+    }
+    ++compared;
+    worst_pointing = std::max(
+        worst_pointing,
+        Eigen::AngleAxisd(Eigen::Matrix3d(from_kernels * quaternion(pointing, r).transpose()))
+            .angle());
+  }
+  EXPECT_GT(compared, 50);
+  int positions = 0;
+  for (const std::vector<double>& r : position.records) {
+    const Eigen::Vector3d table = vector(position, r);
+    Eigen::Vector3d from_kernels;
+    try {
+      from_kernels = kernels.ephemeris()
+                         .State(-85, 301, column(position, "ET", r), spice::Aberration::kNone)
+                         .position_km;
+    } catch (const InputError&) {
+      continue;
+    }
+    ++positions;
+    worst_position = std::max(worst_position, (from_kernels - table).norm() / table.norm());
+  }
+  const std::vector<double> constant = rotation.label.Numbers("ConstantRotation");
+  Eigen::Matrix3d me_from_pa;
+  for (int k = 0; k < 9; ++k) me_from_pa(k / 3, k % 3) = constant[k];
+  for (const std::vector<double>& r : rotation.records) {
+    const Eigen::Matrix3d table = me_from_pa * quaternion(rotation, r);
+    const Eigen::Matrix3d from_kernels = kernels.FrameFromJ2000(31001, column(rotation, "ET", r));
+    worst_rotation =
+        std::max(worst_rotation,
+                 Eigen::AngleAxisd(Eigen::Matrix3d(from_kernels * table.transpose())).angle());
+  }
+  // The Sun's one record is at the image's middle, outside the sliced kernels: the Moon's
+  // position there is not in them.
+  const std::vector<double>& s = sun.records.front();
+  double sun_error = 0;
+  bool sun_covered = true;
+  try {
+    const Eigen::Vector3d sun_table = vector(sun, s);
+    const Eigen::Vector3d sun_kernels =
+        kernels.ephemeris()
+            .State(10, 301, column(sun, "ET", s), spice::Aberration::kLtS)
+            .position_km;
+    sun_error = (sun_kernels - sun_table).norm() / sun_table.norm();
+  } catch (const InputError&) {
+    sun_covered = false;
+  }
+  std::printf(
+      "M103595705LE.cub tables from kernels: %d pointing records %.2g rad, %d positions %.2g, "
+      "body rotation %.2g rad, Sun %s\n",
+      compared,
+      worst_pointing,
+      positions,
+      worst_position,
+      worst_rotation,
+      sun_covered ? std::to_string(sun_error).c_str() : "not covered by the sliced kernels");
+  EXPECT_GE(positions, 1);
+  EXPECT_LT(worst_pointing, 1e-9);
+  EXPECT_LT(worst_position, 1e-9);
+  EXPECT_LT(worst_rotation, 1e-9);
+  if (sun_covered) {
+    EXPECT_LT(sun_error, 1e-9);
+  }
+  // The tables start at the image's first line: the preroll count + 1024 lines of 1.0288 ms ×
+  // 1.0045, as ISIS's LRO NAC camera times its lines.
+  const spice::SpacecraftClock& clock = kernels.Clock(-85);
+  const double line_s = 1.0288e-3 * 1.0045;
+  const double first_line_edge =
+      clock.EtFromTicks(clock.TicksFromString("1/270649237:07208")) + 1024 * line_s;
+  const double table_start = pointing.records.front()[pointing.Column("ET")];
+  std::printf("first line's edge at ET %.7f, table start %.7f (%.4f lines)\n",
+              first_line_edge,
+              table_start,
+              (first_line_edge - table_start) / line_s);
+  EXPECT_NEAR(first_line_edge, table_start, 0.01 * line_s);
 }
 
 // A line-scan render is its rows stacked in order: each row equals a one-row render at that
