@@ -24,7 +24,7 @@ namespace {
 
 // Geometry beyond the file's own: keyword maps and SPICE kernels.
 struct GeometryArgs {
-  std::vector<std::string> kernels, keyword_maps;
+  std::vector<std::string> kernels, keyword_maps, constant_frames;
   std::string spacecraft, instrument, target;
   GeometrySources Sources() const {
     GeometrySources sources;
@@ -33,6 +33,7 @@ struct GeometryArgs {
     sources.kernels.spacecraft = spacecraft;
     sources.kernels.instrument = instrument;
     sources.kernels.target = target;
+    sources.kernels.constant_frames = constant_frames;
     return sources;
   }
 };
@@ -54,6 +55,10 @@ void AddGeometryOptions(CLI::App* command, GeometryArgs& args) {
                       "replaced by the label's value)");
   command->add_option(
       "--target", args.target, "NAIF name or id of the target (default: the map's)");
+  command->add_option("--constant-frame",
+                      args.constant_frames,
+                      "CK frame held constant outside its CK's coverage: a structural alignment "
+                      "whose CK covers other dates (checked not to turn; repeatable)");
 }
 
 struct MissionArgs {

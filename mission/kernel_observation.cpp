@@ -220,6 +220,38 @@ void ApplyKernelGeometry(MissionImage* image,
 
 namespace {
 
+// A pointing that ends short of the instrument's frame (an ISIS table at the spacecraft's): the
+// kernels' rotation from that frame to the instrument's, at each geometry's epoch.
+void AlignCamera(MissionImage* image, const KernelSet& kernels) {
+  MissionMetadata& meta = image->metadata;
+  const auto align = [&](ObservationGeometry& g) {
+    if (g.camera_frame == 0 || meta.instrument_frame == 0 ||
+        g.camera_frame == meta.instrument_frame)
+      return false;
+    g.camera_from_j2000 =
+        kernels.FrameFromFrame(meta.instrument_frame, g.camera_frame, g.ephemeris_time_s) *
+        g.camera_from_j2000;
+    return true;
+  };
+  for (ObservationGeometry& row : meta.row_geometry) align(row);
+  if (!meta.geometry) return;
+  const int from = meta.geometry->camera_frame;
+  if (align(*meta.geometry)) {
+    const Eigen::Matrix3d r =
+        kernels.FrameFromFrame(meta.instrument_frame, from, meta.geometry->ephemeris_time_s);
+    char line[240];
+    std::snprintf(line,
+                  sizeof line,
+                  "camera alignment: frame %d → instrument frame %d from the kernels (%.6g rad)",
+                  from,
+                  meta.instrument_frame,
+                  Eigen::AngleAxisd(r).angle());
+    meta.geometry->provenance.push_back(line);
+    meta.geometry->camera_frame = meta.instrument_frame;
+    for (ObservationGeometry& row : meta.row_geometry) row.camera_frame = meta.instrument_frame;
+  }
+}
+
 // A line-scan frame with its own pose tables: the kernels give the line times (SCLK, LSK), the
 // tables the pose at each.
 void ApplyLineTimes(MissionImage* image, const KernelSet& kernels) {
@@ -257,8 +289,16 @@ void ApplyLineTimes(MissionImage* image, const KernelSet& kernels) {
 void ApplyKernels(MissionImage* image, const KeywordMap* map, const KernelImportOptions& options) {
   KernelSet kernels;
   for (const std::string& path : options.kernels) kernels.Load(path);
+  for (const std::string& name : options.constant_frames)
+    kernels.HoldFrameConstant(kernels.FrameId(name, "--constant-frame"));
   if (image->metadata.line_scan && image->geometry_at) {
     ApplyLineTimes(image, kernels);
+    AlignCamera(image, kernels);
+    return;
+  }
+  if (image->metadata.geometry && image->metadata.geometry->camera_frame != 0) {
+    // The file's own geometry (an ISIS cube's tables): the kernels add what it lacks.
+    AlignCamera(image, kernels);
     return;
   }
   const KeywordMap empty;

@@ -34,6 +34,8 @@ struct KernelImportOptions {
   std::vector<std::string> kernels;  // kernels or meta-kernels, loaded in order
   // NAIF names or ids overriding the keyword map's (templates with {KEYWORD} allowed).
   std::string spacecraft, instrument, target;
+  // CK frames taken as constant outside their CK's coverage (KernelSet::HoldFrameConstant).
+  std::vector<std::string> constant_frames;
 };
 
 // Fills image->metadata.geometry (replacing what the label's keywords gave; the label's camera

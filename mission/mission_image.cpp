@@ -138,6 +138,16 @@ std::optional<ObservationGeometry> IsisGeometry(const IsisCube& cube, double et)
   geometry.body_from_j2000 = FrameFromJ2000(*rotation, et);
   geometry.spacecraft_from_body_km = PositionAt(*position, et);
   geometry.sun_from_body_km = PositionAt(*sun, et);
+  // The frame the pointing gives: the first of ConstantFrames when the table has a constant
+  // rotation, else the first of TimeDependentFrames.
+  for (const char* key : {"ConstantFrames", "TimeDependentFrames"}) {
+    if (std::string(key) == "ConstantFrames" && !pointing->label.Has("ConstantRotation")) continue;
+    if (pointing->label.Has(key)) {
+      const std::vector<double> frames = pointing->label.Numbers(key);
+      if (!frames.empty()) geometry.camera_frame = static_cast<int>(frames.front());
+      break;
+    }
+  }
   geometry.provenance = {
       "body orientation: BodyRotation table (J2000 → body-fixed, SPICE q2m), transposed to "
       "body → J2000",
@@ -381,7 +391,20 @@ MissionImage ReadIsisImage(const std::string& path) {
     }
   }
   meta.camera = IsisCamera(cube.label, image.pixels.cols, image.pixels.rows);
+  if (const PvlNode* kernels = isis_cube.FindChild("Kernels");
+      kernels && kernels->Has("NaifFrameCode"))
+    meta.instrument_frame = static_cast<int>(kernels->Integer("NaifFrameCode"));
   meta.line_scan = IsisLineScan(cube.label, meta.camera);
+  // Without Instrument/EphemerisTime, tables of one record each (a frame camera's spiceinit)
+  // give the epoch.
+  if (!meta.ephemeris_time_s && !meta.line_scan) {
+    const IsisTable* pointing = FindTable(cube, "InstrumentPointing");
+    const IsisTable* position = FindTable(cube, "InstrumentPosition");
+    if (pointing && position && pointing->records.size() == 1 && position->records.size() == 1) {
+      const double et = pointing->records[0][pointing->Column("ET")];
+      if (position->records[0][position->Column("ET")] == et) meta.ephemeris_time_s = et;
+    }
+  }
   if (meta.ephemeris_time_s && !meta.line_scan)
     meta.geometry = IsisGeometry(cube, *meta.ephemeris_time_s);
   if (FindTable(cube, "InstrumentPointing")) {
@@ -495,6 +518,12 @@ std::vector<std::string> MissingGeometry(const MissionImage& image) {
     return missing;
   }
   if (meta.geometry) {
+    const int frame = meta.geometry->camera_frame;
+    if (frame != 0 && meta.instrument_frame != 0 && frame != meta.instrument_frame)
+      missing.push_back("camera alignment: the pointing ends at frame " + std::to_string(frame) +
+                        ", the instrument is frame " + std::to_string(meta.instrument_frame) +
+                        " (the frames kernel and the instrument's alignment, with --kernels; "
+                        "--constant-frame for an alignment CK of other dates)");
     if (!meta.camera)
       missing.push_back(
           "camera model: focal length and pixel pitch (instrument kernel IK, or "

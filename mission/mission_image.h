@@ -82,6 +82,9 @@ struct ObservationGeometry {
   Eigen::Matrix3d body_from_j2000;          // target body-fixed frame
   // Where each item came from and how it was converted, in words (for import.json).
   std::vector<std::string> provenance;
+  // NAIF id of the frame camera_from_j2000 is of (0: the instrument's own). An ISIS pointing
+  // table may end at the spacecraft's frame (OSIRIS-REx MapCam's), short of the instrument's.
+  int camera_frame = 0;
 };
 
 struct MissionMetadata {
@@ -102,6 +105,7 @@ struct MissionMetadata {
   // find there (one line each); empty when none matched.
   std::string keyword_map;
   std::vector<std::string> keyword_missing;
+  int instrument_frame = 0;  // NAIF id of the instrument's frame, when the label gives it
   // Line-scan frames: the timing, and once the times are known (kernels) one geometry per stored
   // row; `geometry` is then the middle row's.
   std::optional<LineScan> line_scan;

@@ -102,9 +102,22 @@ int KernelSet::FrameId(const std::string& name_or_id, const std::string& source)
 }
 
 Eigen::Matrix3d KernelSet::FrameFromJ2000(int frame, double et) const {
+  return FrameChain(frame, et, 1);
+}
+
+Eigen::Matrix3d KernelSet::FrameFromFrame(int to, int from, double et) const {
+  // `from` on `to`'s chain (an instrument on its spacecraft): only the links between them, so
+  // the kernels need not give the spacecraft's attitude. Else through J2000.
+  int reached = 0;
+  const Eigen::Matrix3d to_from_reached = FrameChain(to, et, from, &reached);
+  if (reached == from) return to_from_reached;
+  return to_from_reached * FrameFromJ2000(from, et).transpose();
+}
+
+Eigen::Matrix3d KernelSet::FrameChain(int frame, double et, int stop_at, int* reached) const {
   Eigen::Matrix3d frame_from_j2000 = Eigen::Matrix3d::Identity();
   int current = frame;
-  for (int depth = 0; current != 1; ++depth) {
+  for (int depth = 0; current != 1 && current != stop_at; ++depth) {
     if (depth > 32) throw InputError(FrameText(frame) + ": its relative frames form a loop");
     if (current == 17) {  // ECLIPJ2000: the mean obliquity of J2000, 84381.448″
       frame_from_j2000 = frame_from_j2000 * Rotate(1, 84381.448 / 3600.0 * kDegree);
@@ -159,6 +172,7 @@ Eigen::Matrix3d KernelSet::FrameFromJ2000(int frame, double et) const {
     frame_from_j2000 = frame_from_j2000 * step;
     current = relative;
   }
+  if (reached) *reached = current == 17 ? 1 : current;
   return frame_from_j2000;
 }
 
@@ -176,6 +190,25 @@ Eigen::Matrix3d KernelSet::CkRotation(int frame, double et, int& reference) cons
     if (const auto rotation = it->Rotation(ticks)) {
       reference = it->reference;
       return *rotation;
+    }
+  }
+  if (constant_frames_.count(frame)) {
+    // Held constant by the user (an alignment CK sliced to other dates): a segment whose
+    // rotation is the same at its start, middle and end.
+    for (auto it = ck_segments_.rbegin(); it != ck_segments_.rend(); ++it) {
+      if (it->frame != frame) continue;
+      const auto a = it->Rotation(it->start_ticks);
+      const auto b = it->Rotation(0.5 * (it->start_ticks + it->stop_ticks));
+      const auto c = it->Rotation(it->stop_ticks);
+      if (!a || !b || !c) continue;
+      const double change =
+          std::max(Eigen::AngleAxisd(Eigen::Matrix3d(*a * b->transpose())).angle(),
+                   Eigen::AngleAxisd(Eigen::Matrix3d(*a * c->transpose())).angle());
+      if (change > 1e-12)
+        throw InputError(FrameText(frame) + " is held constant, but its CK segment in " + it->file +
+                         " turns by " + std::to_string(change) + " rad over its interval");
+      reference = it->reference;
+      return *a;
     }
   }
   std::string coverage;

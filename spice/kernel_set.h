@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <map>
+#include <set>
 
 #include "spice/ck.h"
 #include "spice/ephemeris.h"
@@ -45,6 +46,13 @@ class KernelSet {
   // docs/spice.md). Throws InputError naming the frame, the time and what is missing.
   Eigen::Matrix3d FrameFromJ2000(int frame, double et) const;
   Eigen::Matrix3d CkFrameFromJ2000(int frame, double et) const { return FrameFromJ2000(frame, et); }
+  // The rotation `from` → `to` (v_to = R · v_from) at `et`. When `from` is on `to`'s chain of
+  // relative frames (an instrument mounted on its spacecraft) only the links between them are
+  // evaluated, so the kernels need not give the frames below `from`.
+  Eigen::Matrix3d FrameFromFrame(int to, int from, double et) const;
+  // CK frame `frame` taken as constant where its CK does not cover the time: a structural
+  // alignment whose CK was sliced to other dates. Its segment must not turn (checked).
+  void HoldFrameConstant(int frame) { constant_frames_.insert(frame); }
   // A frame's NAIF id from an integer or a name (FRAME_<NAME> of the text kernels, J2000,
   // ECLIPJ2000, IAU_<body> of the planets, the Moon and the Sun). Throws InputError naming
   // `source`.
@@ -64,6 +72,8 @@ class KernelSet {
   void LoadMetaKernel(const std::string& path, const KernelPool& meta, int depth);
   void LoadOne(const std::string& path, int depth);
   Eigen::Matrix3d CkRotation(int frame, double et, int& reference) const;
+  // `frame` from `stop_at` (or J2000 when the chain does not pass it); *reached says which.
+  Eigen::Matrix3d FrameChain(int frame, double et, int stop_at, int* reached = nullptr) const;
   Eigen::Matrix3d TkRotation(int frame, int& relative) const;
   Eigen::Matrix3d EulerRotation(int frame, double et, int& relative) const;
   Eigen::Matrix3d PckRotation(int frame, int body, double et, int& relative) const;
@@ -75,6 +85,7 @@ class KernelSet {
   KernelPool pool_;
   Ephemeris ephemeris_;
   std::vector<CkSegment> ck_segments_;
+  std::set<int> constant_frames_;
   std::vector<SpkSegment>
       pck_segments_;  // binary PCK type 2: target = body frame, centre = reference
   mutable std::map<int, SpacecraftClock> clocks_;

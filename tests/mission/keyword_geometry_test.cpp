@@ -19,6 +19,7 @@
 #include "mission/keyword_geometry.h"
 #include "mission/mission_image.h"
 #include "mission/observation.h"
+#include "mission/reproduce.h"
 #include "test_support.h"
 
 namespace celestim {
@@ -355,6 +356,57 @@ TEST(KernelGeometry, DawnFcLabelPlusKernelsMatchesTheIsd) {
   const std::string message = ErrorOf([&] { ReadMissionImageWithGeometry(frame, sources); });
   EXPECT_EQ(message.rfind(frame + ": geometry from kernels: ", 0), 0u) << message;
   EXPECT_NE(message.find("coverage"), std::string::npos) << message;
+}
+
+// The MapCam crop's pointing table ends at the spacecraft's frame: the import refuses it without
+// the MapCam alignment, and the OCAMS frames kernel with the alignment CK (sliced to 2019-03-03,
+// held constant for this 2019-04-25 frame) gives it: 4.64 mrad, 68 MapCam pixels. Reproduced with
+// the shape model, the match is a few pixels from the real frame.
+TEST(KernelGeometry, MapCamCropNeedsItsAlignmentAndMatchesWithIt) {
+  const std::string crop = SharedData("bennu/mapcam/20190425T211232S312_map_iofL2pan-crop.cub");
+  const std::string dir = SharedData("spice/orex_mapcam_20190303T100344");
+  const std::string shape = SharedData("bennu/bennu-osiris2019.ply");
+  if (!fs::exists(crop) || !fs::exists(dir) || !fs::exists(shape))
+    GTEST_SKIP() << "shared data absent";
+  const std::string missing = DescribeMissingGeometry(ReadMissionImage(crop));
+  EXPECT_NE(missing.find("camera alignment: the pointing ends at frame -64000, the instrument is "
+                         "frame -64361"),
+            std::string::npos)
+      << missing;
+  GeometrySources sources;
+  sources.kernels.kernels = {dir + "/naif0012.tls",
+                             dir + "/orx_v14.tf",
+                             dir + "/orx_sclkscet_00065.tsc",
+                             dir + "/orx_struct_mapcam_v01_0_sliced_-64361.xc",
+                             dir + "/orx_struct_mapcam_v01_1_sliced_-64361.xc"};
+  // Outside the alignment CK's coverage without --constant-frame: named, with the coverage.
+  const std::string uncovered = ErrorOf([&] { ReadMissionImageWithGeometry(crop, sources); });
+  EXPECT_NE(uncovered.find("no CK segment gives frame -64361"), std::string::npos) << uncovered;
+  sources.kernels.constant_frames = {"ORX_OCAMS_MAPCAM"};
+  const MissionImage image = ReadMissionImageWithGeometry(crop, sources);
+  ASSERT_TRUE(MissingGeometry(image).empty()) << DescribeMissingGeometry(image);
+  // The aligned boresight against the spacecraft's +Z: the alignment's angle.
+  const MissionImage table_only = ReadMissionImage(crop);
+  const Eigen::Matrix3d turn = image.metadata.geometry->camera_from_j2000 *
+                               table_only.metadata.geometry->camera_from_j2000.transpose();
+  EXPECT_NEAR(Eigen::AngleAxisd(turn).angle(), 4.64e-3, 0.01e-3);
+
+  ReproduceOptions options;
+  options.geometry = sources;
+  options.import.shape_file = shape;
+  options.margin_fraction = 0.3;
+  options.progress = false;
+  options.num_threads = 2;
+  ScratchDir out;
+  const ReproduceResult result = Reproduce(crop, options, out.File("reproduce"));
+  std::printf("MapCam crop with its alignment: NCC peak %.3f at (%+.2f, %+.2f) px, SSIM %.3f\n",
+              result.best.ncc_peak,
+              result.best.offset_x_px,
+              result.best.offset_y_px,
+              result.best.ssim);
+  EXPECT_FALSE(result.best.offset_at_search_limit);
+  EXPECT_GT(result.best.ncc_peak, 0.5);
+  EXPECT_LT(std::hypot(result.best.offset_x_px, result.best.offset_y_px), 8.0);
 }
 
 }  // namespace

@@ -160,5 +160,40 @@ TEST(CkOrientation, NoCoverageNamesTheFrameTheTimeAndTheCoverage) {
   }
 }
 
+// A frame held constant outside its CK's coverage: refused when its segment turns (the Dawn
+// spacecraft's attitude); the alignment of an instrument on its spacecraft, from the link
+// between them only (no spacecraft attitude needed), when it does not (OSIRIS-REx MapCam's).
+TEST(CkOrientation, HeldConstantFramesAndPartialChains) {
+  const std::string dawn = testing::KernelSet("dawn_fc2_ceres_FC21A0038582");
+  const std::string orex = testing::KernelSet("orex_mapcam_20190303T100344");
+  SKIP_WITHOUT_KERNEL_SET(dawn);
+  SKIP_WITHOUT_KERNEL_SET(orex);
+  spice::KernelSet spacecraft = LoadSet(dawn);
+  spacecraft.HoldFrameConstant(-203000);
+  try {
+    spacecraft.FrameFromJ2000(-203000, 0.0);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is held constant, but its CK segment"), std::string::npos)
+        << e.what();
+  }
+  spice::KernelSet mapcam;
+  for (const char* f : {"naif0012.tls",
+                        "orx_v14.tf",
+                        "orx_sclkscet_00065.tsc",
+                        "orx_struct_mapcam_v01_0_sliced_-64361.xc",
+                        "orx_struct_mapcam_v01_1_sliced_-64361.xc"})
+    mapcam.Load(orex + "/" + f);
+  const double inside = 604882849.4327942;  // the ISD's epoch, 2019-03-03, within the alignment CK
+  const Eigen::Matrix3d aligned = mapcam.FrameFromFrame(-64361, -64000, inside);
+  EXPECT_THROW(mapcam.FrameFromFrame(-64361, -64000, inside + 5e6), InputError);
+  mapcam.HoldFrameConstant(-64361);
+  const Eigen::Matrix3d held = mapcam.FrameFromFrame(-64361, -64000, inside + 5e6);
+  EXPECT_LT(Eigen::AngleAxisd(Eigen::Matrix3d(aligned * held.transpose())).angle(), 1e-15);
+  EXPECT_NEAR(Eigen::AngleAxisd(aligned).angle(), 4.64e-3, 0.01e-3);
+  // Through J2000 the spacecraft's attitude is needed, and these kernels do not have it.
+  EXPECT_THROW(mapcam.FrameFromJ2000(-64361, inside), InputError);
+}
+
 }  // namespace
 }  // namespace celestim::spice
