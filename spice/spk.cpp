@@ -257,6 +257,58 @@ StateVector EvaluateInterpolated(const SpkSegment& s, double et) {
   return state;
 }
 
+// Types 8 (Lagrange) and 12 (Hermite): equally spaced states, trailer BEGIN, STEP, WINDOW − 1, N.
+// The window is chosen as for types 9 and 13 with the epochs BEGIN + k · STEP.
+StateVector EvaluateEqualSteps(const SpkSegment& s, double et) {
+  const std::vector<double>& d = s.data;
+  if (d.size() < 4) Corrupt(s, "shorter than its trailer");
+  const double begin = d[d.size() - 4], step = d[d.size() - 3];
+  const double p_d = d[d.size() - 2], n_d = d[d.size() - 1];
+  if (!(n_d >= 1 && n_d < 1e8)) Corrupt(s, "state count " + std::to_string(n_d));
+  const auto n = static_cast<std::size_t>(n_d);
+  if (!(step > 0) || !std::isfinite(begin)) Corrupt(s, "its step is not positive");
+  if (!(p_d >= 0 && p_d + 1 <= n_d && p_d < 27)) {
+    char text[96];
+    std::snprintf(text, sizeof(text), "a window of %.17g states over %zu", p_d + 1, n);
+    Corrupt(s, text);
+  }
+  if (d.size() != 6 * n + 4)
+    Corrupt(s, "its length does not match " + std::to_string(n) + " states");
+  const auto window = static_cast<std::size_t>(p_d) + 1;
+  // The window's epochs only: WindowStart on them, offset by where they start.
+  const double u = std::clamp((et - begin) / step, -1.0, n_d);
+  const auto centre = static_cast<std::ptrdiff_t>(std::floor(u));
+  const std::ptrdiff_t lo = std::clamp<std::ptrdiff_t>(
+      centre - static_cast<std::ptrdiff_t>(window), 0, static_cast<std::ptrdiff_t>(n - 1));
+  const std::size_t span = std::min<std::size_t>(n - static_cast<std::size_t>(lo), 2 * window + 2);
+  double epochs[64];
+  for (std::size_t k = 0; k < span; ++k) epochs[k] = begin + static_cast<double>(lo + k) * step;
+  std::size_t first =
+      static_cast<std::size_t>(lo) + WindowStart(epochs, span, et, std::min(window, span));
+  first = std::min(first, n - window);
+  double window_epochs[32];
+  for (std::size_t k = 0; k < window; ++k)
+    window_epochs[k] = begin + static_cast<double>(first + k) * step;
+  StateVector state;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double* p = d.data() + 6 * first + axis;
+    if (s.type == 8) {
+      state.position_km[axis] = Lagrange(window_epochs, p, 6, window, et);
+      state.velocity_km_s[axis] = Lagrange(window_epochs, p + 3, 6, window, et);
+    } else {
+      Hermite(window_epochs,
+              p,
+              p + 3,
+              6,
+              window,
+              et,
+              state.position_km[axis],
+              state.velocity_km_s[axis]);
+    }
+  }
+  return state;
+}
+
 }  // namespace
 
 StateVector SpkSegment::Evaluate(double et) const {
@@ -267,6 +319,9 @@ StateVector SpkSegment::Evaluate(double et) const {
     case 2:
     case 3:
       return EvaluateChebyshev(*this, et);
+    case 8:
+    case 12:
+      return EvaluateEqualSteps(*this, et);
     case 9:
     case 13:
       return EvaluateInterpolated(*this, et);

@@ -209,5 +209,60 @@ TEST(Ephemeris, UnsupportedAndCorruptSegmentsNameTheFileSegmentAndType) {
   EXPECT_NE(message().find("a window of 4 states over 1"), std::string::npos) << message();
 }
 
+// Types 8 and 12 (equally spaced states, Lagrange and Hermite windows) against a cubic
+// trajectory they must reproduce exactly: type 8 with 4-state windows fits a cubic's positions
+// and velocities (each a polynomial of degree ≤ 3); type 12 with 2-state Hermite windows fits a
+// cubic position from its values and derivatives. Each equals type 9 / 13 on the same epochs.
+TEST(Ephemeris, EquallySpacedTypesEightAndTwelveReproduceACubic) {
+  const auto position = [](double t, int axis) {
+    return 100.0 * (axis + 1) + 3.0 * t - 0.02 * (axis + 2) * t * t + 1e-4 * t * t * t;
+  };
+  const auto velocity = [](double t, int axis) {
+    return 3.0 - 0.04 * (axis + 2) * t + 3e-4 * t * t;
+  };
+  const double begin = -50.0, step = 10.0;
+  const int n = 11;
+  const auto segment = [&](int type, int window) {
+    SpkSegment s;
+    s.file = "test";
+    s.name = "cubic";
+    s.target = 7;
+    s.frame = 1;
+    s.type = type;
+    s.start_et = begin;
+    s.stop_et = begin + (n - 1) * step;
+    for (int k = 0; k < n; ++k) {
+      const double t = begin + k * step;
+      for (int axis = 0; axis < 3; ++axis) s.data.push_back(position(t, axis));
+      for (int axis = 0; axis < 3; ++axis) s.data.push_back(velocity(t, axis));
+    }
+    if (type == 9 || type == 13) {
+      for (int k = 0; k < n; ++k) s.data.push_back(begin + k * step);
+      s.data.push_back(window - 1);
+      s.data.push_back(n);
+    } else {
+      s.data.insert(s.data.end(), {begin, step, double(window - 1), double(n)});
+    }
+    return s;
+  };
+  const SpkSegment lagrange = segment(8, 4), hermite = segment(12, 2);
+  const SpkSegment lagrange9 = segment(9, 4), hermite13 = segment(13, 2);
+  for (double t : {-50.0, -43.3, -5.0, 0.0, 17.5, 49.999, 50.0}) {
+    const StateVector a = lagrange.Evaluate(t), b = hermite.Evaluate(t);
+    for (int axis = 0; axis < 3; ++axis) {
+      EXPECT_NEAR(a.position_km[axis], position(t, axis), 1e-9) << t;
+      EXPECT_NEAR(a.velocity_km_s[axis], velocity(t, axis), 1e-12) << t;
+      EXPECT_NEAR(b.position_km[axis], position(t, axis), 1e-9) << t;
+      EXPECT_NEAR(b.velocity_km_s[axis], velocity(t, axis), 1e-11) << t;
+    }
+    EXPECT_LT((a.position_km - lagrange9.Evaluate(t).position_km).norm(), 1e-12) << t;
+    EXPECT_LT((b.position_km - hermite13.Evaluate(t).position_km).norm(), 1e-12) << t;
+  }
+  SpkSegment bad = segment(8, 4);
+  bad.data.pop_back();
+  bad.data.push_back(12.0);  // 12 states claimed, 11 stored
+  EXPECT_THROW(bad.Evaluate(0.0), InputError);
+}
+
 }  // namespace
 }  // namespace celestim::spice
