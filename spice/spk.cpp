@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include "core/errors.h"
@@ -309,6 +310,62 @@ StateVector EvaluateEqualSteps(const SpkSegment& s, double et) {
   return state;
 }
 
+// Type 14: Chebyshev polynomials over unequal intervals, stored as a DAF generic segment. The
+// segment ends with its meta data (the last word is the count of meta items; items 1…17 are
+// CONBAS, NCON, RDRBAS, NRDR, RDRTYP, REFBAS, NREF, PDRBAS, NPDR, PDRTYP, PKTBAS, NPKT, RSVBAS,
+// NRSV, PKTSZ, PKTOFF, NMETA; item k of a partition is word BASE + k). The one constant is the
+// number of coefficients per component; the reference values are the intervals' start times; a
+// packet is [MID, RADIUS, X…, Y…, Z…, X'…, Y'…, Z'…], as SPICE's SPKR14 / SPKE14 read them.
+StateVector EvaluateType14(const SpkSegment& s, double et) {
+  const std::vector<double>& d = s.data;
+  const auto n = static_cast<std::int64_t>(d.size());
+  if (n < 16) Corrupt(s, "shorter than a generic segment's meta data");
+  const double count_d = d.back();
+  if (!(count_d >= 15 && count_d <= 1000))
+    Corrupt(s, "its meta data count is " + std::to_string(count_d));
+  std::int64_t count = std::llround(count_d);
+  if (count == 15) count = 16;  // older files did not count the count itself
+  if (count > n) Corrupt(s, "its meta data is longer than the segment");
+  std::int64_t meta[18] = {};
+  for (std::int64_t i = 1; i <= std::min<std::int64_t>(count, 17); ++i) {
+    const double v = d[static_cast<std::size_t>(n - count + i - 1)];
+    if (!std::isfinite(v) || std::abs(v) > 1e15) Corrupt(s, "a meta data item is not an integer");
+    meta[i] = std::llround(v);
+  }
+  if (count < 17) meta[16] = 0;
+  const std::int64_t conbas = meta[1], ncon = meta[2], refbas = meta[6], nref = meta[7];
+  const std::int64_t pktbas = meta[11], npkt = meta[12], pktsz = meta[15], pktoff = meta[16];
+  const auto inside = [&](std::int64_t base, std::int64_t length) {
+    return base >= 0 && length >= 0 && base + length <= n - count;
+  };
+  if (ncon < 1 || !inside(conbas, ncon)) Corrupt(s, "its constants are outside it");
+  const double ncoeff_d = d[static_cast<std::size_t>(conbas)];
+  if (!(ncoeff_d >= 1 && ncoeff_d <= 1000))
+    Corrupt(s, "coefficient count " + std::to_string(ncoeff_d));
+  const auto ncoeff = static_cast<int>(std::llround(ncoeff_d));
+  if (npkt < 1 || nref != npkt || !inside(refbas, nref))
+    Corrupt(s, "its reference epochs do not match its packets");
+  if (pktsz < 2 + 6 * ncoeff || pktoff < 0 || !inside(pktbas, npkt * pktsz))
+    Corrupt(s, "its packets are outside it or smaller than 2 + 6 × " + std::to_string(ncoeff));
+  // The last interval starting at or before et (the first when et precedes them all).
+  const double* refs = d.data() + refbas;
+  const auto after = std::upper_bound(refs, refs + nref, et) - refs;
+  const std::int64_t index = std::clamp<std::int64_t>(after - 1, 0, npkt - 1);
+  const double* packet = d.data() + pktbas + pktoff + index * pktsz;
+  const double mid = packet[0], radius = packet[1];
+  if (!(radius > 0)) Corrupt(s, "a packet has radius " + std::to_string(radius));
+  const double x = (et - mid) / radius;
+  StateVector state;
+  for (int axis = 0; axis < 3; ++axis) {
+    double value = 0, unused = 0;
+    Chebyshev(packet + 2 + axis * ncoeff, ncoeff, x, value, unused);
+    state.position_km[axis] = value;
+    Chebyshev(packet + 2 + (axis + 3) * ncoeff, ncoeff, x, value, unused);
+    state.velocity_km_s[axis] = value;
+  }
+  return state;
+}
+
 }  // namespace
 
 StateVector SpkSegment::Evaluate(double et) const {
@@ -325,6 +382,8 @@ StateVector SpkSegment::Evaluate(double et) const {
     case 9:
     case 13:
       return EvaluateInterpolated(*this, et);
+    case 14:
+      return EvaluateType14(*this, et);
     default:
       Corrupt(*this, "SPK type " + std::to_string(type) + " is not supported");
   }

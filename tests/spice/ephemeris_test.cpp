@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -262,6 +263,79 @@ TEST(Ephemeris, EquallySpacedTypesEightAndTwelveReproduceACubic) {
   bad.data.pop_back();
   bad.data.push_back(12.0);  // 12 states claimed, 11 stored
   EXPECT_THROW(bad.Evaluate(0.0), InputError);
+}
+
+// Type 14 (Chebyshev over unequal intervals, a DAF generic segment) laid out as SPICE's SPKW14
+// writes it: constants [NCOEFF], packets [MID, RADIUS, 6 × NCOEFF coefficients], reference epochs
+// (interval starts), then the 17 meta items. Two intervals of 40 s and 100 s, each a quadratic in
+// its own scaled time T0 = 1, T1 = x, T2 = 2x² − 1: the state at any time is known exactly.
+TEST(Ephemeris, TypeFourteenReadsItsGenericSegment) {
+  const int ncoeff = 3;
+  std::vector<double> d = {double(ncoeff)};  // constants, base 0
+  const double starts[] = {0.0, 40.0}, lengths[] = {40.0, 100.0};
+  const auto coefficient = [](int packet, int component, int k) {
+    return 10.0 * packet + component + 0.5 * k + 1.0;
+  };
+  const std::int64_t pktbas = static_cast<std::int64_t>(d.size());
+  for (int p = 0; p < 2; ++p) {
+    d.push_back(starts[p] + 0.5 * lengths[p]);
+    d.push_back(0.5 * lengths[p]);
+    for (int c = 0; c < 6; ++c) {
+      for (int k = 0; k < ncoeff; ++k) d.push_back(coefficient(p, c, k));
+    }
+  }
+  const std::int64_t refbas = static_cast<std::int64_t>(d.size());
+  d.push_back(starts[0]);
+  d.push_back(starts[1]);
+  const std::int64_t rdrbas = static_cast<std::int64_t>(d.size());
+  const double meta[17] = {0,
+                           1,
+                           double(rdrbas),
+                           0,
+                           3,
+                           double(refbas),
+                           2,
+                           double(rdrbas),
+                           0,
+                           0,
+                           double(pktbas),
+                           2,
+                           double(rdrbas),
+                           0,
+                           2.0 + 6 * ncoeff,
+                           0,
+                           17};
+  d.insert(d.end(), meta, meta + 17);
+  SpkSegment s;
+  s.file = "test";
+  s.name = "type 14";
+  s.target = 8;
+  s.frame = 1;
+  s.type = 14;
+  s.start_et = 0;
+  s.stop_et = 140;
+  s.data = d;
+  const auto expected = [&](double et, int component) {
+    const int p = et < 40.0 ? 0 : 1;
+    const double x = (et - (starts[p] + 0.5 * lengths[p])) / (0.5 * lengths[p]);
+    return coefficient(p, component, 0) + coefficient(p, component, 1) * x +
+           coefficient(p, component, 2) * (2 * x * x - 1);
+  };
+  for (double et : {0.0, 13.0, 39.999, 40.0, 77.7, 140.0}) {
+    const StateVector state = s.Evaluate(et);
+    for (int axis = 0; axis < 3; ++axis) {
+      EXPECT_NEAR(state.position_km[axis], expected(et, axis), 1e-12) << et;
+      EXPECT_NEAR(state.velocity_km_s[axis], expected(et, axis + 3), 1e-12) << et;
+    }
+  }
+  // Meta data that points outside the segment is refused, naming it.
+  s.data[s.data.size() - 7] = 1e6;  // PKTBAS
+  try {
+    s.Evaluate(10.0);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("type 14"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
