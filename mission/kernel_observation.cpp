@@ -59,41 +59,69 @@ int BodyFrame(const KernelSet& kernels, int body, const std::string& source) {
   return kernels.FrameId("IAU_" + name, source);
 }
 
+// Seconds the map adds to its epoch: the fixed offset, and half the exposure for "centre".
+double MapOffset(const MissionImage& image, const KeywordMap& map) {
+  double add_s = map.offset_s;
+  if (map.at_centre) {
+    if (const std::optional<double> exposure = ReadKeywordExposure(image, map))
+      add_s += 0.5 * *exposure;
+  }
+  return add_s;
+}
+
+// The label's spacecraft clock count through the SCLK kernel, or nothing (with *why) when the
+// map names no clock keyword, the label has none or the kernels give no clock.
+std::optional<double> ClockEpoch(const MissionImage& image,
+                                 const KeywordMap& map,
+                                 const KernelSet& kernels,
+                                 int spacecraft,
+                                 std::string* why) {
+  if (map.clock_keyword.empty()) return std::nullopt;
+  const std::optional<std::string> count = LabelKeyword(image, map.clock_keyword);
+  if (!count) return std::nullopt;
+  std::string text = *count;
+  for (char& c : text) {
+    if (c == '"' || c == '\'') c = ' ';
+  }
+  const int clock_id = spacecraft < -1000 ? spacecraft / 1000 : spacecraft;
+  try {
+    const spice::SpacecraftClock& clock = kernels.Clock(clock_id);
+    return clock.EtFromTicks(clock.TicksFromString(text));
+  } catch (const InputError& e) {
+    *why = map.clock_keyword + " = " + *count + " not used: " + e.what();
+    return std::nullopt;
+  }
+}
+
 double Epoch(const MissionImage& image,
              const KeywordMap* map,
              const KernelSet& kernels,
              int spacecraft,
              std::vector<std::string>* provenance) {
-  double add_s = 0;
-  if (map && !map->clock_keyword.empty()) {
-    if (const auto count = LabelKeyword(image, map->clock_keyword)) {
-      std::string text = *count;
-      for (char& c : text) {
-        if (c == '"' || c == '\'') c = ' ';
-      }
-      const int clock_id = spacecraft < -1000 ? spacecraft / 1000 : spacecraft;
-      const spice::SpacecraftClock& clock = kernels.Clock(clock_id);
-      const double start = clock.EtFromTicks(clock.TicksFromString(text));
-      const std::optional<KeywordEpoch> epoch = ReadKeywordEpoch(image, *map);
-      add_s = epoch ? epoch->add_s : map->offset_s;
+  std::string clock_problem;
+  if (map) {
+    if (const std::optional<double> start =
+            ClockEpoch(image, *map, kernels, spacecraft, &clock_problem)) {
+      const double add_s = MapOffset(image, *map);
       char line[256];
       std::snprintf(line,
                     sizeof line,
-                    "epoch: %s = %s (SCLK %d) → ET %.6f, + %.6f s (map '%s': offset %.3f s%s)",
+                    "epoch: %s (SCLK of %d) → ET %.6f, + %.6f s (map '%s': offset %.3f s%s)",
                     map->clock_keyword.c_str(),
-                    *count == text ? text.c_str() : count->c_str(),
-                    clock_id,
-                    start,
+                    spacecraft,
+                    *start,
                     add_s,
                     map->name.c_str(),
                     map->offset_s,
                     map->at_centre ? ", half the exposure" : "");
       provenance->push_back(line);
-      return start + add_s;
+      return *start + add_s;
     }
   }
+  // The label's UTC (to its rounding) when there is no usable clock count, said so.
   std::string utc;
   std::string keyword = "START_TIME / DATE-OBS";
+  double add_s = 0;
   if (map) {
     if (const std::optional<KeywordEpoch> epoch = ReadKeywordEpoch(image, *map)) {
       utc = epoch->utc, add_s = epoch->add_s, keyword = epoch->keyword;
@@ -102,17 +130,12 @@ double Epoch(const MissionImage& image,
   if (utc.empty() && image.metadata.utc) utc = *image.metadata.utc;
   if (utc.empty())
     throw InputError(image.path + ": the label gives no epoch (" + keyword +
-                     " or a spacecraft clock count)");
+                     " or a spacecraft clock count)" +
+                     (clock_problem.empty() ? "" : "; " + clock_problem));
   const double et = kernels.EtFromText(utc, image.path + ": " + keyword);
-  char line[256];
-  std::snprintf(line,
-                sizeof line,
-                "epoch: %s = %s UTC → ET %.6f (LSK), + %.6f s",
-                keyword.c_str(),
-                utc.c_str(),
-                et,
-                add_s);
-  provenance->push_back(line);
+  provenance->push_back("epoch: " + keyword + " = " + utc + " UTC → ET " + std::to_string(et) +
+                        " (LSK), + " + std::to_string(add_s) + " s" +
+                        (clock_problem.empty() ? "" : " (" + clock_problem + ")"));
   return et + add_s;
 }
 

@@ -250,9 +250,23 @@ Eigen::Matrix3d KernelSet::TkRotation(int frame, int& relative) const {
   if (kind == "MATRIX") {
     const std::vector<double>& m = need("_MATRIX").numbers;
     if (m.size() != 9) throw InputError(FrameText(frame) + ": TKFRAME MATRIX needs 9 values");
-    // Column-major R(relative ← frame), read row-major: R(frame ← relative).
+    // Column-major R(relative ← frame), read row-major: R(frame ← relative). Kernels write the
+    // matrix to a few digits, so it is not quite a rotation; SPICE's TKFRAM sharpens it (SHARPR:
+    // the first column normalised, the third the normalised cross product of the first two, the
+    // second the third × the first), and so does this: on the columns of R(relative ← frame),
+    // the rows of r. Without it MRO's chain of four matrices is 1e-8 off SPICE's.
     Eigen::Matrix3d r;
     r << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
+    const Eigen::Vector3d x = r.row(0).transpose();
+    const Eigen::Vector3d y = r.row(1).transpose();
+    if (!(x.norm() > 0.5 && y.norm() > 0.5 && x.cross(y).norm() > 0.5))
+      throw InputError(FrameText(frame) + ": TKFRAME MATRIX is not a rotation");
+    const Eigen::Vector3d c1 = x.normalized();
+    const Eigen::Vector3d c3 = c1.cross(y).normalized();
+    const Eigen::Vector3d c2 = c3.cross(c1);
+    r.row(0) = c1.transpose();
+    r.row(1) = c2.transpose();
+    r.row(2) = c3.transpose();
     return r;
   }
   if (kind == "QUATERNION") {

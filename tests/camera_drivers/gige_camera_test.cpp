@@ -260,7 +260,14 @@ TEST_F(FakeGige, TooShortATimeoutIsATimeout) {
   settings.frame_rate_hz = 2;  // a frame every 500 ms: no backlog even on a loaded machine
   camera_->Configure(settings);
   camera_->Start();
-  ASSERT_EQ(camera_->Grab(3.0).status, GrabStatus::kComplete);  // just after a frame...
+  // Just after a frame that was not queued: on a loaded machine the first grabs can find frames
+  // already waiting, so grab until one had to be waited for (most of a period).
+  for (int attempt = 0;; ++attempt) {
+    ASSERT_LT(attempt, 8) << "every frame was already queued";
+    const auto grab_start = Clock::now();
+    ASSERT_EQ(camera_->Grab(3.0).status, GrabStatus::kComplete);
+    if (Seconds(grab_start) > 0.25) break;
+  }
   const auto start = Clock::now();
   const Frame frame = camera_->Grab(0.005);  // ... the next one is ~500 ms away
   const double waited_s = Seconds(start);

@@ -110,7 +110,7 @@ void CompareRotations(const spice::KernelSet& kernels,
               worst_rad,
               constant_rad);
   EXPECT_LT(worst_rad, 1e-9) << what;
-  EXPECT_LT(constant_rad, 1e-8) << what;
+  EXPECT_LT(constant_rad, 1e-12) << what;
 }
 
 TEST(Orientation, ReproducesEveryIsdsPointingAndBodyRotation) {
