@@ -349,6 +349,13 @@ TEST(KernelGeometry, DawnFcLabelPlusKernelsMatchesTheIsd) {
   EXPECT_NEAR(image.metadata.camera->fy_px, 150.08 / 0.014, 1e-6);
   EXPECT_DOUBLE_EQ(image.metadata.camera->cx_px, 512.0);  // CCD_CENTER 511.5 + 0.5
 
+  // Without the clock kernel: the CK's times are clock ticks, so the import stops, naming it.
+  GeometrySources no_clock = sources;
+  std::erase_if(no_clock.kernels.kernels,
+                [](const std::string& k) { return k.find(".tsc") != std::string::npos; });
+  const std::string clockless = ErrorOf([&] { ReadMissionImageWithGeometry(frame, no_clock); });
+  EXPECT_NE(clockless.find("SCLK kernel"), std::string::npos) << clockless;
+
   // A time the kernels do not cover: the error names the image, the body and the coverage.
   std::string late = label;
   late.replace(late.find("488002612:246"), 13, "488009612:246");
