@@ -381,7 +381,21 @@ void ApplyKernels(MissionImage* image, const KeywordMap* map, const KernelImport
     if (!fov || fov->strings.empty()) throw;
     camera_frame = kernels.FrameId(fov->strings[0], fov->source);
   }
-  g.camera_from_j2000 = kernels.FrameFromJ2000(camera_frame, et);
+  // The kernels' attitude; without a CK for it, the label's own when its map reads one.
+  std::string attitude_source =
+      "camera attitude: frame " + std::to_string(camera_frame) + " at the epoch";
+  bool attitude_from_label = false;
+  try {
+    g.camera_from_j2000 = kernels.FrameFromJ2000(camera_frame, et);
+  } catch (const InputError& e) {
+    const KeywordGeometry label =
+        map && map->camera_attitude ? ReadKeywordGeometry(*image, *map) : KeywordGeometry{};
+    if (!label.camera_from_j2000) throw;
+    g.camera_from_j2000 = *label.camera_from_j2000;
+    attitude_from_label = true;
+    attitude_source = "camera attitude: the label's (keyword map '" + map->name +
+                      "'); the kernels give none: " + e.what();
+  }
   const auto named = [&](const std::string& name, int id) {
     return name + " (" + std::to_string(id) + ")";
   };
@@ -395,7 +409,7 @@ void ApplyKernels(MissionImage* image, const KeywordMap* map, const KernelImport
   provenance.push_back("body orientation: frame " + std::to_string(body_frame) +
                        " at the epoch minus the light time (" + std::to_string(light_time_s) +
                        " s)");
-  provenance.push_back("camera attitude: frame " + std::to_string(camera_frame) + " at the epoch");
+  provenance.push_back(attitude_source);
   provenance.push_back("Sun: seen from the target, same correction");
 
   MissionMetadata& meta = image->metadata;
@@ -410,7 +424,7 @@ void ApplyKernels(MissionImage* image, const KeywordMap* map, const KernelImport
     }
   }
   // The label's own attitude, when its map reads one, against the kernels'.
-  if (map && map->camera_attitude) {
+  if (map && map->camera_attitude && !attitude_from_label) {
     const KeywordGeometry label = ReadKeywordGeometry(*image, *map);
     if (label.camera_from_j2000) {
       const double angle = Eigen::AngleAxisd(Eigen::Matrix3d(*label.camera_from_j2000 *

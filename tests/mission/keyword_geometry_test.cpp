@@ -349,11 +349,34 @@ TEST(KernelGeometry, DawnFcLabelPlusKernelsMatchesTheIsd) {
   EXPECT_NEAR(image.metadata.camera->fy_px, 150.08 / 0.014, 1e-6);
   EXPECT_DOUBLE_EQ(image.metadata.camera->cx_px, 512.0);  // CCD_CENTER 511.5 + 0.5
 
-  // Without the clock kernel: the CK's times are clock ticks, so the import stops, naming it.
-  GeometrySources no_clock = sources;
-  std::erase_if(no_clock.kernels.kernels,
+  // Without the clock kernel the CK cannot be read (its times are clock ticks): the epoch comes
+  // from START_TIME (+ 193 ms + half the exposure, to the label's millisecond), the positions
+  // from the SPKs, the attitude from the label's QUATERNION (2.4e-5 rad from the CK's), each
+  // said in the provenance with the reason.
+  GeometrySources label_attitude = sources;
+  std::erase_if(label_attitude.kernels.kernels,
                 [](const std::string& k) { return k.find(".tsc") != std::string::npos; });
-  const std::string clockless = ErrorOf([&] { ReadMissionImageWithGeometry(frame, no_clock); });
+  const MissionImage from_label = ReadMissionImageWithGeometry(frame, label_attitude);
+  ASSERT_TRUE(from_label.metadata.geometry);
+  const ObservationGeometry& lg = *from_label.metadata.geometry;
+  EXPECT_NEAR(lg.ephemeris_time_s, isd["center_ephemeris_time"].get<double>(), 1e-3);
+  EXPECT_LT((lg.spacecraft_from_body_km - spacecraft).norm() / spacecraft.norm(), 1e-6);
+  EXPECT_LT(Eigen::AngleAxisd(Eigen::Matrix3d(lg.camera_from_j2000 * pointing.transpose())).angle(),
+            5e-5);
+  std::string provenance;
+  for (const std::string& line : lg.provenance) provenance += line + "\n";
+  EXPECT_NE(provenance.find("SPACECRAFT_CLOCK_START_COUNT = "), std::string::npos) << provenance;
+  EXPECT_NE(provenance.find("camera attitude: the label's"), std::string::npos) << provenance;
+  EXPECT_NE(provenance.find("SCLK kernel"), std::string::npos) << provenance;
+  // With a map that reads no attitude, nothing gives it: the import stops, naming the missing
+  // clock kernel.
+  const std::string map_file = scratch.File("no-attitude.json");
+  WriteBytes(map_file, R"({"name": "no-attitude", "format": "PDS3",
+    "match": {"INSTRUMENT_HOST_ID": ["DAWN"]}, "epoch": {"utc": ["START_TIME"]},
+    "kernels": {"spacecraft": "DAWN", "instrument": "DAWN_FC2_FILTER_6", "target": "CERES"}})");
+  GeometrySources no_attitude = label_attitude;
+  no_attitude.keyword_map_files = {map_file};
+  const std::string clockless = ErrorOf([&] { ReadMissionImageWithGeometry(frame, no_attitude); });
   EXPECT_NE(clockless.find("SCLK kernel"), std::string::npos) << clockless;
 
   // A time the kernels do not cover: the error names the image, the body and the coverage.
