@@ -100,6 +100,21 @@ KeywordAttitude ReadAttitude(const JsonReader& reader) {
   return a;
 }
 
+// {"KEYWORD": ["value", …], …} → keyword → upper-case values, each list non-empty.
+void ReadAcceptedValues(const JsonReader& root,
+                        const std::string& field,
+                        std::map<std::string, std::vector<std::string>>* out) {
+  const auto block = root.OptionalChild(field);
+  if (!block) return;
+  for (const auto& item : block->value().items()) {
+    const JsonReader list = block->Child(item.key());
+    std::vector<std::string>& accepted = (*out)[item.key()];
+    for (std::size_t i = 0; i < list.ArraySize(); ++i)
+      accepted.push_back(Uppercase(list.Element(i).AsString()));
+    if (accepted.empty()) list.Fail("lists no value");
+  }
+}
+
 const char* const kPoints[] = {"spacecraft", "target", "sun"};
 
 KeywordMap ParseMap(const nlohmann::json& json, const std::string& source) {
@@ -112,26 +127,8 @@ KeywordMap ParseMap(const nlohmann::json& json, const std::string& source) {
   if (!map.format.empty() && map.format != "PDS3" && map.format != "FITS" && map.format != "PDS4" &&
       map.format != "ISIS3")
     root.FailMember("format", "'" + map.format + "' (expected PDS3, FITS, PDS4 or ISIS3)");
-  if (const auto match = root.OptionalChild("match")) {
-    for (const auto& [keyword, values] : match->value().items()) {
-      const JsonReader list = match->Child(keyword);
-      std::vector<std::string>& accepted = map.match[keyword];
-      for (std::size_t i = 0; i < list.ArraySize(); ++i)
-        accepted.push_back(Uppercase(list.Element(i).AsString()));
-      if (accepted.empty()) list.Fail("lists no value");
-      (void)values;
-    }
-  }
-  if (const auto require = root.OptionalChild("require")) {
-    for (const auto& [keyword, values] : require->value().items()) {
-      const JsonReader list = require->Child(keyword);
-      std::vector<std::string>& accepted = map.require[keyword];
-      for (std::size_t i = 0; i < list.ArraySize(); ++i)
-        accepted.push_back(Uppercase(list.Element(i).AsString()));
-      if (accepted.empty()) list.Fail("lists no value");
-      (void)values;
-    }
-  }
+  ReadAcceptedValues(root, "match", &map.match);
+  ReadAcceptedValues(root, "require", &map.require);
   if (const auto epoch = root.OptionalChild("epoch")) {
     if (const auto utc = epoch->OptionalChild("utc")) {
       for (std::size_t i = 0; i < utc->ArraySize(); ++i)

@@ -218,6 +218,24 @@ void Hermite(const double* xs,
   }
 }
 
+// The state at `et` from `window` states (6 values each) at `epochs`: Lagrange interpolation of
+// positions and velocities separately (types 8, 9), or Hermite on positions and velocities
+// (types 12, 13).
+StateVector StateInWindow(
+    const double* epochs, const double* states, std::size_t window, double et, bool lagrange) {
+  StateVector state;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double* p = states + axis;
+    if (lagrange) {
+      state.position_km[axis] = Lagrange(epochs, p, 6, window, et);
+      state.velocity_km_s[axis] = Lagrange(epochs, p + 3, 6, window, et);
+    } else {
+      Hermite(epochs, p, p + 3, 6, window, et, state.position_km[axis], state.velocity_km_s[axis]);
+    }
+  }
+  return state;
+}
+
 StateVector EvaluateInterpolated(const SpkSegment& s, double et) {
   const std::vector<double>& d = s.data;
   if (d.size() < 2) Corrupt(s, "shorter than its trailer");
@@ -238,24 +256,7 @@ StateVector EvaluateInterpolated(const SpkSegment& s, double et) {
   for (std::size_t k = first + 1; k < first + window; ++k) {
     if (!(epochs[k] > epochs[k - 1])) Corrupt(s, "epochs are not increasing");
   }
-  StateVector state;
-  for (int axis = 0; axis < 3; ++axis) {
-    const double* p = states + 6 * first + axis;
-    if (s.type == 9) {
-      state.position_km[axis] = Lagrange(epochs + first, p, 6, window, et);
-      state.velocity_km_s[axis] = Lagrange(epochs + first, p + 3, 6, window, et);
-    } else {
-      Hermite(epochs + first,
-              p,
-              p + 3,
-              6,
-              window,
-              et,
-              state.position_km[axis],
-              state.velocity_km_s[axis]);
-    }
-  }
-  return state;
+  return StateInWindow(epochs + first, states + 6 * first, window, et, s.type == 9);
 }
 
 // Types 8 (Lagrange) and 12 (Hermite): equally spaced states, trailer BEGIN, STEP, WINDOW − 1, N.
@@ -290,24 +291,7 @@ StateVector EvaluateEqualSteps(const SpkSegment& s, double et) {
   double window_epochs[32];
   for (std::size_t k = 0; k < window; ++k)
     window_epochs[k] = begin + static_cast<double>(first + k) * step;
-  StateVector state;
-  for (int axis = 0; axis < 3; ++axis) {
-    const double* p = d.data() + 6 * first + axis;
-    if (s.type == 8) {
-      state.position_km[axis] = Lagrange(window_epochs, p, 6, window, et);
-      state.velocity_km_s[axis] = Lagrange(window_epochs, p + 3, 6, window, et);
-    } else {
-      Hermite(window_epochs,
-              p,
-              p + 3,
-              6,
-              window,
-              et,
-              state.position_km[axis],
-              state.velocity_km_s[axis]);
-    }
-  }
-  return state;
+  return StateInWindow(window_epochs, d.data() + 6 * first, window, et, s.type == 8);
 }
 
 // Type 14: Chebyshev polynomials over unequal intervals, stored as a DAF generic segment. The
