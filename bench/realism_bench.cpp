@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "mission/reproduce.h"
 
@@ -39,13 +40,30 @@ int main(int argc, char** argv) {
   options.import.shape_file = data + "/bennu/bennu-osiris2019.ply";
   options.margin_fraction = 0.25;  // a search wide enough for the NFT frame's offset
   options.progress = false;
+  // Detail resembling Bennu's rough, boulder-strewn surface below the model's ~3 m facets: not
+  // fitted to the frames, a fixed set of plausible values.
+  SurfaceDetailDesc bennu;
+  bennu.seed = 1;
+  bennu.relief.rms_height_m = 0.25;
+  bennu.relief.wavelength_m = 2.0;
+  bennu.relief.hurst = 0.8;
+  bennu.craters.density_per_m2 = 0.002;
+  bennu.craters.slope = 2.0;
+  bennu.craters.depth_to_diameter = 0.12;
+  bennu.boulders.density_per_m2 = 0.05;
+  bennu.boulders.slope = 2.7;
+  bennu.boulders.min_diameter_m = 0.1;
+  bennu.boulders.height_to_diameter = 0.45;
+  std::vector<RealismVariant> variants = DefaultRealismVariants();
+  variants.push_back({"auto + detail", true, false, 0.0, bennu});
+  variants.push_back({"auto + detail + PSF 1 px", true, false, 1.0, bennu});
   std::printf("%s", RealismRow::MarkdownHeader().c_str());
   for (const char* frame : {"20200303T213031S138_ncm", "20201020T214241S004_nft"}) {
     const std::vector<RealismRow> rows =
         RealismReport(data + "/bennu/tagcams/" + frame + "_L0-reduced.cub",
                       options,
                       {1, 2, 4, 8},
-                      DefaultRealismVariants(),
+                      variants,
                       output_dir.empty() ? "" : output_dir + "/" + frame);
     for (const RealismRow& row : rows) std::printf("%s", row.Markdown().c_str());
     std::fflush(stdout);

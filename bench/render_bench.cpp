@@ -3,7 +3,8 @@
 //
 // Render time and ray throughput for the embedded demo scene at 1024×1024 (1 spp, shadows),
 // on every core and on one; the optics' PSF on a 1024² frame (Gaussian σ, Airy with the first
-// dark ring at 1.22, 3.66 and 12.2 px). Run: build/bench/celestim_bench
+// dark ring at 1.22, 3.66 and 12.2 px); a close-range frame of the demo body with and without
+// sub-facet detail. Run: build/bench/celestim_bench
 
 #include <benchmark/benchmark.h>
 
@@ -14,9 +15,11 @@
 
 #include "core/config_io.h"
 #include "core/default_scene.h"
+#include "core/frames.h"
 #include "core/render_job.h"
 #include "render/psf.h"
 #include "render/renderer.h"
+#include "render/scene_builder.h"
 
 namespace celestim {
 namespace {
@@ -182,6 +185,54 @@ void BM_AiryKernel(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_AiryKernel)->Arg(10)->Arg(30)->Arg(100)->Unit(benchmark::kMillisecond);
+
+// ---- Sub-facet detail at close range -----------------------------------------------------------
+
+// Relief, craters and rocks below the demo body's ~4 m facets.
+SurfaceDetailDesc CloseRangeDetail() {
+  SurfaceDetailDesc detail;
+  detail.seed = 1;
+  detail.relief.rms_height_m = 0.25;
+  detail.relief.wavelength_m = 2.0;
+  detail.relief.hurst = 0.8;
+  detail.craters.density_per_m2 = 0.002;
+  detail.craters.depth_to_diameter = 0.12;
+  detail.boulders.density_per_m2 = 0.05;
+  detail.boulders.slope = 2.7;
+  detail.boulders.min_diameter_m = 0.1;
+  detail.boulders.height_to_diameter = 0.45;
+  return detail;
+}
+
+// The demo body 100 m below the camera (a facet spans ~90 px), 1024², shadows; range 0: detail
+// off/on, range 1: samples per pixel. Counters: the amplified triangles of the frame.
+void BM_RenderCloseRange(benchmark::State& state) {
+  static BodyGeometryCache cache;
+  RenderJob job = MakeDemoJob();
+  if (state.range(0) != 0) job.bodies[0].detail = CloseRangeDetail();
+  job.scene.render.samples_per_pixel = static_cast<int>(state.range(1));
+  GeometrySample& sample = job.geometry.samples[0];
+  sample.camera.position_m = {0.0, -520.0, 40.0};
+  sample.camera.orientation =
+      LookAt(sample.camera.position_m, Eigen::Vector3d(0.0, 0.0, 40.0), Eigen::Vector3d::UnitZ());
+  const std::unique_ptr<Renderer> renderer = BuildRenderer(job, 0, &cache);
+  for (auto _ : state) {
+    RenderedFrame frame = renderer->Render(job.scene, sample);
+    benchmark::DoNotOptimize(frame.radiance.data);
+    state.counters["triangles"] = static_cast<double>(frame.stats.amplified_triangles);
+    state.counters["amplify_ms"] = 1e3 * frame.stats.amplify_seconds;
+  }
+}
+BENCHMARK(BM_RenderCloseRange)
+    ->ArgNames({"detail", "spp"})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({0, 4})
+    ->Args({1, 4})
+    ->Args({0, 16})
+    ->Args({1, 16})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace celestim

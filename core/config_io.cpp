@@ -411,6 +411,99 @@ TextureDesc ReadTexture(const JsonReader& map, const std::string& body_file) {
   return texture;
 }
 
+// ---- Sub-facet detail ----------------------------------------------------------------------
+
+std::optional<double> OptionalPositive(const JsonReader& reader, const std::string& key) {
+  if (!reader.Has(key)) return std::nullopt;
+  return PositiveMember(reader, key, 1.0);
+}
+
+void ReadPopulation(const JsonReader& population, PopulationDesc& out) {
+  out.density_per_m2 = NumberInRange(population, "density_per_m2", out.density_per_m2, 0.0, 1e6);
+  out.slope = NumberInRange(population, "slope", out.slope, 0.5, 6.0);
+  out.min_diameter_m = NumberInRange(population, "min_diameter_m", out.min_diameter_m, 0.0, 1e9);
+  out.max_diameter_m = OptionalPositive(population, "max_diameter_m");
+  if (out.max_diameter_m && *out.max_diameter_m <= out.min_diameter_m) {
+    population.FailMember("max_diameter_m", "must exceed min_diameter_m");
+  }
+}
+
+SurfaceDetailDesc ReadDetail(const JsonReader& detail) {
+  SurfaceDetailDesc out;
+  if (detail.Has("seed")) {
+    const JsonReader seed = detail.Child("seed");
+    if (!seed.value().is_number_unsigned() &&
+        !(seed.value().is_number_integer() && seed.value().get<std::int64_t>() >= 0)) {
+      seed.Fail("seed must be a non-negative integer");
+    }
+    out.seed = seed.value().get<std::uint64_t>();
+  }
+  out.spacing_px = NumberInRange(detail, "spacing_px", out.spacing_px, 0.5, 64.0);
+  if (detail.Has("max_triangles")) {
+    const JsonReader limit = detail.Child("max_triangles");
+    if (!limit.value().is_number_integer() || limit.value().get<std::int64_t>() < 1000 ||
+        limit.value().get<std::int64_t>() > 200'000'000) {
+      limit.Fail("max_triangles must be an integer in [1000, 200000000]");
+    }
+    out.max_triangles = limit.value().get<std::int64_t>();
+  }
+  if (auto relief = detail.OptionalChild("relief")) {
+    ReliefDesc& r = out.relief;
+    r.rms_height_m = NumberInRange(*relief, "rms_height_m", r.rms_height_m, 0.0, 1e6);
+    r.wavelength_m = PositiveMember(*relief, "wavelength_m", r.wavelength_m);
+    r.hurst = NumberInRange(*relief, "hurst", r.hurst, 0.05, 1.0);
+    r.max_wavelength_m = OptionalPositive(*relief, "max_wavelength_m");
+    r.min_wavelength_m = NumberInRange(*relief, "min_wavelength_m", r.min_wavelength_m, 0.0, 1e9);
+    if (r.max_wavelength_m && *r.max_wavelength_m <= r.min_wavelength_m) {
+      relief->FailMember("max_wavelength_m", "must exceed min_wavelength_m");
+    }
+    relief->CheckAllKeysRead();
+  }
+  if (auto craters = detail.OptionalChild("craters")) {
+    ReadPopulation(*craters, out.craters);
+    out.craters.depth_to_diameter =
+        NumberInRange(*craters, "depth_to_diameter", out.craters.depth_to_diameter, 0.0, 0.5);
+    out.craters.rim_height_to_diameter = NumberInRange(
+        *craters, "rim_height_to_diameter", out.craters.rim_height_to_diameter, 0.0, 0.2);
+    craters->CheckAllKeysRead();
+  }
+  if (auto boulders = detail.OptionalChild("boulders")) {
+    ReadPopulation(*boulders, out.boulders);
+    out.boulders.height_to_diameter =
+        NumberInRange(*boulders, "height_to_diameter", out.boulders.height_to_diameter, 0.05, 1.0);
+    boulders->CheckAllKeysRead();
+  }
+  detail.CheckAllKeysRead();
+  return out;
+}
+
+nlohmann::json PopulationToJson(const PopulationDesc& p) {
+  nlohmann::json json = {{"density_per_m2", p.density_per_m2},
+                         {"slope", p.slope},
+                         {"min_diameter_m", p.min_diameter_m}};
+  if (p.max_diameter_m) json["max_diameter_m"] = *p.max_diameter_m;
+  return json;
+}
+
+nlohmann::json DetailToJson(const SurfaceDetailDesc& d) {
+  nlohmann::json relief = {{"rms_height_m", d.relief.rms_height_m},
+                           {"wavelength_m", d.relief.wavelength_m},
+                           {"hurst", d.relief.hurst},
+                           {"min_wavelength_m", d.relief.min_wavelength_m}};
+  if (d.relief.max_wavelength_m) relief["max_wavelength_m"] = *d.relief.max_wavelength_m;
+  nlohmann::json craters = PopulationToJson(d.craters);
+  craters["depth_to_diameter"] = d.craters.depth_to_diameter;
+  craters["rim_height_to_diameter"] = d.craters.rim_height_to_diameter;
+  nlohmann::json boulders = PopulationToJson(d.boulders);
+  boulders["height_to_diameter"] = d.boulders.height_to_diameter;
+  return {{"seed", d.seed},
+          {"spacing_px", d.spacing_px},
+          {"max_triangles", d.max_triangles},
+          {"relief", relief},
+          {"craters", craters},
+          {"boulders", boulders}};
+}
+
 ReflectanceDesc ReadMaterial(const JsonReader& material) {
   ReflectanceDesc result;
   result.model = material.String("model");
@@ -565,6 +658,7 @@ BodyDesc ReadBody(const nlohmann::json& json, const std::string& file) {
   body.shape = ReadShape(root.Child("shape"), file);
   body.material = ReadMaterial(root.Child("material"));
   if (auto map = root.OptionalChild("albedo_map")) body.albedo_map = ReadTexture(*map, file);
+  if (auto detail = root.OptionalChild("detail")) body.detail = ReadDetail(*detail);
   if (auto map = root.OptionalChild("label_map")) {
     LabelTextureDesc label;
     label.file = ResolveExistingFile(map->Child("file"), file, "label map");
@@ -707,6 +801,7 @@ nlohmann::json BodyToJson(const BodyDesc& body) {
         {"longitude_range", body.label_map->longitude_from_zero ? "0_360" : "-180_180"}};
   }
   if (!body.group_classes.empty()) json["group_classes"] = body.group_classes;
+  if (body.detail) json["detail"] = DetailToJson(*body.detail);
   if (body.albedo_map) {
     const TextureDesc& map = *body.albedo_map;
     json["albedo_map"] = {

@@ -20,6 +20,7 @@
 #include "core/model_config.h"
 #include "core/optics.h"
 #include "core/procedural_body.h"
+#include "core/surface_detail_desc.h"
 
 namespace celestim {
 
@@ -88,6 +89,8 @@ struct BodyDesc {
   std::optional<LabelTextureDesc> label_map;  // for the class_texture label, loaded only then
   // class_group label: OBJ group name → class value; groups not listed get (group index + 1).
   std::map<std::string, int> group_classes;
+  // Relief, craters and boulders below the shape's resolution, built per frame for the view.
+  std::optional<SurfaceDetailDesc> detail;
   int pass_index = 1;             // instance id in labels; 0 is the background
   bool pass_index_given = false;  // set in the Body JSON (else a CORTO scene may set it)
   std::string source_file;        // the Body JSON it came from ("" when built in code)

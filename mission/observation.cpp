@@ -194,6 +194,7 @@ ImportedScene ImportScene(const MissionImage& image, const ImportOptions& option
     body.material = options.material;
     body.shape.smooth_normals = options.smooth_normals;
     body.shape.auto_smooth_normals = options.auto_smooth_normals;
+    body.detail = options.detail;
     job.bodies.push_back(body);
     Pose body_pose;
     body_pose.orientation = Eigen::Quaterniond(g.body_from_j2000.transpose()).normalized();

@@ -52,6 +52,8 @@ struct ImportOptions {
   bool auto_smooth_normals = true;
   bool smooth_normals = false;  // when not auto
   int samples_per_pixel = 9;    // k² = 9: a reduced frame averages many detector pixels
+  // Sub-facet detail added to the shape model (BodyDesc::detail); none by default.
+  std::optional<SurfaceDetailDesc> detail;
 };
 
 struct ImportedScene {

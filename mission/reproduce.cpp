@@ -368,10 +368,10 @@ ReproduceResult Reproduce(const std::string& image_path,
 }
 
 std::vector<RealismVariant> DefaultRealismVariants() {
-  RealismVariant flat{"flat facets", false, false, 0.0};
-  RealismVariant smooth{"smooth normals", false, true, 0.0};
-  RealismVariant automatic{"auto normals", true, false, 0.0};
-  RealismVariant psf{"auto + PSF 1 px", true, false, 1.0};
+  RealismVariant flat{"flat facets", false, false, 0.0, std::nullopt};
+  RealismVariant smooth{"smooth normals", false, true, 0.0, std::nullopt};
+  RealismVariant automatic{"auto normals", true, false, 0.0, std::nullopt};
+  RealismVariant psf{"auto + PSF 1 px", true, false, 1.0, std::nullopt};
   return {flat, smooth, automatic, psf};
 }
 
@@ -424,6 +424,7 @@ std::vector<RealismRow> RealismReport(const std::string& image_path,
       options.import.auto_smooth_normals = variant.auto_normals;
       options.import.smooth_normals = variant.smooth_normals;
       options.optics = GaussianOptics(variant.psf_sigma_px);
+      options.import.detail = variant.detail;
       std::string dir;
       if (!output_dir.empty()) {
         std::string tag = variant.name;

@@ -115,9 +115,10 @@ ReproduceResult Reproduce(const std::string& image_path,
 // One way of rendering the templates: the shape model's shading normals and the optics PSF.
 struct RealismVariant {
   std::string name;
-  bool auto_normals = true;     // ShapeDesc::auto_smooth_normals
-  bool smooth_normals = false;  // when not auto
-  double psf_sigma_px = 0;      // Gaussian optics PSF, frame px; 0: none
+  bool auto_normals = true;                 // ShapeDesc::auto_smooth_normals
+  bool smooth_normals = false;              // when not auto
+  double psf_sigma_px = 0;                  // Gaussian optics PSF, frame px; 0: none
+  std::optional<SurfaceDetailDesc> detail;  // sub-facet detail on the shape model; none
 };
 
 // flat facets, interpolated normals, the default (auto), and auto with a 1-px Gaussian PSF.

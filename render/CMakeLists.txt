@@ -11,6 +11,7 @@ set(render_sources
     radiometry.cpp
     renderer.cpp
     scene_builder.cpp
+    surface_detail.cpp
     texture.cpp)
 # The AddressSanitizer build of the concurrency test compiles these sources again.
 list(TRANSFORM render_sources PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE render_paths)

@@ -161,6 +161,8 @@ RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& 
   frame.stats.shadow_rays = shadow;
   frame.stats.bounce_rays = bounce;
   frame.stats.hit_pixels = hit_pixels;
+  frame.stats.amplified_triangles = amplified_triangles;
+  frame.stats.amplify_seconds = amplify_seconds;
   frame.stats.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return frame;
@@ -224,6 +226,7 @@ void FrameTracer::PlaceBodies(const SceneDesc& frame_scene, const GeometrySample
                  frame_scene.render.min_resolved_diameter_px;
     if (p.resolved && range_m <= mesh.bounding_radius_m) CheckCameraOutside(b);
     p.smooth_normals = bodies[b].smooth_normals;
+    p.extent_radius_m = bodies[b].extent_radius_m;
     if (bodies[b].auto_smooth_normals && p.resolved) {
       const CameraModel& camera = frame_scene.camera;
       const double nearest_m = NearestVisibleVertexM(*mesh.mesh, p.camera_from_body, camera);
@@ -231,6 +234,7 @@ void FrameTracer::PlaceBodies(const SceneDesc& frame_scene, const GeometrySample
           bodies[b].mean_facet_m * std::sqrt(camera.fx() * camera.fy()) / nearest_m;
       p.smooth_normals = facet_px > bodies[b].smooth_above_facet_px;
     }
+    AmplifyBody(b, p);
     SetInstance(b, p);
     SetBoulderInstances(b, p);
   }
@@ -263,7 +267,7 @@ bool FrameTracer::ResolvedBodyCones(std::vector<DirectionCone>& cones) const {
     const double range_m = centre.norm();
     // The BVH holds float32 vertices placed by a float32 transform: 1e-5 of the radius and
     // 1e-6 of the range cover their rounding with a wide margin.
-    const double radius_m = bodies[b].extent_radius_m * (1.0 + 1e-5) + 1e-6 * range_m;
+    const double radius_m = placed[b].extent_radius_m * (1.0 + 1e-5) + 1e-6 * range_m;
     if (range_m <= radius_m) return false;
     cones.push_back({centre / range_m, std::asin(radius_m / range_m)});
   }
@@ -325,7 +329,77 @@ void FrameTracer::SetInstance(std::size_t b, const BodyInCamera& p) {
     return;
   }
   rtcEnableGeometry(instance);
-  SetTransform(instance, p.camera_from_body.rotation, p.camera_from_body.translation);
+  const MeshEntry& surface = SurfaceOf(b);
+  rtcSetGeometryInstancedScene(instance, surface.scene.get());
+  // camera_from_body ∘ (translation by the surface's origin), formed in double.
+  SetTransform(instance,
+               p.camera_from_body.rotation,
+               p.camera_from_body.translation + p.camera_from_body.rotation * surface.origin_m);
+}
+
+const MeshEntry& FrameTracer::SurfaceOf(std::size_t b) const {
+  const std::optional<MeshEntry>& amplified = context_.amplified[b];
+  return amplified ? *amplified : meshes[bodies[b].mesh_index];
+}
+
+const MeshEntry& FrameTracer::InstanceMesh(const SurfaceHit& hit) const {
+  const InstanceRef& ref = instances[hit.instance];
+  return ref.boulder < 0 ? SurfaceOf(hit.body) : meshes[ref.mesh_index];
+}
+
+void FrameTracer::AmplifyBody(std::size_t b, BodyInCamera& p) {
+  std::optional<MeshEntry>& amplified = context_.amplified[b];
+  amplified.reset();
+  const BodyEntry& body = bodies[b];
+  if (!body.detail || !p.resolved) return;
+  const CameraModel& camera = scene->camera;
+  const MeshEntry& model = meshes[body.mesh_index];
+  const RigidTransform body_from_camera = p.camera_from_body.Inverse();
+  DetailView view;
+  view.camera_in_body = body_from_camera.translation;
+  view.axis_in_body = body_from_camera.rotation * Eigen::Vector3d::UnitZ();
+  view.pixel_angle_rad = 1.0 / std::max(camera.fx(), camera.fy());
+  for (const Eigen::Vector2d& corner : {Eigen::Vector2d(0, 0),
+                                        Eigen::Vector2d(camera.width(), 0),
+                                        Eigen::Vector2d(0, camera.height()),
+                                        Eigen::Vector2d(camera.width(), camera.height())}) {
+    view.half_angle_rad = std::max(
+        view.half_angle_rad, AngleBetween(Eigen::Vector3d::UnitZ(), camera.Unproject(corner)));
+  }
+  view.half_angle_rad += 4.0 * view.pixel_angle_rad;
+  // Nothing to add when even the nearest point of the body resolves no scale finer than a facet.
+  const double nearest_m = std::max(
+      p.camera_from_body.translation.norm() - model.bounding_radius_m - body.detail->MaxAbsHeight(),
+      0.0);
+  if (2.0 * body.detail->desc().spacing_px * view.pixel_angle_rad * nearest_m >= body.mean_facet_m)
+    return;
+  const auto start = std::chrono::steady_clock::now();
+  AmplifiedSurface surface =
+      AmplifySurface(*model.mesh, model.vertex_normals, body.detail_edges, *body.detail, view);
+  if (!surface.refined && surface.bounding_radius_m <= model.bounding_radius_m) {
+    // Nothing was subdivided; displaced corners still change the shape, so keep it unless the
+    // heights were all zero (then the model's own BVH is exact).
+    bool moved = false;
+    for (std::size_t v = 0; v < model.mesh->NumVertices() && !moved; ++v) {
+      moved = (surface.mesh->vertices_m[v].cast<double>() + surface.origin_m -
+               model.mesh->vertices_m[v].cast<double>())
+                  .squaredNorm() > 0;
+    }
+    if (!moved) return;
+  }
+  MeshEntry entry{surface.mesh,
+                  EmbreeScene(BuildTriangleScene(data_, *surface.mesh, RTC_BUILD_QUALITY_MEDIUM)),
+                  surface.bounding_radius_m,
+                  model.equivalent_radius_m,
+                  std::move(surface.vertex_normals),
+                  surface.origin_m};
+  p.extent_radius_m = std::max(p.extent_radius_m, surface.bounding_radius_m);
+  p.smooth_normals = true;  // the amplified facets are a pixel or two: shade them smoothly
+  amplified = std::move(entry);
+  context_.amplified_features[b] = std::move(surface.vertex_features);
+  amplified_triangles += amplified->mesh->NumFaces();
+  amplify_seconds +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 void FrameTracer::SetTransform(RTCGeometry instance,
@@ -368,7 +442,7 @@ Eigen::Matrix3d FrameTracer::BodyFromMeshRotation(const SurfaceHit& hit) const {
 }
 
 const TriangleMesh& FrameTracer::HitMesh(const SurfaceHit& hit) const {
-  return *meshes[instances[hit.instance].mesh_index].mesh;
+  return *InstanceMesh(hit).mesh;
 }
 
 // Geometric and shading normals of a hit in the camera frame.
@@ -539,8 +613,11 @@ bool FrameTracer::OccludedInBody(std::size_t b,
                                  int skipped_boulder) const {
   RTCIntersectContext plain;
   rtcInitIntersectContext(&plain);
-  const RTCScene surface = meshes[bodies[b].mesh_index].scene.get();
-  if (OccludedIn(surface, point_in_body + raise_m * normal_in_body, dir_in_body, plain)) {
+  const MeshEntry& surface = SurfaceOf(b);
+  if (OccludedIn(surface.scene.get(),
+                 point_in_body - surface.origin_m + raise_m * normal_in_body,
+                 dir_in_body,
+                 plain)) {
     return true;
   }
   const RTCScene boulders = context_.boulder_scenes[b].get();
@@ -574,7 +651,12 @@ bool FrameTracer::SunHidden(const SurfaceHit& hit, const Eigen::Vector3d& sun) c
     rtcInitIntersectContext(&plain);
     if (OccludedIn(rock.scene.get(), origin, mesh_from_body * sun_in_body, plain)) return true;
   }
-  const double raise_m = RaiseOffFaceM(meshes[body.mesh_index].bounding_radius_m);
+  // Float steps of the surface's coordinates near the point: an amplified surface's are relative
+  // to its origin near the camera.
+  const MeshEntry& surface = SurfaceOf(b);
+  const double raise_m =
+      RaiseOffFaceM(context_.amplified[b] ? 2.0 * (point - surface.origin_m).norm() + 1e-6
+                                          : surface.bounding_radius_m);
   if (OccludedInBody(b, point, sun_in_body, normal_in_body, raise_m, ref.boulder)) return true;
   if (bodies.size() < 2) return false;
   // Other bodies, each in its own frame, where the ray meets its extent sphere.
@@ -588,7 +670,7 @@ bool FrameTracer::SunHidden(const SurfaceHit& hit, const Eigen::Vector3d& sun) c
       if (RayMeetsSphere(point_in_camera, sun, centre, radius_m)) return true;
       continue;
     }
-    if (!RayMeetsSphere(point_in_camera, sun, centre, bodies[c].extent_radius_m)) continue;
+    if (!RayMeetsSphere(point_in_camera, sun, centre, other.extent_radius_m)) continue;
     const Eigen::Matrix3d c_from_camera = other.camera_from_body.rotation.transpose();
     const Eigen::Vector3d origin = c_from_camera * (point_in_camera - centre);
     if (OccludedInBody(c, origin, c_from_camera * sun, Eigen::Vector3d::Zero(), 0.0, -1)) {
@@ -600,7 +682,7 @@ bool FrameTracer::SunHidden(const SurfaceHit& hit, const Eigen::Vector3d& sun) c
 
 // Vertex normals interpolated at the hit (bodies with smooth_normals), in the mesh's frame.
 Eigen::Vector3d FrameTracer::ShadingNormalInMesh(const SurfaceHit& hit) const {
-  const MeshEntry& mesh = meshes[instances[hit.instance].mesh_index];
+  const MeshEntry& mesh = InstanceMesh(hit);
   const Eigen::Vector3i& f = mesh.mesh->faces[hit.face];
   const double w0 = 1.0 - hit.bu - hit.bv;
   return (w0 * mesh.vertex_normals[f[0]].cast<double>() +
@@ -618,7 +700,7 @@ Eigen::Vector3d FrameTracer::PointInBody(const SurfaceHit& hit) const {
                                 hit.bu * mesh.vertices_m[f[1]].cast<double>() +
                                 hit.bv * mesh.vertices_m[f[2]].cast<double>();
   const InstanceRef& ref = instances[hit.instance];
-  if (ref.boulder < 0) return point;
+  if (ref.boulder < 0) return point + SurfaceOf(hit.body).origin_m;
   const Boulder& boulder = bodies[hit.body].boulders[static_cast<std::size_t>(ref.boulder)];
   return boulder.position_m + boulder.diameter_m * (boulder.orientation * point);
 }

@@ -24,6 +24,15 @@
 
 namespace celestim::render_detail {
 
+const DetailFeature* FrameTracer::AmplifiedFeature(const PixelRecord& r) const {
+  const auto b = static_cast<std::size_t>(r.body);
+  if (!context_.amplified[b] || instances[r.instance].boulder >= 0) return nullptr;
+  const Eigen::Vector3i& f = context_.amplified[b]->mesh->faces[r.face];
+  const float w0 = 1.0f - r.bu - r.bv;
+  const int corner = w0 >= r.bu && w0 >= r.bv ? f[0] : (r.bu >= r.bv ? f[1] : f[2]);
+  return &context_.amplified_features[b][static_cast<std::size_t>(corner)];
+}
+
 SurfaceHit FrameTracer::HitFromRecord(const PixelRecord& r, const Eigen::Vector3d& dir) const {
   SurfaceHit hit;
   hit.body = static_cast<unsigned>(r.body);
@@ -184,6 +193,8 @@ struct VisibleSurface {
   Eigen::Vector3d point_in_body;
   const BodyInCamera* placed = nullptr;
   double mu0 = 0;  // cos(incidence) at the point
+  // On an amplified surface: the rock or crater of the hit face's nearest corner.
+  const DetailFeature* detail = nullptr;
 };
 
 // Writes one pixel of a label: maps[k] is the label's k-th catalogue map (for a per-body label,
@@ -285,22 +296,34 @@ const std::vector<LabelWriter>& LabelWriters() {
        }},
       {"boulder_instance",
        [](const VisibleSurface& s, int r, int c, cv::Mat* const* m) {
+         if (s.detail && s.detail->kind == DetailFeature::Kind::kBoulder) {
+           m[0]->at<uint16_t>(r, c) = DetailLabelValue(s.detail->id);
+         }
          if (s.boulder < 0) return;
          m[0]->at<uint16_t>(r, c) =
              static_cast<uint16_t>(s.body.boulders[static_cast<std::size_t>(s.boulder)].id);
        }},
       {"crater_rim",
        [](const VisibleSurface& s, int r, int c, cv::Mat* const* m) {
-         if (s.boulder >= 0 || s.body.craters.empty()) return;
-         m[0]->at<uint16_t>(r, c) = static_cast<uint16_t>(RimCrater(s.body, s.point_in_body));
+         if (s.boulder >= 0) return;
+         const int generated = s.body.craters.empty() ? 0 : RimCrater(s.body, s.point_in_body);
+         if (generated != 0) {
+           m[0]->at<uint16_t>(r, c) = static_cast<uint16_t>(generated);
+         } else if (s.detail && s.detail->rim_id != 0) {
+           m[0]->at<uint16_t>(r, c) = DetailLabelValue(s.detail->rim_id);
+         }
        }},
       {"class_hierarchy",
        [](const VisibleSurface& s, int r, int c, cv::Mat* const* m) {
-         m[0]->at<uint8_t>(r, c) =
-             s.boulder < 0
-                 ? 1
-                 : static_cast<uint8_t>(
-                       s.body.boulders[static_cast<std::size_t>(s.boulder)].boulder_class);
+         if (s.boulder >= 0) {
+           m[0]->at<uint8_t>(r, c) = static_cast<uint8_t>(
+               s.body.boulders[static_cast<std::size_t>(s.boulder)].boulder_class);
+         } else if (s.detail && s.detail->kind == DetailFeature::Kind::kBoulder) {
+           m[0]->at<uint8_t>(r, c) = static_cast<uint8_t>(
+               s.detail->prominent ? BoulderClass::kProminent : BoulderClass::kSmall);
+         } else {
+           m[0]->at<uint8_t>(r, c) = 1;
+         }
        }},
   };
   return writers;
@@ -359,8 +382,9 @@ void FrameTracer::ComputeLabelMaps(const std::set<std::string>& wanted,
           const PixelRecord& r = records[static_cast<std::size_t>(row) * w + col];
           if (r.body < 0) continue;
           const BodyEntry& body = bodies[static_cast<std::size_t>(r.body)];
-          VisibleSurface s{r, body, *meshes[body.mesh_index].mesh};
+          VisibleSurface s{r, body, *SurfaceOf(static_cast<std::size_t>(r.body)).mesh};
           s.boulder = instances[r.instance].boulder;
+          s.detail = AmplifiedFeature(r);
           if (need_geometry) {
             s.has_geometry = true;
             s.dir = camera.Unproject({col + 0.5, row + 0.5});

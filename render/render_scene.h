@@ -34,6 +34,7 @@
 #include "render/photometry.h"
 #include "render/renderer.h"
 #include "render/sampling.h"
+#include "render/surface_detail.h"
 #include "render/texture.h"
 
 namespace celestim::render_detail {
@@ -58,6 +59,9 @@ struct MeshEntry {
   double bounding_radius_m = 0;
   double equivalent_radius_m = 0;               // radius of the sphere of the same volume
   std::vector<Eigen::Vector3f> vertex_normals;  // built when a body shades smoothly
+  // Vertices are relative to this point of the body frame (an amplified surface's origin near
+  // the camera; zero for a model's mesh).
+  Eigen::Vector3d origin_m = Eigen::Vector3d::Zero();
 };
 
 // Area-weighted sum of the faces' normals at each vertex, normalised.
@@ -96,6 +100,10 @@ struct BodyEntry {
   // Radius about the body origin of a sphere holding its surface and every boulder: camera rays
   // outside the cone it subtends cannot hit the body.
   double extent_radius_m = 0;
+  // Sub-facet detail (BodyDesc::detail): the height function and the model's edges; the
+  // amplified surface itself is built per frame (FrameContext::amplified).
+  std::unique_ptr<SurfaceHeight> detail;
+  MeshEdges detail_edges;
 };
 
 // What an instance of the top-level scene is: a body's surface (boulder −1) or one boulder.
@@ -118,6 +126,7 @@ struct BodyInCamera {
   double offset_scale_m = 0;      // magnitude used to scale ray offsets
   bool resolved = true;           // ray traced (else a point source)
   bool smooth_normals = false;    // shade with interpolated normals in this frame
+  double extent_radius_m = 0;     // BodyEntry::extent_radius_m, or the amplified surface's
 };
 
 struct SurfaceHit {
@@ -191,7 +200,15 @@ struct FrameContext {
   // built once with the context.
   std::vector<EmbreeScene> boulder_scenes;
   std::vector<EmbreeGeometry> boulder_scene_instances;
+  // Per body: its amplified surface in this frame (sub-facet detail), or none.
+  std::vector<std::optional<MeshEntry>> amplified;
+  std::vector<std::vector<DetailFeature>> amplified_features;  // per vertex of each
 };
+
+// A BVH of `mesh`'s triangles on `data`'s device (robust traversal, context filters allowed).
+RTCScene BuildTriangleScene(const SceneData& data,
+                            const TriangleMesh& mesh,
+                            RTCBuildQuality quality);
 
 // One Render call (see the file comment).
 class FrameTracer {
@@ -234,6 +251,13 @@ class FrameTracer {
   // Rotation from an instance's mesh frame to the body frame (identity for a surface).
   Eigen::Matrix3d BodyFromMeshRotation(const SurfaceHit& hit) const;
   const TriangleMesh& HitMesh(const SurfaceHit& hit) const;
+  // Body b's surface in this frame: its amplified surface, else its model's mesh.
+  const MeshEntry& SurfaceOf(std::size_t b) const;
+  // The mesh an instance traces: a boulder's rock, or its body's surface in this frame.
+  const MeshEntry& InstanceMesh(const SurfaceHit& hit) const;
+  // Builds body b's amplified surface for this frame (or drops last frame's when the camera
+  // resolves nothing finer than its facets).
+  void AmplifyBody(std::size_t b, BodyInCamera& p);
   // Geometric and shading normals of a hit in the camera frame.
   void SetHitNormals(SurfaceHit& hit) const;
   // The camera is inside a closed body when rays from it leave through the inside of the
@@ -294,6 +318,9 @@ class FrameTracer {
 
   // ---- Labels --------------------------------------------------------------------------------
   SurfaceHit HitFromRecord(const PixelRecord& r, const Eigen::Vector3d& dir) const;
+  // The rock or crater under a record's hit on an amplified surface (its face's corner of
+  // largest barycentric weight); null elsewhere.
+  const DetailFeature* AmplifiedFeature(const PixelRecord& r) const;
   // One centre ray per pixel (and a shadow ray where `need_lit`), in parallel.
   void TraceLabelRays(bool need_lit, RayCounts& counts, std::vector<PixelRecord>& records);
   // Sizes the per-pixel record buffer, kept from frame to frame: allocating 28 bytes a pixel
@@ -342,6 +369,8 @@ class FrameTracer {
   std::vector<BodyInCamera> placed;
   std::vector<DirectionCone> body_cones;
   bool cull_tiles = false;  // body_cones bound every body this frame
+  std::size_t amplified_triangles = 0;
+  double amplify_seconds = 0;
 };
 
 }  // namespace celestim::render_detail

@@ -143,6 +143,40 @@ void BuildBoulderScenes(const SceneData& data, FrameContext& context) {
 
 }  // namespace
 
+RTCScene BuildTriangleScene(const SceneData& data,
+                            const TriangleMesh& mesh,
+                            RTCBuildQuality quality) {
+  RTCGeometry geometry = rtcNewGeometry(data.device.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+  data.Check("rtcNewGeometry");
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry,
+                                                               RTC_BUFFER_TYPE_VERTEX,
+                                                               0,
+                                                               RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float),
+                                                               mesh.NumVertices()));
+  auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.NumFaces()));
+  data.Check("rtcSetNewGeometryBuffer");
+  for (std::size_t v = 0; v < mesh.NumVertices(); ++v) {
+    for (int k = 0; k < 3; ++k) vertices[3 * v + k] = mesh.vertices_m[v][k];
+  }
+  for (std::size_t f = 0; f < mesh.NumFaces(); ++f) {
+    for (int k = 0; k < 3; ++k) indices[3 * f + k] = static_cast<unsigned>(mesh.faces[f][k]);
+  }
+  rtcCommitGeometry(geometry);
+  RTCScene mesh_scene = rtcNewScene(data.device.get());
+  // Robust traversal: no shortcuts that trade arithmetic accuracy for speed. Context filters:
+  // a shadow ray leaving a boulder skips that boulder (BuildBoulderScenes), and Embree runs a
+  // context filter only where every scene on the instance path allows it.
+  rtcSetSceneFlags(mesh_scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+  rtcSetSceneBuildQuality(mesh_scene, quality);
+  rtcAttachGeometry(mesh_scene, geometry);
+  rtcReleaseGeometry(geometry);  // the scene holds its own reference
+  data.arena.execute([&] { rtcCommitScene(mesh_scene); });
+  data.Check("rtcCommitScene (mesh)");
+  return mesh_scene;
+}
+
 FrameContext::FrameContext(const SceneData& data) : top(rtcNewScene(data.device.get())) {
   data.Check("rtcNewScene");
   instances.reserve(data.instances.size());
@@ -156,6 +190,8 @@ FrameContext::FrameContext(const SceneData& data) : top(rtcNewScene(data.device.
     instances.push_back(std::move(instance));
   }
   BuildBoulderScenes(data, *this);
+  amplified.resize(data.bodies.size());
+  amplified_features.resize(data.bodies.size());
 }
 
 }  // namespace render_detail
@@ -193,48 +229,17 @@ struct Renderer::Impl {
     for (std::size_t i = 0; i < data.meshes.size(); ++i) {
       if (data.meshes[i].mesh == mesh) return i;
     }
-    MeshEntry entry{mesh, EmbreeScene(BuildMeshScene(*mesh)), mesh->BoundingRadius(), 0, {}};
+    MeshEntry entry{mesh,
+                    EmbreeScene(BuildTriangleScene(data, *mesh, RTC_BUILD_QUALITY_HIGH)),
+                    mesh->BoundingRadius(),
+                    0,
+                    {},
+                    Eigen::Vector3d::Zero()};
     const double volume = MeshVolume(*mesh);
     entry.equivalent_radius_m =
         volume > 0 ? std::cbrt(3.0 * volume / (4.0 * std::numbers::pi)) : entry.bounding_radius_m;
     data.meshes.push_back(std::move(entry));
     return data.meshes.size() - 1;
-  }
-
-  RTCScene BuildMeshScene(const TriangleMesh& mesh) {
-    RTCGeometry geometry = rtcNewGeometry(data.device.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
-    data.Check("rtcNewGeometry");
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry,
-                                                                 RTC_BUFFER_TYPE_VERTEX,
-                                                                 0,
-                                                                 RTC_FORMAT_FLOAT3,
-                                                                 3 * sizeof(float),
-                                                                 mesh.NumVertices()));
-    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry,
-                                                                   RTC_BUFFER_TYPE_INDEX,
-                                                                   0,
-                                                                   RTC_FORMAT_UINT3,
-                                                                   3 * sizeof(unsigned),
-                                                                   mesh.NumFaces()));
-    data.Check("rtcSetNewGeometryBuffer");
-    for (std::size_t v = 0; v < mesh.NumVertices(); ++v) {
-      for (int k = 0; k < 3; ++k) vertices[3 * v + k] = mesh.vertices_m[v][k];
-    }
-    for (std::size_t f = 0; f < mesh.NumFaces(); ++f) {
-      for (int k = 0; k < 3; ++k) indices[3 * f + k] = static_cast<unsigned>(mesh.faces[f][k]);
-    }
-    rtcCommitGeometry(geometry);
-    RTCScene mesh_scene = rtcNewScene(data.device.get());
-    // Robust traversal: no shortcuts that trade arithmetic accuracy for speed. Context filters:
-    // a shadow ray leaving a boulder skips that boulder (BuildBoulderScenes), and Embree runs a
-    // context filter only where every scene on the instance path allows it.
-    rtcSetSceneFlags(mesh_scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
-    rtcSetSceneBuildQuality(mesh_scene, RTC_BUILD_QUALITY_HIGH);
-    rtcAttachGeometry(mesh_scene, geometry);
-    rtcReleaseGeometry(geometry);  // the scene holds its own reference
-    data.arena.execute([&] { rtcCommitScene(mesh_scene); });
-    data.Check("rtcCommitScene (mesh)");
-    return mesh_scene;
   }
 
   SceneData data;
@@ -310,6 +315,12 @@ int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh, const BodyDesc& 
   if (entry.smooth_normals && mesh_entry.vertex_normals.empty()) {
     mesh_entry.vertex_normals = VertexNormals(*mesh_entry.mesh);
   }
+  if (body.detail) {
+    entry.detail = std::make_unique<SurfaceHeight>(*body.detail, body.name, entry.mean_facet_m);
+    entry.detail_edges = BuildMeshEdges(*mesh_entry.mesh);
+    if (mesh_entry.vertex_normals.empty())
+      mesh_entry.vertex_normals = VertexNormals(*mesh_entry.mesh);
+  }
   entry.label_map = label_map;
   if (body.label_map) entry.label_map_longitude_from_zero = body.label_map->longitude_from_zero;
   const std::vector<std::string>& groups = mesh_entry.mesh->group_names;
@@ -335,7 +346,7 @@ void Renderer::AddSurfaceFeatures(int body_index,
     if (!rock || rock->NumFaces() == 0) throw InputError("body '" + body.name + "': empty rock");
     rock_meshes.push_back(impl.MeshIndex(rock));
     MeshEntry& entry = data.meshes[rock_meshes.back()];
-    if (body.smooth_normals && entry.vertex_normals.empty())
+    if ((body.smooth_normals || body.detail) && entry.vertex_normals.empty())
       entry.vertex_normals = VertexNormals(*entry.mesh);
   }
   for (const Boulder& boulder : boulders.boulders) {

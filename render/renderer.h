@@ -43,7 +43,11 @@ struct RenderStats {
   std::size_t bounce_rays = 0;
   std::size_t hit_pixels = 0;    // pixels where at least one primary sample hit a body
   std::size_t point_bodies = 0;  // unresolved bodies deposited as point sources
-  double seconds = 0;            // wall time of Render()
+  // Sub-facet detail: triangles of this frame's amplified surfaces, and the time building them
+  // (tessellation, heights and BVH; part of `seconds`).
+  std::size_t amplified_triangles = 0;
+  double amplify_seconds = 0;
+  double seconds = 0;  // wall time of Render()
   std::size_t TotalRays() const { return primary_rays + shadow_rays + bounce_rays; }
 };
 
