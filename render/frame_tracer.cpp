@@ -347,6 +347,33 @@ const MeshEntry& FrameTracer::InstanceMesh(const SurfaceHit& hit) const {
   return ref.boulder < 0 ? SurfaceOf(hit.body) : meshes[ref.mesh_index];
 }
 
+// The field of view in the body frame: the planes through the camera and each pair of adjacent
+// image corners, widened by how far the image edge between them bulges outside (distortion)
+// plus four pixels.
+DetailView FrameTracer::DetailViewOf(const CameraModel& camera,
+                                     const RigidTransform& body_from_camera) {
+  DetailView view;
+  view.camera_in_body = body_from_camera.translation;
+  view.pixel_angle_rad = 1.0 / std::max(camera.fx(), camera.fy());
+  const double w = camera.width(), h = camera.height();
+  const Eigen::Vector2d corners[4] = {{0, 0}, {w, 0}, {w, h}, {0, h}};
+  const Eigen::Vector3d inside = camera.Unproject({0.5 * w, 0.5 * h});
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector2d& from = corners[i];
+    const Eigen::Vector2d& to = corners[(i + 1) % 4];
+    Eigen::Vector3d normal = camera.Unproject(from).cross(camera.Unproject(to)).normalized();
+    if (normal.dot(inside) < 0) normal = -normal;
+    double margin = 4.0 * view.pixel_angle_rad;
+    for (int k = 1; k < 32; ++k) {
+      const Eigen::Vector3d d = camera.Unproject(from + (k / 32.0) * (to - from));
+      margin = std::max(margin, -normal.dot(d) + 4.0 * view.pixel_angle_rad);
+    }
+    view.side_normals.push_back(body_from_camera.rotation * normal);
+    view.side_margins.push_back(margin);
+  }
+  return view;
+}
+
 void FrameTracer::AmplifyBody(std::size_t b, BodyInCamera& p) {
   std::optional<MeshEntry>& amplified = context_.amplified[b];
   amplified.reset();
@@ -355,18 +382,7 @@ void FrameTracer::AmplifyBody(std::size_t b, BodyInCamera& p) {
   const CameraModel& camera = scene->camera;
   const MeshEntry& model = meshes[body.mesh_index];
   const RigidTransform body_from_camera = p.camera_from_body.Inverse();
-  DetailView view;
-  view.camera_in_body = body_from_camera.translation;
-  view.axis_in_body = body_from_camera.rotation * Eigen::Vector3d::UnitZ();
-  view.pixel_angle_rad = 1.0 / std::max(camera.fx(), camera.fy());
-  for (const Eigen::Vector2d& corner : {Eigen::Vector2d(0, 0),
-                                        Eigen::Vector2d(camera.width(), 0),
-                                        Eigen::Vector2d(0, camera.height()),
-                                        Eigen::Vector2d(camera.width(), camera.height())}) {
-    view.half_angle_rad = std::max(
-        view.half_angle_rad, AngleBetween(Eigen::Vector3d::UnitZ(), camera.Unproject(corner)));
-  }
-  view.half_angle_rad += 4.0 * view.pixel_angle_rad;
+  const DetailView view = DetailViewOf(camera, body_from_camera);
   // Nothing to add when even the nearest point of the body resolves no scale finer than a facet.
   const double nearest_m = std::max(
       p.camera_from_body.translation.norm() - model.bounding_radius_m - body.detail->MaxAbsHeight(),

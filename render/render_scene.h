@@ -258,6 +258,7 @@ class FrameTracer {
   // Builds body b's amplified surface for this frame (or drops last frame's when the camera
   // resolves nothing finer than its facets).
   void AmplifyBody(std::size_t b, BodyInCamera& p);
+  static DetailView DetailViewOf(const CameraModel& camera, const RigidTransform& body_from_camera);
   // Geometric and shading normals of a hit in the camera frame.
   void SetHitNormals(SurfaceHit& hit) const;
   // The camera is inside a closed body when rays from it leave through the inside of the

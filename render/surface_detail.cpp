@@ -126,8 +126,8 @@ double PowerLawDiameter(double u, double lo_pow, double hi_pow, double slope) {
   return std::pow(lo_pow - u * (lo_pow - hi_pow), -1.0 / slope);
 }
 
-// Candidate features of one size bin that may reach `point`: the 2 × 2 × 2 lattice cells nearest
-// to it (a feature reaches at most half a cell from its centre).
+// Candidate features of one size bin that may reach `point`: those of its lattice cell and the
+// 26 around it (a feature reaches at most one cell from its centre).
 template <typename Visit>
 void ForEachCandidate(const Eigen::Vector3d& point,
                       double cell_m,
@@ -135,12 +135,12 @@ void ForEachCandidate(const Eigen::Vector3d& point,
                       double exp_minus_mean,
                       std::uint64_t key,
                       Visit&& visit) {
-  const Eigen::Vector3d base = point / cell_m - Eigen::Vector3d::Constant(0.5);
-  const auto x0 = static_cast<std::int64_t>(std::floor(base.x()));
-  const auto y0 = static_cast<std::int64_t>(std::floor(base.y()));
-  const auto z0 = static_cast<std::int64_t>(std::floor(base.z()));
-  for (int c = 0; c < 8; ++c) {
-    const std::int64_t cx = x0 + (c & 1), cy = y0 + ((c >> 1) & 1), cz = z0 + ((c >> 2) & 1);
+  const Eigen::Vector3d base = point / cell_m;
+  const auto x0 = static_cast<std::int64_t>(std::floor(base.x())) - 1;
+  const auto y0 = static_cast<std::int64_t>(std::floor(base.y())) - 1;
+  const auto z0 = static_cast<std::int64_t>(std::floor(base.z())) - 1;
+  for (int c = 0; c < 27; ++c) {
+    const std::int64_t cx = x0 + c % 3, cy = y0 + (c / 3) % 3, cz = z0 + c / 9;
     const std::uint64_t cell = HashCell(key, cx, cy, cz);
     const int count = PoissonCount(mean_per_cell, exp_minus_mean, cell);
     for (int m = 0; m < count; ++m) {
@@ -154,7 +154,7 @@ void ForEachCandidate(const Eigen::Vector3d& point,
 }
 
 // Bins [2^k, 2^(k+1)) m of a population, longest first, between its bounds.
-constexpr double kMaxMeanPerCell = 64.0;
+constexpr double kMaxMeanPerCell = 16.0;
 
 }  // namespace
 
@@ -201,7 +201,7 @@ SurfaceHeight::SurfaceHeight(const SurfaceDetailDesc& desc,
       const double per_m2 = population.density_per_m2 *
                             (std::pow(lo, -population.slope) - std::pow(hi, -population.slope));
       SizeBin bin{
-          lo, hi, 2.0 * hi, 0, 1, Mix(body_seed_ ^ (tag + static_cast<std::uint64_t>(k + 2000)))};
+          lo, hi, hi, 0, 1, Mix(body_seed_ ^ (tag + static_cast<std::uint64_t>(k + 2000)))};
       // Centres fill a slab of thickness `lo` about the surface: per cell, per_m2 · cell³ / lo.
       bin.mean_per_cell = per_m2 * bin.cell_m * bin.cell_m * bin.cell_m / lo;
       if (bin.mean_per_cell > kMaxMeanPerCell) {
@@ -455,18 +455,23 @@ struct GridPoint {
   std::int64_t i = 0, j = 0;
 };
 
-bool SphereInView(const DetailView& view,
-                  double cos_half_angle,
-                  const Eigen::Vector3d& centre,
-                  double radius) {
-  const Eigen::Vector3d to = centre - view.camera_in_body;
+}  // namespace
+
+bool DetailView::SeesSphere(const Eigen::Vector3d& centre, double radius) const {
+  const Eigen::Vector3d to = centre - camera_in_body;
   const double distance = to.norm();
   if (distance <= radius) return true;
-  const double cos_angle = to.dot(view.axis_in_body) / distance;
-  if (cos_angle >= cos_half_angle) return true;  // the centre is in view
-  const double angle = std::acos(std::clamp(cos_angle, -1.0, 1.0));
-  return angle <= view.half_angle_rad + std::asin(radius / distance);
+  if (!side_normals.empty()) {
+    for (std::size_t i = 0; i < side_normals.size(); ++i) {
+      if (side_normals[i].dot(to) < -radius - side_margins[i] * distance) return false;
+    }
+    return true;
+  }
+  const double angle = std::acos(std::clamp(to.dot(axis_in_body) / distance, -1.0, 1.0));
+  return angle <= half_angle_rad + std::asin(radius / distance);
 }
+
+namespace {
 
 // Faces that face the camera, or nearly (detail stands out of a face seen at grazing
 // incidence), mark themselves and their edges: the others stay coarse, hidden behind the body's
@@ -499,8 +504,11 @@ struct TessellationInput {
   const DetailView& view;
   std::vector<char> front_faces, front_edges;
   double spacing_per_m = 0;  // vertex spacing per metre of range
-  double cos_half_angle = 1;
 };
+
+// Segments are split beyond this many spacings: halving then leaves pieces between 0.7 and
+// 1.4 spacings, one spacing on (geometric) average.
+constexpr double kSplitSpacings = 1.4;
 
 // Where a grid point of face f lies: on a model edge (named by its edge and its position k/kGrid
 // from the edge's lower vertex), at a model vertex, or inside the face.
@@ -566,52 +574,37 @@ void BasePoint(const TessellationInput& in,
            w * (vertex_normal(v[2]) - vertex_normal(v[0]));
 }
 
-// How far the segment between grid points p and q of face f is beyond its split threshold: its
-// length over the vertex spacing at its nearest point (split when > 1), or 0 when it is not to be
-// split at all (out of view, facing away, at the grid's resolution, finer than any detail). On a
-// model edge the answer depends on the edge's own points and its facing only, so both of its
-// faces agree and the surface has no crack; inside the face, on the face.
+// How far the segment between grid points p and q of face f (base points a and b, as
+// BasePoint places them) is beyond its split threshold: its length over kSplitSpacings vertex
+// spacings at its nearest point (split when > 1), or 0 when it is not to be split at all (out of
+// view, facing away, at the grid's resolution, finer than any detail). On a model edge it
+// depends on the edge's own points and facing only (BasePoint places them from the edge alone,
+// and every step below is symmetric in a and b), so both faces agree and the surface has no
+// crack; inside the face, on the face.
 double SplitRatio(const TessellationInput& in,
                   std::size_t f,
                   const GridPoint& p,
-                  const GridPoint& q) {
+                  const GridPoint& q,
+                  const Eigen::Vector3d& a,
+                  const Eigen::Vector3d& b) {
   if (((p.i + q.i) | (p.j + q.j)) & 1) return 0;  // at the grid's resolution
   // On a model edge when both ends are (a corner is on two; the segment is on the common one).
   const bool on_ab = p.j == 0 && q.j == 0, on_ac = p.i == 0 && q.i == 0;
   const bool on_bc = p.i + p.j == kGrid && q.i + q.j == kGrid;
-  Eigen::Vector3d a, b, unused;
   if (on_ab || on_ac || on_bc) {
-    const std::size_t edge =
-        static_cast<std::size_t>(in.edges.face_edges[f][on_ab ? 0 : (on_ac ? 1 : 2)]);
-    if (!in.front_edges[edge]) return 0;
-    // Both ends by their position along the edge from its lower vertex, in that order: the
-    // same arithmetic from both faces.
-    const auto [lo, hi] = in.edges.edges[edge];
-    const auto along = [&](const GridPoint& g) {
-      const PointKey key = KeyOf(in, f, g);
-      if (key.kind == PointKey::Kind::kEdge) return key.k;
-      return key.index == lo ? std::int64_t{0} : kGrid;
-    };
-    std::int64_t tp = along(p), tq = along(q);
-    if (tp > tq) std::swap(tp, tq);
-    const Eigen::Vector3d vlo = in.base.vertices_m[static_cast<std::size_t>(lo)].cast<double>();
-    const Eigen::Vector3d vhi = in.base.vertices_m[static_cast<std::size_t>(hi)].cast<double>();
-    a = vlo + (static_cast<double>(tp) / static_cast<double>(kGrid)) * (vhi - vlo);
-    b = vlo + (static_cast<double>(tq) / static_cast<double>(kGrid)) * (vhi - vlo);
-  } else {
-    if (!in.front_faces[f]) return 0;
-    BasePoint(in, f, p, KeyOf(in, f, p), a, unused);
-    BasePoint(in, f, q, KeyOf(in, f, q), b, unused);
+    const int edge = in.edges.face_edges[f][on_ab ? 0 : (on_ac ? 1 : 2)];
+    if (!in.front_edges[static_cast<std::size_t>(edge)]) return 0;
+  } else if (!in.front_faces[f]) {
+    return 0;
   }
   const double length = (b - a).norm();
   if (length < 0.5 * in.height.FinestScale()) return 0;  // nothing finer to carry
   const Eigen::Vector3d mid = 0.5 * (a + b);
-  if (!SphereInView(in.view, in.cos_half_angle, mid, 0.5 * length + in.height.MaxAbsHeight()))
-    return 0;
+  if (!in.view.SeesSphere(mid, 0.5 * length + in.height.MaxAbsHeight())) return 0;
   const double nearest = std::min({(a - in.view.camera_in_body).norm(),
                                    (b - in.view.camera_in_body).norm(),
                                    (mid - in.view.camera_in_body).norm()});
-  return length / (in.spacing_per_m * nearest);
+  return length / (kSplitSpacings * in.spacing_per_m * nearest);
 }
 
 // A vertex just split off a segment (parents a, b) is `t` of the way from the segment's middle to
@@ -626,7 +619,8 @@ struct Morph {
 struct FacePatch {
   std::vector<PointKey> keys;
   std::vector<GridPoint> grid;
-  std::vector<Eigen::Vector3f> positions;  // relative to the surface's origin
+  std::vector<Eigen::Vector3d> base_points;  // on the model's face (BasePoint)
+  std::vector<Eigen::Vector3f> positions;    // displaced, relative to the surface's origin
   std::vector<DetailFeature> features;
   std::vector<Morph> morphs;  // local indices of the parents
   std::vector<Eigen::Vector3i> triangles;
@@ -660,6 +654,7 @@ class FaceTessellator {
     const double h = in_.height.Height(point, normal, spacing, &feature);
     patch_.keys.push_back(key);
     patch_.grid.push_back(p);
+    patch_.base_points.push_back(point);
     Eigen::Vector3d position = point + h * normal - origin_;
     Morph morph;
     if (parent != nullptr && ratio < 2.0) {
@@ -688,10 +683,9 @@ class FaceTessellator {
     return {(a.i + b.i) / 2, (a.j + b.j) / 2};
   }
   double Ratio(int p, int q) const {
-    return SplitRatio(in_,
-                      f_,
-                      patch_.grid[static_cast<std::size_t>(p)],
-                      patch_.grid[static_cast<std::size_t>(q)]);
+    const auto i = static_cast<std::size_t>(p), j = static_cast<std::size_t>(q);
+    return SplitRatio(
+        in_, f_, patch_.grid[i], patch_.grid[j], patch_.base_points[i], patch_.base_points[j]);
   }
   // Triangle (a, b, c), counter-clockwise: split the edges that ask for it (1, 2 or 3 of them),
   // refine the pieces.
@@ -835,8 +829,7 @@ AmplifiedSurface AmplifySurface(const TriangleMesh& base,
   if (base_normals.size() != base.NumVertices() || edges.face_edges.size() != base.NumFaces()) {
     throw std::logic_error("AmplifySurface: normals or edges do not match the mesh");
   }
-  TessellationInput in{
-      base, base_normals, edges, height, view, {}, {}, 0.0, std::cos(view.half_angle_rad)};
+  TessellationInput in{base, base_normals, edges, height, view, {}, {}, 0.0};
   MarkFront(base, edges, view, in.front_faces, in.front_edges);
   AmplifiedSurface out;
   // The model vertex nearest the camera: the origin of the float vertices.

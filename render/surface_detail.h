@@ -11,11 +11,12 @@
 //                   a surface point gets the same detail in every frame, shard, run and view.
 //                   The view only decides which scales are left out: those under twice the
 //                   vertex spacing at that point, faded in between two and four.
-//   AmplifySurface  splits each face, recursively, where an edge is longer than the vertex
-//                   spacing at its range and in view (an edge split in two, three or four
-//                   pieces), then displaces the vertices. Whether a segment of a model edge is
-//                   split depends on that segment alone, and both faces place its points from
-//                   the edge's endpoints, so the surface has no crack where refinement changes.
+//   AmplifySurface  splits each face, recursively, where an edge is longer than 1.4 vertex
+//                   spacings at its range (edges then average one spacing) and in view (an edge
+//                   split in two, three or four pieces), then displaces the vertices. Whether a
+//                   segment of a model edge is split depends on that segment alone, and both faces
+//                   place its points from the edge's endpoints, so the surface has no crack where
+//                   refinement changes.
 
 #include <Eigen/Core>
 #include <array>
@@ -119,12 +120,18 @@ class SurfaceHeight {
   double finest_scale_m_ = 0;
 };
 
-// What decides the level of detail: the camera in the body frame and the field of view.
+// What decides the level of detail: the camera in the body frame and the field of view, a
+// pyramid of planes through the camera (inward unit normals, each widened by an angle whose sine
+// is its margin: a distorted image edge bulges past its plane), or, without planes, a cone.
 struct DetailView {
   Eigen::Vector3d camera_in_body = Eigen::Vector3d::Zero();
-  Eigen::Vector3d axis_in_body = Eigen::Vector3d::UnitZ();  // the optical axis
-  double half_angle_rad = 0.5;    // from the axis to the farthest image corner
   double pixel_angle_rad = 1e-3;  // angular size of a pixel
+  std::vector<Eigen::Vector3d> side_normals;
+  std::vector<double> side_margins;
+  Eigen::Vector3d axis_in_body = Eigen::Vector3d::UnitZ();  // the cone, without planes
+  double half_angle_rad = 0.5;
+  // Whether the sphere (centre, radius) meets the field of view.
+  bool SeesSphere(const Eigen::Vector3d& centre, double radius) const;
 };
 
 // Per body, once: the mesh's edges, and each face's three edges (AB, AC, BC).
