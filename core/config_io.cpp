@@ -467,6 +467,12 @@ SurfaceDetailDesc ReadDetail(const JsonReader& detail) {
         *craters, "rim_height_to_diameter", out.craters.rim_height_to_diameter, 0.0, 0.2);
     craters->CheckAllKeysRead();
   }
+  if (auto albedo = detail.OptionalChild("albedo")) {
+    out.albedo.rms = NumberInRange(*albedo, "rms", out.albedo.rms, 0.0, 2.0);
+    out.albedo.hurst = NumberInRange(*albedo, "hurst", out.albedo.hurst, 0.0, 1.0);
+    out.albedo.rock_rms = NumberInRange(*albedo, "rock_rms", out.albedo.rock_rms, 0.0, 2.0);
+    albedo->CheckAllKeysRead();
+  }
   if (auto boulders = detail.OptionalChild("boulders")) {
     ReadPopulation(*boulders, out.boulders);
     out.boulders.height_to_diameter =
@@ -501,7 +507,9 @@ nlohmann::json DetailToJson(const SurfaceDetailDesc& d) {
           {"max_triangles", d.max_triangles},
           {"relief", relief},
           {"craters", craters},
-          {"boulders", boulders}};
+          {"boulders", boulders},
+          {"albedo",
+           {{"rms", d.albedo.rms}, {"hurst", d.albedo.hurst}, {"rock_rms", d.albedo.rock_rms}}}};
 }
 
 ReflectanceDesc ReadMaterial(const JsonReader& material) {

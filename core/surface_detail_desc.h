@@ -41,11 +41,21 @@ struct BoulderPopulationDesc : PopulationDesc {
   double height_to_diameter = 0.5;  // exposed height of the rock above the local surface
 };
 
+// Albedo variation: I/F is multiplied by exp(σ n − σ²/2), mean 1, where n is fractal gradient
+// noise of unit RMS with octave RMS ∝ wavelength^hurst (from the longest relief wavelength
+// down to the pixel footprint), plus, on a rock, a normal variate of its own (σ = rock_rms).
+struct AlbedoVariationDesc {
+  double rms = 0;       // σ of the fractal part (0: none)
+  double hurst = 0.3;   // small: variation at every scale, as regolith
+  double rock_rms = 0;  // σ of one rock's factor against another's (0: none)
+};
+
 struct SurfaceDetailDesc {
   std::uint64_t seed = 0;  // with the body's name: the same surface point, the same detail
   ReliefDesc relief;
   CraterPopulationDesc craters;
   BoulderPopulationDesc boulders;
+  AlbedoVariationDesc albedo;
   // Vertex spacing of the amplified surface, in pixels at each point's range; features whose
   // size is under twice that are left out, faded in between two and four.
   double spacing_px = 2.0;

@@ -545,7 +545,30 @@ bool FrameTracer::Occluded(const Eigen::Vector3d& origin,
 // The albedo map's factor on I/F at a hit (1 without a map).
 double FrameTracer::TextureFactor(const SurfaceHit& hit) const {
   const BodyEntry& body = bodies[hit.body];
-  if (!body.texture) return 1.0;
+  const double detail = DetailAlbedoFactor(hit);
+  if (!body.texture) return detail;
+  return detail * MapFactor(hit);
+}
+
+// Sub-facet albedo variation at a hit on an amplified surface (1 elsewhere).
+double FrameTracer::DetailAlbedoFactor(const SurfaceHit& hit) const {
+  const BodyEntry& body = bodies[hit.body];
+  if (!body.detail || !body.detail->VariesAlbedo() || !context_.amplified[hit.body] ||
+      instances[hit.instance].boulder >= 0) {
+    return 1.0;
+  }
+  const Eigen::Vector3i& f = context_.amplified[hit.body]->mesh->faces[hit.face];
+  const double w0 = 1.0 - hit.bu - hit.bv;
+  const int corner = w0 >= hit.bu && w0 >= hit.bv ? f[0] : (hit.bu >= hit.bv ? f[1] : f[2]);
+  const DetailFeature& feature =
+      context_.amplified_features[hit.body][static_cast<std::size_t>(corner)];
+  const double footprint_m = hit.point.norm() / std::max(scene->camera.fx(), scene->camera.fy());
+  return body.detail->AlbedoFactor(PointInBody(hit), footprint_m, &feature);
+}
+
+// The albedo map's factor at a hit.
+double FrameTracer::MapFactor(const SurfaceHit& hit) const {
+  const BodyEntry& body = bodies[hit.body];
   const TriangleMesh& mesh = HitMesh(hit);
   const double w0 = 1.0 - hit.bu - hit.bv;
   double texel = 0;

@@ -274,8 +274,10 @@ class FrameTracer {
   bool Occluded(const Eigen::Vector3d& origin,
                 const Eigen::Vector3d& dir,
                 RTCIntersectContext& context) const;
-  // The albedo map's factor on I/F at a hit (1 without a map).
+  // The factor on I/F at a hit: the albedo map's and the sub-facet detail's (1 without either).
   double TextureFactor(const SurfaceHit& hit) const;
+  double DetailAlbedoFactor(const SurfaceHit& hit) const;
+  double MapFactor(const SurfaceHit& hit) const;
   // Where bounce rays leave a surface (camera frame).
   Eigen::Vector3d OffsetOrigin(const SurfaceHit& hit) const;
   // Whether the Sun in unit direction `sun` (camera frame) is hidden from `hit`. Every ray is

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <unordered_map>
 
 #include "core/errors.h"
@@ -127,20 +128,40 @@ double PowerLawDiameter(double u, double lo_pow, double hi_pow, double slope) {
 }
 
 // Candidate features of one size bin that may reach `point`: those of its lattice cell and the
-// 26 around it (a feature reaches at most one cell from its centre).
+// 26 around it (a feature reaches at most one cell from its centre), skipping cells that hold no
+// centre within `reach_m` of the point and `slab_m` of its tangent plane (normal `normal`).
 template <typename Visit>
 void ForEachCandidate(const Eigen::Vector3d& point,
+                      const Eigen::Vector3d& normal,
+                      double reach_m,
+                      double slab_m,
                       double cell_m,
                       double mean_per_cell,
                       double exp_minus_mean,
                       std::uint64_t key,
                       Visit&& visit) {
+  const double half_depth = 0.5 * cell_m * normal.cwiseAbs().sum();  // a cell's half-extent on n
   const Eigen::Vector3d base = point / cell_m;
   const auto x0 = static_cast<std::int64_t>(std::floor(base.x())) - 1;
   const auto y0 = static_cast<std::int64_t>(std::floor(base.y())) - 1;
   const auto z0 = static_cast<std::int64_t>(std::floor(base.z())) - 1;
+  // Offsets of the first cell's centre from the point, then per step along each axis.
+  const double ox = (static_cast<double>(x0) + 0.5) * cell_m - point.x();
+  const double oy = (static_cast<double>(y0) + 0.5) * cell_m - point.y();
+  const double oz = (static_cast<double>(z0) + 0.5) * cell_m - point.z();
+  const double reach2 = reach_m * reach_m;
   for (int c = 0; c < 27; ++c) {
-    const std::int64_t cx = x0 + c % 3, cy = y0 + (c / 3) % 3, cz = z0 + c / 9;
+    const int dx = c % 3, dy = (c / 3) % 3, dz = c / 9;
+    const double cx_m = ox + dx * cell_m, cy_m = oy + dy * cell_m, cz_m = oz + dz * cell_m;
+    if (std::abs(normal.x() * cx_m + normal.y() * cy_m + normal.z() * cz_m) > slab_m + half_depth) {
+      continue;
+    }
+    // Distance from the point to the cell (the box of half-width cell/2 about its centre).
+    const double h = 0.5 * cell_m;
+    const double ex = std::max(std::abs(cx_m) - h, 0.0), ey = std::max(std::abs(cy_m) - h, 0.0),
+                 ez = std::max(std::abs(cz_m) - h, 0.0);
+    if (ex * ex + ey * ey + ez * ez > reach2) continue;
+    const std::int64_t cx = x0 + dx, cy = y0 + dy, cz = z0 + dz;
     const std::uint64_t cell = HashCell(key, cx, cy, cz);
     const int count = PoissonCount(mean_per_cell, exp_minus_mean, cell);
     for (int m = 0; m < count; ++m) {
@@ -184,6 +205,19 @@ SurfaceHeight::SurfaceHeight(const SurfaceDetailDesc& desc,
       octaves_.push_back(octave);
     }
   }
+  if (desc.albedo.rms > 0) {
+    const double longest = relief.max_wavelength_m.value_or(mean_facet_m);
+    double sum2 = 0;
+    for (int k = static_cast<int>(std::floor(std::log2(longest))), n = 0; n < 40; --k, ++n) {
+      const double wavelength = std::ldexp(1.0, k);
+      const std::uint64_t key =
+          Mix(body_seed_ ^ (0x4000'0000ull + static_cast<std::uint64_t>(k + 2000)));
+      const double rms = std::pow(wavelength / longest, desc.albedo.hurst);
+      sum2 += rms * rms;
+      albedo_octaves_.push_back({wavelength, rms, RandomRotation(key), key});
+    }
+    for (Octave& octave : albedo_octaves_) octave.rms_m /= std::sqrt(sum2);
+  }
   const auto make_bins = [&](const PopulationDesc& population,
                              std::uint64_t tag,
                              std::vector<SizeBin>& bins,
@@ -200,8 +234,7 @@ SurfaceHeight::SurfaceHeight(const SurfaceDetailDesc& desc,
       if (!(hi > lo)) continue;
       const double per_m2 = population.density_per_m2 *
                             (std::pow(lo, -population.slope) - std::pow(hi, -population.slope));
-      SizeBin bin{
-          lo, hi, hi, 0, 1, Mix(body_seed_ ^ (tag + static_cast<std::uint64_t>(k + 2000)))};
+      SizeBin bin{lo, hi, hi, 0, 1, Mix(body_seed_ ^ (tag + static_cast<std::uint64_t>(k + 2000)))};
       // Centres fill a slab of thickness `lo` about the surface: per cell, per_m2 · cell³ / lo.
       bin.mean_per_cell = per_m2 * bin.cell_m * bin.cell_m * bin.cell_m / lo;
       if (bin.mean_per_cell > kMaxMeanPerCell) {
@@ -298,6 +331,9 @@ double SurfaceHeight::Craters(const Eigen::Vector3d& point,
   for (const SizeBin& bin : crater_bins_) {
     if (ScaleWeight(bin.max_diameter_m, spacing_m) <= 0) break;  // the rest are smaller
     ForEachCandidate(point,
+                     normal,
+                     std::hypot(bin.max_diameter_m, 0.5 * bin.min_diameter_m),
+                     0.5 * bin.min_diameter_m,
                      bin.cell_m,
                      bin.mean_per_cell,
                      bin.exp_minus_mean,
@@ -382,6 +418,9 @@ double SurfaceHeight::Rocks(const Eigen::Vector3d& point,
   for (const SizeBin& bin : rock_bins_) {
     if (ScaleWeight(bin.max_diameter_m, spacing_m) <= 0) break;
     ForEachCandidate(point,
+                     normal,
+                     std::hypot(std::sqrt(0.75) * bin.max_diameter_m, 0.5 * bin.min_diameter_m),
+                     0.5 * bin.min_diameter_m,
                      bin.cell_m,
                      bin.mean_per_cell,
                      bin.exp_minus_mean,
@@ -401,6 +440,30 @@ double SurfaceHeight::Rocks(const Eigen::Vector3d& point,
                      });
   }
   return highest;
+}
+
+double SurfaceHeight::AlbedoFactor(const Eigen::Vector3d& point,
+                                   double footprint_m,
+                                   const DetailFeature* feature) const {
+  const AlbedoVariationDesc& a = desc_.albedo;
+  double exponent = 0;
+  if (a.rms > 0) {
+    double n = 0;
+    for (const Octave& octave : albedo_octaves_) {
+      const double weight = ScaleWeight(octave.wavelength_m, footprint_m);
+      if (weight <= 0) break;
+      n += weight * octave.rms_m / kNoiseRms *
+           GradientNoise(octave.rotation * point / octave.wavelength_m, octave.key);
+    }
+    exponent += a.rms * n - 0.5 * a.rms * a.rms;
+  }
+  if (a.rock_rms > 0 && feature && feature->kind == DetailFeature::Kind::kBoulder) {
+    // A normal variate of the rock's own (Box–Muller on two of its draws).
+    const double u1 = std::max(Draw(feature->id, 40), 1e-300), u2 = Draw(feature->id, 41);
+    const double g = std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+    exponent += a.rock_rms * g - 0.5 * a.rock_rms * a.rock_rms;
+  }
+  return std::exp(exponent);
 }
 
 double SurfaceHeight::Height(const Eigen::Vector3d& point,

@@ -63,6 +63,12 @@ class SurfaceHeight {
   // A generous estimate of |Height| (three standard deviations of each relief octave, the
   // largest crater and rock), for view margins; not a strict bound.
   double MaxAbsHeight() const { return max_abs_height_m_; }
+  // The factor on I/F at `point` (AlbedoVariationDesc), keeping the scales of at least two
+  // `footprint_m` (the pixel's footprint there); `feature` is the point's rock, if any.
+  double AlbedoFactor(const Eigen::Vector3d& point,
+                      double footprint_m,
+                      const DetailFeature* feature) const;
+  bool VariesAlbedo() const { return desc_.albedo.rms > 0 || desc_.albedo.rock_rms > 0; }
   // The smallest scale any component has (relief octave or feature diameter), metres; the
   // tessellation need not go finer than half of it.
   double FinestScale() const { return finest_scale_m_; }
@@ -114,7 +120,8 @@ class SurfaceHeight {
 
   SurfaceDetailDesc desc_;
   std::uint64_t body_seed_ = 0;
-  std::vector<Octave> octaves_;  // longest first
+  std::vector<Octave> octaves_;         // longest first
+  std::vector<Octave> albedo_octaves_;  // longest first, rms_m relative (sum of squares 1)
   std::vector<SizeBin> crater_bins_, rock_bins_;
   double max_abs_height_m_ = 0;
   double finest_scale_m_ = 0;

@@ -385,6 +385,45 @@ TEST(SurfaceDetail, DescentHasNoHoleNoNaNAndPopsBelowShotNoise) {
   EXPECT_GE(frames_amplified, 4u);
 }
 
+// The albedo factor exp(σ n − σ²/2): mean 1, log-standard deviation σ with every octave kept;
+// a rock's own factor varies from rock to rock with log-standard deviation rock_rms.
+TEST(SurfaceDetail, AlbedoVariationHasMeanOneAndTheConfiguredSpread) {
+  SurfaceDetailDesc desc;
+  desc.albedo.rms = 0.3;
+  desc.albedo.hurst = 0.3;
+  desc.albedo.rock_rms = 0.4;
+  const SurfaceHeight height(desc, "plane", 8.0);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> coordinate(-2000.0, 2000.0);
+  double sum = 0, sum_log = 0, sum_log2 = 0;
+  const int n = 100000;
+  for (int k = 0; k < n; ++k) {
+    const double f = height.AlbedoFactor({coordinate(rng), coordinate(rng), 3.0}, 1e-9, nullptr);
+    sum += f;
+    sum_log += std::log(f);
+    sum_log2 += std::log(f) * std::log(f);
+  }
+  EXPECT_NEAR(sum / n, 1.0, 0.02);
+  const double log_mean = sum_log / n;
+  EXPECT_NEAR(std::sqrt(sum_log2 / n - log_mean * log_mean), 0.3, 0.3 * 0.05);
+  // Rocks alone: the fractal part off.
+  desc.albedo.rms = 0;
+  const SurfaceHeight rocks(desc, "plane", 8.0);
+  double rock_log = 0, rock_log2 = 0;
+  const int m = 20000;
+  for (int k = 0; k < m; ++k) {
+    DetailFeature rock;
+    rock.kind = DetailFeature::Kind::kBoulder;
+    rock.id = 0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(k + 1);
+    const double f = std::log(rocks.AlbedoFactor({0, 0, 0}, 1.0, &rock));
+    rock_log += f;
+    rock_log2 += f * f;
+  }
+  EXPECT_NEAR(rock_log / m, -0.5 * 0.4 * 0.4, 0.01);
+  EXPECT_NEAR(std::sqrt(rock_log2 / m - (rock_log / m) * (rock_log / m)), 0.4, 0.01);
+  EXPECT_EQ(rocks.AlbedoFactor({0, 0, 0}, 1.0, nullptr), 1.0);  // off a rock: nothing
+}
+
 TEST(SurfaceDetail, BodyFileRoundTripsAndNamesBadFields) {
   const nlohmann::json json = {
       {"name", "rock"},
