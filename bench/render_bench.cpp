@@ -188,13 +188,14 @@ BENCHMARK(BM_AiryKernel)->Arg(10)->Arg(30)->Arg(100)->Unit(benchmark::kMilliseco
 
 // ---- Sub-facet detail at close range -----------------------------------------------------------
 
-// Relief, craters and rocks below the demo body's ~4 m facets.
-SurfaceDetailDesc CloseRangeDetail() {
+// Relief, and with `features` craters and rocks, below the demo body's ~4 m facets.
+SurfaceDetailDesc CloseRangeDetail(bool features) {
   SurfaceDetailDesc detail;
   detail.seed = 1;
   detail.relief.rms_height_m = 0.25;
   detail.relief.wavelength_m = 2.0;
   detail.relief.hurst = 0.8;
+  if (!features) return detail;
   detail.craters.density_per_m2 = 0.002;
   detail.craters.depth_to_diameter = 0.12;
   detail.boulders.density_per_m2 = 0.05;
@@ -205,11 +206,12 @@ SurfaceDetailDesc CloseRangeDetail() {
 }
 
 // The demo body 100 m below the camera (a facet spans ~90 px), 1024², shadows; range 0: detail
-// off/on, range 1: samples per pixel. Counters: the amplified triangles of the frame.
+// off (0), relief only (1), relief, craters and rocks (2); range 1: samples per pixel.
+// Counters: the amplified triangles of the frame and the time building them.
 void BM_RenderCloseRange(benchmark::State& state) {
   static BodyGeometryCache cache;
   RenderJob job = MakeDemoJob();
-  if (state.range(0) != 0) job.bodies[0].detail = CloseRangeDetail();
+  if (state.range(0) != 0) job.bodies[0].detail = CloseRangeDetail(state.range(0) == 2);
   job.scene.render.samples_per_pixel = static_cast<int>(state.range(1));
   GeometrySample& sample = job.geometry.samples[0];
   sample.camera.position_m = {0.0, -520.0, 40.0};
@@ -227,10 +229,13 @@ BENCHMARK(BM_RenderCloseRange)
     ->ArgNames({"detail", "spp"})
     ->Args({0, 1})
     ->Args({1, 1})
+    ->Args({2, 1})
     ->Args({0, 4})
     ->Args({1, 4})
+    ->Args({2, 4})
     ->Args({0, 16})
     ->Args({1, 16})
+    ->Args({2, 16})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
