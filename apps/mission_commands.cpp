@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -74,7 +75,20 @@ struct MissionArgs {
   double psf_sigma_px = 0;       // Gaussian optics PSF of the templates; 0: none
   std::string normals = "auto";  // auto, smooth, flat
   std::string from_fit;          // a `mission fit` folder: its model and PSF replace the sweep's
+  std::string detail_file;       // a sub-facet detail block for the shape model
 };
+
+std::optional<SurfaceDetailDesc> DetailOf(const std::string& file) {
+  if (file.empty()) return std::nullopt;
+  return ReadSurfaceDetailFile(file);
+}
+
+void AddDetailOption(CLI::App* command, std::string& file) {
+  command->add_option("--detail",
+                      file,
+                      "JSON file of a Body file's `detail` block: relief, craters and rocks "
+                      "added below the shape model's resolution (docs/config.md)");
+}
 
 struct FitArgs {
   GeometryArgs geometry;
@@ -114,6 +128,7 @@ int RunImport(const MissionArgs& args, const CommonOptions& common) {
   ImportOptions options;
   options.shape_file = args.shape;
   options.shape_scale_to_m = ShapeScale(args.shape_unit);
+  options.detail = DetailOf(args.detail_file);
   const ImportedScene scene = ImportScene(image, options);
   WriteImportedScene(scene, image, args.output_dir);
   if (!common.quiet) {
@@ -144,6 +159,7 @@ int RunReproduce(const MissionArgs& args, const CommonOptions& common) {
   options.import.auto_smooth_normals = args.normals == "auto";
   options.import.smooth_normals = args.normals == "smooth";
   options.optics = GaussianOptics(args.psf_sigma_px);
+  options.import.detail = DetailOf(args.detail_file);
   if (!args.from_fit.empty()) {
     // The fitted model (with its parameters; the sweep keeps varying albedo × Sun intensity,
     // which the frame cannot separate) and the fitted optics PSF.
@@ -235,6 +251,7 @@ struct RealismArgs {
   std::string image, shape, shape_unit, output_dir;
   std::vector<int> bins = {1, 2, 4, 8};
   double margin_fraction = 0.25;
+  std::string detail_file;
 };
 
 int RunRealism(const RealismArgs& args, const CommonOptions& common) {
@@ -245,8 +262,13 @@ int RunRealism(const RealismArgs& args, const CommonOptions& common) {
   options.margin_fraction = args.margin_fraction;
   options.num_threads = common.threads;
   options.progress = !common.no_progress && !common.quiet;
+  std::vector<RealismVariant> variants = DefaultRealismVariants();
+  if (const std::optional<SurfaceDetailDesc> detail = DetailOf(args.detail_file)) {
+    variants.push_back({"auto + detail", true, false, 0.0, detail});
+    variants.push_back({"auto + detail + PSF 1 px", true, false, 1.0, detail});
+  }
   const std::vector<RealismRow> rows =
-      RealismReport(args.image, options, args.bins, DefaultRealismVariants(), args.output_dir);
+      RealismReport(args.image, options, args.bins, variants, args.output_dir);
   if (!common.quiet) {
     std::printf("%s", RealismRow::MarkdownHeader().c_str());
     for (const RealismRow& row : rows) std::printf("%s", row.Markdown().c_str());
@@ -270,6 +292,7 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
   import_command->add_option(
       "--shape-unit", import_args->shape_unit, "km or m (default: from the label's radii)");
   import_command->add_option("-o,--output", import_args->output_dir, "Output folder")->required();
+  AddDetailOption(import_command, import_args->detail_file);
   AddGeometryOptions(import_command, import_args->geometry);
   table.Add(import_command, [import_args, &common] { return RunImport(*import_args, common); });
 
@@ -306,6 +329,7 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
                         "Sweep the model and PSF of a `mission fit` output folder instead of the "
                         "five default models");
   reproduce->add_option("-o,--output", reproduce_args->output_dir, "Output folder")->required();
+  AddDetailOption(reproduce, reproduce_args->detail_file);
   AddGeometryOptions(reproduce, reproduce_args->geometry);
   table.Add(reproduce, [reproduce_args, &common] { return RunReproduce(*reproduce_args, common); });
 
@@ -326,6 +350,7 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
                    "Fraction of each side cut from the templates before NCC (default 0.25)")
       ->check(CLI::Range(0.0, 0.4));
   realism->add_option("-o,--output", realism_args->output_dir, "Output folder")->required();
+  AddDetailOption(realism, realism_args->detail_file);
   AddGeometryOptions(realism, realism_args->geometry);
   table.Add(realism, [realism_args, &common] { return RunRealism(*realism_args, common); });
 

@@ -696,6 +696,9 @@ GeometryDesc ReadGeometryFile(const std::string& path) {
   return ReadGeometry(ParseJsonFile(path), path);
 }
 BodyDesc ReadBodyFile(const std::string& path) { return ReadBody(ParseJsonFile(path), path); }
+SurfaceDetailDesc ReadSurfaceDetailFile(const std::string& path) {
+  return ReadDetail(JsonReader(ParseJsonFile(path), path));
+}
 
 nlohmann::json SceneToJson(const SceneDesc& scene) {
   const CameraModel& c = scene.camera;

@@ -27,6 +27,8 @@ std::set<std::string> ParseLabelList(const std::string& comma_separated, const s
 SceneDesc ReadSceneFile(const std::string& path);
 GeometryDesc ReadGeometryFile(const std::string& path);
 BodyDesc ReadBodyFile(const std::string& path);
+// A file holding one `detail` block of a Body file (docs/config.md, "Sub-facet detail").
+SurfaceDetailDesc ReadSurfaceDetailFile(const std::string& path);
 
 // Native JSON for a description (what the Read* functions accept back).
 nlohmann::json SceneToJson(const SceneDesc& scene);

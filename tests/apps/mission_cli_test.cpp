@@ -49,6 +49,38 @@ TEST_F(MissionCli, ImportWritesSceneFilesWithTheDerivedGeometry) {
   EXPECT_TRUE(fs::exists(Path("render/img/000000.png"))) << render.output;
 }
 
+// --detail puts a detail block on the imported body (the same schema as a Body file's), and a
+// bad one is refused naming the file and the field.
+TEST_F(MissionCli, ImportAddsSubFacetDetailFromAFile) {
+  const std::string cube = Data("bennu/tagcams/20200303T213031S138_ncm_L0-reduced.cub");
+  if (!fs::exists(cube)) GTEST_SKIP() << cube << " not found (shared data absent)";
+  {
+    std::ofstream detail(Path("detail.json"));
+    detail << R"({"seed": 4, "relief": {"rms_height_m": 0.2, "wavelength_m": 2},
+                 "boulders": {"density_per_m2": 0.01, "slope": 2.5}})";
+  }
+  const MissionRun run =
+      Run("mission import " + cube + " --shape " + Data("bennu/bennu-osiris2019.ply") +
+          " --detail " + Path("detail.json") + " -o " + Path("scene"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream in(Path("scene/body.json"));
+  const nlohmann::json body = nlohmann::json::parse(in);
+  EXPECT_EQ(body["detail"]["seed"].get<int>(), 4);
+  EXPECT_DOUBLE_EQ(body["detail"]["relief"]["rms_height_m"].get<double>(), 0.2);
+  EXPECT_DOUBLE_EQ(body["detail"]["boulders"]["slope"].get<double>(), 2.5);
+  {
+    std::ofstream detail(Path("bad.json"));
+    detail << R"({"relief": {"hurst": 3}})";
+  }
+  const MissionRun bad =
+      Run("mission import " + cube + " --shape " + Data("bennu/bennu-osiris2019.ply") +
+          " --detail " + Path("bad.json") + " -o " + Path("scene2"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("bad.json"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("/relief/hurst"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(Path("scene2/body.json")));
+}
+
 TEST_F(MissionCli, AnEpochOnlyFrameIsRefusedWithWhatIsMissing) {
   const std::string tif = Data("ryugu/onc/hyb2_onc_20180710_060508_tvf_l2a.tif");
   if (!fs::exists(tif)) GTEST_SKIP() << tif << " not found (shared data absent)";

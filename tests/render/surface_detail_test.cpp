@@ -295,6 +295,69 @@ TEST(SurfaceDetail, CloseUpRenderHasNoHoleInsideTheSilhouette) {
             0.05);
 }
 
+// Labels on an amplified sphere describe the amplified surface: the body point of each pixel
+// lies at its depth along the pixel's ray and off the model's sphere by the detail's height;
+// amplified rocks carry boulder_instance values from 32768 up and class 2 or 3, the rest of the
+// surface class 1; amplified craters carry crater_rim values from 32768 up.
+TEST(SurfaceDetail, LabelsDescribeTheAmplifiedSurface) {
+  const double radius_m = 100.0;
+  BodyDesc body = DetailedBall(radius_m);
+  body.detail->boulders.density_per_m2 = 0.02;
+  body.detail->craters.density_per_m2 = 0.02;
+  Renderer renderer(2);
+  BodyGeometryCache cache;
+  AddBody(renderer, cache.Get(body), body);
+  SceneDesc scene;
+  scene.camera = CameraModel::FromFieldOfView(160, 160, 0.6);
+  scene.outputs.labels = {
+      "mask_silhouette", "depth_range", "body_xyz", "boulder_instance", "class_hierarchy", "crater_rim"};
+  GeometrySample sample;
+  sample.bodies = {Pose{}};
+  sample.camera.position_m = {0, 0, -(radius_m + 30.0)};
+  sample.sun.direction = Eigen::Vector3d(0.5, -0.3, -1.0).normalized();
+  const RenderedFrame frame = renderer.Render(scene, sample);
+  ASSERT_GT(frame.stats.amplified_triangles, 0u);
+  const cv::Mat& mask = frame.labels.at("mask_silhouette/ball");
+  const cv::Mat& depth = frame.labels.at("depth_range");
+  const cv::Mat& xyz = frame.labels.at("body_xyz");
+  const cv::Mat& rocks = frame.labels.at("boulder_instance");
+  const cv::Mat& classes = frame.labels.at("class_hierarchy");
+  const cv::Mat& rims = frame.labels.at("crater_rim");
+  std::size_t on_body = 0, on_rock = 0, on_rim = 0, off_sphere = 0;
+  double worst_depth_error = 0;
+  for (int row = 0; row < 160; ++row) {
+    for (int col = 0; col < 160; ++col) {
+      if (mask.at<uint8_t>(row, col) == 0) continue;
+      ++on_body;
+      const cv::Vec3f p = xyz.at<cv::Vec3f>(row, col);
+      const Eigen::Vector3d point(p[0], p[1], p[2]);
+      worst_depth_error = std::max(
+          worst_depth_error,
+          std::abs((point - sample.camera.position_m).norm() - depth.at<float>(row, col)));
+      off_sphere += std::abs(point.norm() - radius_m) > 1e-3;
+      const uint16_t rock = rocks.at<uint16_t>(row, col);
+      const uint8_t cls = classes.at<uint8_t>(row, col);
+      if (rock != 0) {
+        ++on_rock;
+        EXPECT_GE(rock, 32768);
+        EXPECT_TRUE(cls == 2 || cls == 3) << int(cls);
+      } else {
+        EXPECT_EQ(cls, 1);
+      }
+      const uint16_t rim = rims.at<uint16_t>(row, col);
+      if (rim != 0) {
+        ++on_rim;
+        EXPECT_GE(rim, 32768);
+      }
+    }
+  }
+  EXPECT_GT(on_body, 10000u);
+  EXPECT_LT(worst_depth_error, 1e-3);  // float depth at ~30 m
+  EXPECT_GT(off_sphere, on_body / 2);  // the surface is not the model's
+  EXPECT_GT(on_rock, 20u);
+  EXPECT_GT(on_rim, 20u);
+}
+
 // A descent from 100 km to 1 m above an amplified sphere (radius 100 m): no pixel whose ray
 // passes deeper than any crater inside the sphere misses the surface at any level of detail, no
 // NaN, and popping stays under the shot noise. Popping: the image change from the level of
