@@ -27,6 +27,8 @@ ModelConfig DemoModel() {
   BoulderModel boulders;
   boulders.sfd = {1500, 6.0, 40.0, 3.0};
   boulders.prominent_diameter_m = 15.0;
+  // Itokawa-like axis ratios (~0.7, ~0.5) and deep fracture planes: blocks, not pebbles.
+  boulders.rock_irregularity = 0.5;
   model.boulders = boulders;
   return model;
 }

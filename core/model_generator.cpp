@@ -486,21 +486,27 @@ Eigen::Vector3d MeshVolumeCentroid(const TriangleMesh& mesh) {
   return VolumeCentroid(work.positions, work.faces);
 }
 
-TriangleMesh MakeRockMesh(std::uint64_t seed, int index, int frequency, double irregularity) {
+TriangleMesh MakeRockMesh(
+    std::uint64_t seed, int index, int frequency, double irregularity, double angularity) {
   WorkMesh rock = ToWork(MakeGeodesicSphere(frequency, 1.0));
   SampleStream stream(seed, kRocks, static_cast<std::uint64_t>(index));
   // Elongated and flattened (axis ratios as measured on Itokawa's boulders, ~0.7 and ~0.5 at
-  // irregularity 0.5), lumpy, and cut by a few planes for a faceted, fractured look.
+  // irregularity 0.5), lumpy, and cut by planes for a faceted, fractured look: from 3 shallow
+  // cuts (angularity 0, a weathered block) to 11 deep ones (angularity 1, a fresh fragment).
   const Vec3 axes(1.0,
                   1.0 - 0.6 * irregularity * stream.Next(),
                   1.0 - irregularity * (0.4 + 0.6 * stream.Next()));
   const std::uint64_t noise_seed = stream.NextBits();
-  const std::vector<RoughnessOctave> lumps = {{0.9, 0.35 * irregularity},
-                                              {0.45, 0.15 * irregularity}};
-  const int planes = 3 + static_cast<int>(stream.Next() * 5.0);
+  const double lumpiness = 1.0 - 0.6 * angularity;  // fractures replace lumps
+  const std::vector<RoughnessOctave> lumps = {{0.9, 0.35 * irregularity * lumpiness},
+                                              {0.45, 0.15 * irregularity * lumpiness}};
+  const int planes = 3 + static_cast<int>(stream.Next() * (5.0 + 4.0 * angularity));
+  const double depth = irregularity * (1.0 + 0.8 * angularity);
   std::vector<std::pair<Vec3, double>> cuts;
   for (int k = 0; k < planes; ++k) {
-    cuts.emplace_back(RandomUnitVector(stream), 1.0 - irregularity * (0.2 + 0.6 * stream.Next()));
+    // Never deeper than 0.35 of the radius: a rock, not a sliver.
+    cuts.emplace_back(RandomUnitVector(stream),
+                      std::max(0.35, 1.0 - depth * (0.2 + 0.6 * stream.Next())));
   }
   for (Vec3& p : rock.positions) {
     const Vec3 direction = p;  // unit: the geodesic sphere's vertex
@@ -682,8 +688,10 @@ BoulderField PlaceBoulders(const BoulderModel& model,
   BoulderField field;
   std::vector<RockInfo> info;
   for (int k = 0; k < model.rock_meshes; ++k) {
+    // Rock k's angularity grows with k: small boulders take the angular ones (below).
+    const double angularity = model.rock_meshes > 1 ? k / (model.rock_meshes - 1.0) : 0.5;
     auto rock = std::make_shared<TriangleMesh>(
-        MakeRockMesh(seed, k, model.rock_frequency, model.rock_irregularity));
+        MakeRockMesh(seed, k, model.rock_frequency, model.rock_irregularity, angularity));
     info.push_back(DescribeRock(*rock));
     field.rocks.push_back(std::move(rock));
   }
@@ -701,8 +709,18 @@ BoulderField PlaceBoulders(const BoulderModel& model,
       const SurfaceSampler::Sample s = sampler.Draw(stream);
       if (terrain && terrain->IsSmooth(s.point) && stream.Next() >= smooth_density) continue;
       Boulder boulder;
-      boulder.mesh =
-          std::min(model.rock_meshes - 1, static_cast<int>(stream.Next() * model.rock_meshes));
+      // Shape varies with size: half the choice is the size (the smallest take the most angular
+      // rocks, fresh fragments; the largest the blockiest), half is chance.
+      const double size_rank =
+          diameters.size() > 1
+              ? std::clamp(std::log(d / model.sfd.min_diameter_m) /
+                               std::log(model.sfd.max_diameter_m / model.sfd.min_diameter_m),
+                           0.0,
+                           1.0)
+              : 0.5;
+      boulder.mesh = std::min(
+          model.rock_meshes - 1,
+          static_cast<int>((0.5 * (1.0 - size_rank) + 0.5 * stream.Next()) * model.rock_meshes));
       const RockInfo& rock = info[static_cast<std::size_t>(boulder.mesh)];
       const Vec3 normal = surface.MeanNormal(s.point, 0.5 * d, s.face);
       boulder.orientation = OrientToSurface(normal, stream);

@@ -61,7 +61,9 @@ Eigen::Vector3d MeshVolumeCentroid(const TriangleMesh& mesh);
 double CraterProfile(double x, double depth_m, double rim_height_m, double extent, double exponent);
 
 // A randomised rock: centroid at the origin, volume-equivalent diameter 1, closed and outward.
-TriangleMesh MakeRockMesh(std::uint64_t seed, int index, int frequency, double irregularity);
+// `angularity` in [0, 1]: from a few shallow cuts on a lumpy block to many deep fracture planes.
+TriangleMesh MakeRockMesh(
+    std::uint64_t seed, int index, int frequency, double irregularity, double angularity = 0.5);
 
 // Inverse-CDF draw from a truncated cumulative power law N(>D) ∝ D^−b on [min, max], u in [0, 1).
 double SamplePowerLaw(const PowerLawSfd& sfd, double u);
