@@ -128,18 +128,21 @@ double PowerLawDiameter(double u, double lo_pow, double hi_pow, double slope) {
 }
 
 // Candidate features of one size bin that may reach `point`: those of its lattice cell and the
-// 26 around it (a feature reaches at most one cell from its centre), skipping cells that hold no
-// centre within `reach_m` of the point and `slab_m` of its tangent plane (normal `normal`).
-template <typename Visit>
-void ForEachCandidate(const Eigen::Vector3d& point,
+// 26 around it (a feature reaches at most one cell from its centre). A candidate reaches at most
+// `horizontal_reach_m` along the surface from its centre, and only centres within half the bin's
+// smallest diameter of the tangent plane (normal `normal`) count: cells holding no such centre
+// are skipped.
+template <typename Bin, typename Visit>
+void ForEachCandidate(const Bin& bin,
+                      double horizontal_reach_m,
+                      const Eigen::Vector3d& point,
                       const Eigen::Vector3d& normal,
-                      double reach_m,
-                      double slab_m,
-                      double cell_m,
-                      double mean_per_cell,
-                      double exp_minus_mean,
-                      std::uint64_t key,
                       Visit&& visit) {
+  const double slab_m = 0.5 * bin.min_diameter_m;
+  const double reach_m = std::hypot(horizontal_reach_m, slab_m);
+  const double cell_m = bin.cell_m, mean_per_cell = bin.mean_per_cell;
+  const double exp_minus_mean = bin.exp_minus_mean;
+  const std::uint64_t key = bin.key;
   const double half_depth = 0.5 * cell_m * normal.cwiseAbs().sum();  // a cell's half-extent on n
   const Eigen::Vector3d base = point / cell_m;
   const auto x0 = static_cast<std::int64_t>(std::floor(base.x())) - 1;
@@ -330,14 +333,10 @@ double SurfaceHeight::Craters(const Eigen::Vector3d& point,
   state.feature = feature;
   for (const SizeBin& bin : crater_bins_) {
     if (ScaleWeight(bin.max_diameter_m, spacing_m) <= 0) break;  // the rest are smaller
-    ForEachCandidate(point,
+    ForEachCandidate(bin,
+                     bin.max_diameter_m,  // a crater's ejecta end at one diameter
+                     point,
                      normal,
-                     std::hypot(bin.max_diameter_m, 0.5 * bin.min_diameter_m),
-                     0.5 * bin.min_diameter_m,
-                     bin.cell_m,
-                     bin.mean_per_cell,
-                     bin.exp_minus_mean,
-                     bin.key,
                      [&](std::uint64_t id, const Eigen::Vector3d& centre) {
                        AddCrater(id, centre, bin, point, normal, spacing_m, state);
                      });
@@ -417,14 +416,10 @@ double SurfaceHeight::Rocks(const Eigen::Vector3d& point,
   double highest = 0;
   for (const SizeBin& bin : rock_bins_) {
     if (ScaleWeight(bin.max_diameter_m, spacing_m) <= 0) break;
-    ForEachCandidate(point,
+    ForEachCandidate(bin,
+                     std::sqrt(0.75) * bin.max_diameter_m,  // a rock's box corner, √3 R
+                     point,
                      normal,
-                     std::hypot(std::sqrt(0.75) * bin.max_diameter_m, 0.5 * bin.min_diameter_m),
-                     0.5 * bin.min_diameter_m,
-                     bin.cell_m,
-                     bin.mean_per_cell,
-                     bin.exp_minus_mean,
-                     bin.key,
                      [&](std::uint64_t id, const Eigen::Vector3d& centre) {
                        double diameter = 0;
                        const double top = RockHeight(id, centre, bin, point, normal, &diameter);

@@ -309,8 +309,12 @@ TEST(SurfaceDetail, LabelsDescribeTheAmplifiedSurface) {
   AddBody(renderer, cache.Get(body), body);
   SceneDesc scene;
   scene.camera = CameraModel::FromFieldOfView(160, 160, 0.6);
-  scene.outputs.labels = {
-      "mask_silhouette", "depth_range", "body_xyz", "boulder_instance", "class_hierarchy", "crater_rim"};
+  scene.outputs.labels = {"mask_silhouette",
+                          "depth_range",
+                          "body_xyz",
+                          "boulder_instance",
+                          "class_hierarchy",
+                          "crater_rim"};
   GeometrySample sample;
   sample.bodies = {Pose{}};
   sample.camera.position_m = {0, 0, -(radius_m + 30.0)};
@@ -331,9 +335,9 @@ TEST(SurfaceDetail, LabelsDescribeTheAmplifiedSurface) {
       ++on_body;
       const cv::Vec3f p = xyz.at<cv::Vec3f>(row, col);
       const Eigen::Vector3d point(p[0], p[1], p[2]);
-      worst_depth_error = std::max(
-          worst_depth_error,
-          std::abs((point - sample.camera.position_m).norm() - depth.at<float>(row, col)));
+      worst_depth_error =
+          std::max(worst_depth_error,
+                   std::abs((point - sample.camera.position_m).norm() - depth.at<float>(row, col)));
       off_sphere += std::abs(point.norm() - radius_m) > 1e-3;
       const uint16_t rock = rocks.at<uint16_t>(row, col);
       const uint8_t cls = classes.at<uint8_t>(row, col);
