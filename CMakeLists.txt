@@ -20,6 +20,7 @@ option(CELESTIM_FUZZ "Build the libFuzzer harnesses (clang only)" OFF)
 set(CELESTIM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Reference data directory")
 
 include(cmake/CelestimHelpers.cmake)
+include(cmake/EmbedFiles.cmake)
 
 # Every dependency is a Debian package (scripts/packages.txt).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -38,6 +39,7 @@ pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8>=0.8.26)
 pkg_check_modules(LIBV4L2 REQUIRED IMPORTED_TARGET libv4l2)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 pkg_check_modules(CFITSIO REQUIRED IMPORTED_TARGET cfitsio)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib>=0.11)
 find_package(LibXml2 REQUIRED)
 find_package(GDAL 3 REQUIRED)
 

@@ -1,6 +1,7 @@
 # Subcommand groups live in *_commands.cpp and register themselves (apps/command_registry.h).
 add_executable(
   celestim calibrate_commands.cpp
+           console_commands.cpp
            camera_commands.cpp
            dataset_commands.cpp
            display_commands.cpp
@@ -16,5 +17,5 @@ add_executable(
 target_link_libraries(
   celestim PRIVATE celestim::core celestim::render celestim::validation celestim::noise
                    celestim::postproc celestim::display celestim::camera_drivers celestim::mocks
-                   celestim::calibration celestim::spice celestim::mission celestim::dataset celestim::hil
+                   celestim::calibration celestim::spice celestim::mission celestim::dataset celestim::hil celestim::hil_console
                    CLI11::CLI11 spdlog::spdlog celestim_flags)

@@ -24,6 +24,7 @@
 #include <string>
 
 #include "apps/command_registry.h"
+#include "apps/console_flags.h"
 #include "calibration/calibration_file.h"
 #include "calibration/geometric.h"
 #include "calibration/photometric.h"
@@ -33,6 +34,7 @@
 #include "display/display.h"
 #include "hil/bench.h"
 #include "hil/device_registry.h"
+#include "hil/monitored_devices.h"
 #include "mocks/mock_camera.h"
 #include "mocks/synthetic_optics.h"
 
@@ -63,6 +65,7 @@ struct CalibrateArgs {
   double max_rms_px = 0.1;
   CalibrationGates gates;
   bool accept_poor = false;
+  ConsoleArgs console;
 };
 
 // The bench: mock (display and camera through the synthetic optics), real devices, or the
@@ -136,6 +139,51 @@ Bench OpenBench(const DeviceArgs& args) {
   bench.camera().Start();
   return bench;
 }
+
+// The devices a calibration drives: the bench's own, or, with --console, the same devices
+// showing every pattern and grab on the console (which can pause and stop between grabs).
+class CalibrationDevices {
+ public:
+  CalibrationDevices(Bench& bench,
+                     const CalibrateArgs& args,
+                     const std::string& kind,
+                     const CommonOptions& common)
+      : bench_(bench) {
+    console_ = StartConsole(args.console, monitor_, common.quiet);
+    if (!console_) return;
+    monitor_.BeginRun(kind,
+                      {{"display", bench.display().Describe()},
+                       {"camera", bench.camera().info().id},
+                       {"calibration", args.output_dir}},
+                      0,
+                      0);
+    if (fs::exists(fs::path(args.output_dir) / "calibration.json")) {
+      monitor_.PublishCalibration(CalibrationStatus(args.output_dir));
+    }
+    display_ = std::make_unique<MonitoredDisplay>(bench.display(), monitor_);
+    camera_ = std::make_unique<MonitoredCamera>(bench.camera(), monitor_, display_.get());
+    signal_ = std::make_unique<StopOnSignal>(StopRequestedBySignal(), monitor_.control());
+  }
+  ~CalibrationDevices() {
+    if (console_) monitor_.EndRun(outcome_);
+  }
+  Display& display() { return display_ ? *display_ : bench_.display(); }
+  Camera& camera() { return camera_ ? *camera_ : bench_.camera(); }
+  // What the console shows when the command ends: the folder's calibration as written.
+  void Finished(const std::string& folder, const std::string& outcome) {
+    outcome_ = outcome;
+    if (console_) monitor_.PublishCalibration(CalibrationStatus(folder));
+  }
+
+ private:
+  Bench& bench_;
+  RunMonitor monitor_;
+  std::unique_ptr<ConsoleServer> console_;
+  std::unique_ptr<MonitoredDisplay> display_;
+  std::unique_ptr<MonitoredCamera> camera_;
+  std::unique_ptr<StopOnSignal> signal_;
+  std::string outcome_ = "stopped";
+};
 
 GeometricOptions MakeGeometricOptions(const CalibrateArgs& args,
                                       const Bench& bench,
@@ -257,7 +305,9 @@ int RunGeometric(const CalibrateArgs& args, const CommonOptions& common) {
     std::string line;
     std::getline(std::cin, line);
   };
-  GeometricCalibration g = CalibrateGeometry(bench.display(), bench.camera(), options, set_view);
+  CalibrationDevices devices(bench, args, "calibrate geometric", common);
+  GeometricCalibration g =
+      CalibrateGeometry(devices.display(), devices.camera(), options, set_view);
   const QualityVerdict verdict = CheckGeometricQuality(g, args.gates);
   if (!KeepDespiteGates("geometric", verdict, args, common)) return kExitPoorCalibration;
   Calibration c = ExistingFor(args.output_dir, bench.Devices());
@@ -302,6 +352,7 @@ int RunGeometric(const CalibrateArgs& args, const CommonOptions& common) {
               g.dense_residuals.count);
   std::printf(
       "%d pattern frames; calibration written to %s\n", g.pattern_frames, args.output_dir.c_str());
+  devices.Finished(args.output_dir, "complete");
   return kExitOk;
 }
 
@@ -313,7 +364,8 @@ int RunPhotometric(const CalibrateArgs& args, const CommonOptions& common) {
   options.settle_frames =
       args.devices.settle_frames >= 0 ? args.devices.settle_frames : bench.DefaultSettleFrames();
   options.progress = !common.no_progress && !common.quiet;
-  PhotometricCalibration p = CalibratePhotometry(bench.display(), bench.camera(), options);
+  CalibrationDevices devices(bench, args, "calibrate photometric", common);
+  PhotometricCalibration p = CalibratePhotometry(devices.display(), devices.camera(), options);
   const QualityVerdict verdict = CheckPhotometricQuality(p, args.gates);
   if (!KeepDespiteGates("photometric", verdict, args, common)) return kExitPoorCalibration;
   Calibration c = ExistingFor(args.output_dir, bench.Devices());
@@ -333,6 +385,7 @@ int RunPhotometric(const CalibrateArgs& args, const CommonOptions& common) {
       p.dn_per_level,
       static_cast<int>(p.drive_levels.size()));
   std::printf("calibration written to %s\n", args.output_dir.c_str());
+  devices.Finished(args.output_dir, "complete");
   return kExitOk;
 }
 
@@ -340,7 +393,8 @@ int RunCheck(const CalibrateArgs& args, const CommonOptions& common) {
   Bench bench = OpenBench(args.devices);
   const Calibration c = LoadCalibrationFor(args.output_dir, bench.Devices(), false);
   const GeometricOptions options = MakeGeometricOptions(args, bench, common);
-  const Residuals r = RecheckGeometry(bench.display(), bench.camera(), *c.geometric, options);
+  CalibrationDevices devices(bench, args, "calibrate check", common);
+  const Residuals r = RecheckGeometry(devices.display(), devices.camera(), *c.geometric, options);
   std::printf(
       "calibration of %s (%s): camera -> screen map now vs then: rms %.4f px, max %.4f "
       "px over %d pixels (tolerance rms %.4f px)\n",
@@ -350,7 +404,16 @@ int RunCheck(const CalibrateArgs& args, const CommonOptions& common) {
       r.max_px,
       r.count,
       args.max_rms_px);
-  if (r.count == 0 || r.rms_px > args.max_rms_px) {
+  CheckRecord record;
+  record.date_utc = UtcNow();
+  record.rms_px = r.rms_px;
+  record.max_px = r.max_px;
+  record.count = r.count;
+  record.tolerance_rms_px = args.max_rms_px;
+  record.passed = r.count > 0 && r.rms_px <= args.max_rms_px;
+  SaveCheckRecord(args.output_dir, record);  // what a run's console shows of the bench
+  devices.Finished(args.output_dir, record.passed ? "in tolerance" : "the bench moved");
+  if (!record.passed) {
     std::printf("the bench moved: recalibrate (celestim calibrate geometric)\n");
     return kExitOutOfTolerance;
   }
@@ -411,6 +474,7 @@ void AddCalibrateCommands(CLI::App& app, const CommonOptions& common, CommandTab
   geometric->add_option("--view-angle-deg", geo->view_angle_deg, "stage rotation of the views, °")
       ->capture_default_str();
   AddGateOptions(geometric, *geo, true);
+  AddConsoleOptions(geometric, geo->console);
   table.Add(geometric, [geo, &common] { return RunGeometric(*geo, common); });
 
   auto photo = std::make_shared<CalibrateArgs>();
@@ -423,6 +487,7 @@ void AddCalibrateCommands(CLI::App& app, const CommonOptions& common, CommandTab
   photometric->add_option("--frames", photo->frames, "grabs averaged per level")
       ->capture_default_str();
   AddGateOptions(photometric, *photo, false);
+  AddConsoleOptions(photometric, photo->console);
   table.Add(photometric, [photo, &common] { return RunPhotometric(*photo, common); });
 
   auto chk = std::make_shared<CalibrateArgs>();
@@ -435,6 +500,7 @@ void AddCalibrateCommands(CLI::App& app, const CommonOptions& common, CommandTab
   AddGeometricOptions(check, *chk);
   check->add_option("--max-rms-px", chk->max_rms_px, "tolerance on the RMS change, camera px")
       ->capture_default_str();
+  AddConsoleOptions(check, chk->console);
   table.Add(check, [chk, &common] { return RunCheck(*chk, common); });
 }
 

@@ -9,9 +9,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "apps/command_registry.h"
+#include "apps/console_flags.h"
+#include "calibration/calibration_file.h"
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "hil/bench.h"
@@ -28,6 +31,7 @@ struct HilRunArgs {
   bool no_labels = false;
   std::size_t max_new_samples = 0;
   double corto_unit_m = 1.0;
+  ConsoleArgs console;
 };
 
 struct HilServeArgs {
@@ -44,6 +48,7 @@ struct HilServeArgs {
   std::string corto_tcp = "127.0.0.1:30001";
   double corto_unit_m = 1.0;
   int corto_bit_depth = 8;
+  ConsoleArgs console;
 };
 
 BenchConfig BenchConfigOrDefault(const std::string& path) {
@@ -62,6 +67,10 @@ int RunHilRun(const HilRunArgs& args, const CommonOptions& common) {
   options.labels = !args.no_labels;
   options.max_new_samples = args.max_new_samples;
   options.progress = !common.no_progress && !common.quiet;
+  options.stop = &StopRequestedBySignal();
+  RunMonitor monitor;
+  const std::unique_ptr<ConsoleServer> console = StartConsole(args.console, monitor, common.quiet);
+  if (console) options.monitor = &monitor;
   const OpenLoopResult result = RunOpenLoop(bench, job, options);
   if (!common.quiet) {
     std::printf("%s", result.table.c_str());
@@ -72,6 +81,7 @@ int RunHilRun(const HilRunArgs& args, const CommonOptions& common) {
                 args.output_dir.c_str());
   }
   if (!result.stopped_because.empty()) return kExitBenchStopped;  // said by RunOpenLoop
+  if (result.interrupted) return kExitInterrupted;                // said by RunOpenLoop
   if (result.dropped > 0) {
     std::string kinds;
     for (const auto& [kind, count] : result.drops) {
@@ -90,8 +100,25 @@ int RunHilServe(const HilServeArgs& args, const CommonOptions& common) {
   if (common.threads > 0) config.render_threads = common.threads;
   const RenderJob job = LoadBenchScene(config);
   Bench bench = BuildBench(config, job);
-  const RequestHandler handler = MakeBenchHandler(bench);
-  const std::atomic<bool>& stop = StopRequestedBySignal();
+  RunMonitor monitor;
+  const std::unique_ptr<ConsoleServer> console = StartConsole(args.console, monitor, common.quiet);
+  if (console) {
+    monitor.BeginRun(
+        args.corto ? "hil serve (CORTO)" : "hil serve",
+        {{"bench", bench.Describe()},
+         {"listen", args.corto ? args.corto_udp + " / " + args.corto_tcp : args.listen}},
+        args.max_requests,
+        0);
+    if (config.calibration_folder) {
+      monitor.PublishCalibration(CalibrationStatus(*config.calibration_folder));
+    }
+  }
+  const RequestHandler handler = MakeBenchHandler(bench, console ? &monitor : nullptr);
+  // With a console, a stop from it or an interrupt ends the server.
+  const std::unique_ptr<StopOnSignal> signal_to_console =
+      console ? std::make_unique<StopOnSignal>(StopRequestedBySignal(), monitor.control())
+              : nullptr;
+  const std::atomic<bool>& stop = console ? monitor.control().stop_flag() : StopRequestedBySignal();
   ServerStats stats;
   const auto write_port_file = [&](const std::string& text) {
     if (!args.port_file.empty()) WriteTextAtomically(args.port_file, text + "\n");
@@ -122,6 +149,7 @@ int RunHilServe(const HilServeArgs& args, const CommonOptions& common) {
     server.Serve(stop);
     stats = server.stats();
   }
+  if (console) monitor.EndRun(monitor.control().stop_requested() ? "stopped" : "complete");
   if (!common.quiet) std::printf("%s\n", stats.ToJson().dump().c_str());
   return kExitOk;
 }
@@ -147,6 +175,7 @@ void AddHilCommands(CLI::App& app, const CommonOptions& common, CommandTable& ta
   run->add_option("-o,--output", run_args->output_dir, "Dataset folder")->required();
   run->add_flag("--no-labels", run_args->no_labels, "Images and transforms only");
   run->add_option("--max-samples", run_args->max_new_samples, "Stop after N new samples");
+  AddConsoleOptions(run, run_args->console);
   table.Add(run, [run_args, &common] { return RunHilRun(*run_args, common); });
 
   auto serve_args = std::make_shared<HilServeArgs>();
@@ -176,6 +205,7 @@ void AddHilCommands(CLI::App& app, const CommonOptions& common, CommandTable& ta
   serve->add_option("--corto-bit-depth", serve_args->corto_bit_depth, "PNG depth (8 or 16)")
       ->check(CLI::IsMember({8, 16}))
       ->capture_default_str();
+  AddConsoleOptions(serve, serve_args->console);
   table.Add(serve, [serve_args, &common] { return RunHilServe(*serve_args, common); });
 }
 

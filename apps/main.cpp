@@ -17,6 +17,7 @@
 #include "camera_drivers/camera.h"
 #include "core/errors.h"
 #include "core/render_job.h"
+#include "hil/monitored_devices.h"
 #include "spice/kernel_geometry.h"
 
 namespace celestim {
@@ -64,6 +65,9 @@ int Main(int argc, char** argv) {
   } catch (const CameraError& e) {
     spdlog::error("camera fault: {}", e.what());
     return kExitDeviceFault;
+  } catch (const StoppedByOperator& e) {
+    spdlog::warn("{}", e.what());
+    return kExitInterrupted;
   } catch (const std::exception& e) {
     spdlog::error("internal error: {}", e.what());
     return kExitInternalError;

@@ -29,7 +29,8 @@ add_executable(celestim_model_bench model_bench.cpp)
 target_link_libraries(celestim_model_bench PRIVATE celestim::core celestim_flags)
 
 add_executable(celestim_hil_bench hil_bench.cpp)
-target_link_libraries(celestim_hil_bench PRIVATE celestim::hil celestim::calibration celestim_flags)
+target_link_libraries(celestim_hil_bench PRIVATE celestim::hil celestim::hil_console celestim::calibration
+                                                 PkgConfig::HTTPLIB celestim_flags)
 
 add_executable(celestim_mission_bench mission_bench.cpp)
 target_link_libraries(celestim_mission_bench PRIVATE celestim::mission celestim_flags)

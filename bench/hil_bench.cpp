@@ -14,10 +14,13 @@
 //               devices; only with a DISPLAY and as root (it enters a private network namespace)
 // for a smooth 500 m sphere and for the embedded 200 000-face procedural asteroid; then the cost
 // of each step of the mock bench alone (wall and CPU time, one thread unless said): where the
-// time of a frame goes.
+// time of a frame goes; then the operator console's cost: the mock bench on the sphere in
+// interleaved pairs of runs without and with the console and five clients that each read the
+// live feed and fetch every new image, as the page does (rates, their ratio, the process's peak
+// memory).
 //   celestim_hil_bench [frames=60] [output.json] [only]
-// where `only` (e.g. "mock, sphere" or "mock") runs only the rows whose name starts with it: for
-// profiling one bench.
+// where `only` (e.g. "mock, sphere" or "mock"; "console" for the console rows alone) runs only the
+// rows whose name starts with it: for profiling one bench.
 
 #include <arpa/inet.h>
 #include <net/if.h>
@@ -43,11 +46,20 @@
 #include "core/default_scene.h"
 #include "core/frames.h"
 #include "core/render_job.h"
+#include "hil/console.h"
 #include "hil/open_loop.h"
 #include "mocks/mock_camera.h"
 #include "mocks/synthetic_optics.h"
 #include "noise/sensor_model.h"
 #include "tests/hil/hil_test_scene.h"
+
+// After Eigen (through the headers above): httplib.h includes <resolv.h>, whose `_res` macro
+// breaks Eigen's parameter names.
+#include <httplib.h>
+#include <sys/resource.h>
+
+#include <atomic>
+#include <thread>
 
 namespace celestim {
 namespace {
@@ -251,6 +263,137 @@ void PrintRow(const std::string& name, const nlohmann::json& timing, double cpu_
               timing["unreadable"].get<std::size_t>());
 }
 
+// A console client as the page is one: the live feed, and the four images whenever their version
+// changes. Counts what it received.
+struct PageClient {
+  std::atomic<std::size_t> events{0}, images{0}, image_bytes{0};
+  std::thread thread;
+  PageClient(int port, const std::atomic<bool>& done) {
+    thread = std::thread([this, port, &done] {
+      httplib::Client feed("127.0.0.1", port), fetch("127.0.0.1", port);
+      std::string buffer;
+      std::uint64_t shown_version = 0;
+      feed.Get("/events", [&](const char* data, std::size_t length) {
+        buffer.append(data, length);
+        std::size_t end;
+        while ((end = buffer.find("\n\n")) != std::string::npos) {
+          const nlohmann::json state = nlohmann::json::parse(buffer.substr(6, end - 6));
+          buffer.erase(0, end + 2);
+          ++events;
+          const std::uint64_t version = state["image_version"];
+          if (version != shown_version) {
+            shown_version = version;
+            for (const char* name : {"rendered", "shown", "grabbed", "difference"}) {
+              if (auto res = fetch.Get(std::string("/image/") + name +
+                                       ".png?v=" + std::to_string(version))) {
+                ++images;
+                image_bytes += res->body.size();
+              }
+            }
+          }
+        }
+        return !done.load();
+      });
+    });
+  }
+};
+
+double PeakRssMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+// The open-loop rate of the mock bench without and with the console (and `clients` page clients),
+// in interleaved pairs.
+nlohmann::json ConsoleCost(
+    const BenchConfig& mock, const fs::path& dir, std::size_t frames, int pairs, int clients) {
+  const RenderJob job = SphereJob(frames);
+  std::vector<double> without_hz, with_hz;
+  double cpu_ms[2] = {0, 0};  // process CPU per frame, mean over the runs
+  std::size_t events = 0, images = 0, image_bytes = 0;
+  std::printf(
+      "\noperator console on the mock bench, sphere: %zu frames per run, %d interleaved pairs, "
+      "%d page clients\n",
+      frames,
+      pairs,
+      clients);
+  std::printf("%-6s %14s %24s\n", "pair", "without (Hz)", "console + clients (Hz)");
+  const double rss_before_mb = PeakRssMb();
+  for (int pair = 0; pair < pairs; ++pair) {
+    double rates[2] = {0, 0};
+    // Alternate which runs first, so that a drift of the machine falls on both.
+    for (int k = 0; k < 2; ++k) {
+      const bool console_run = (k == 0) == (pair % 2 == 1);
+      Bench bench = BuildBench(mock, job);
+      OpenLoopOptions options;
+      options.output_dir =
+          (dir / ("console-" + std::to_string(pair) + "-" + std::to_string(console_run))).string();
+      options.progress = false;
+      RunMonitor monitor;
+      std::unique_ptr<ConsoleServer> console;
+      std::atomic<bool> done{false};
+      std::vector<std::unique_ptr<PageClient>> page_clients;
+      if (console_run) {
+        console = std::make_unique<ConsoleServer>(ConsoleOptions{}, monitor);
+        options.monitor = &monitor;
+        for (int c = 0; c < clients; ++c)
+          page_clients.push_back(std::make_unique<PageClient>(console->port(), done));
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));  // connected before the run
+      }
+      const double cpu0_s = ProcessCpuS();
+      const OpenLoopResult result = RunOpenLoop(bench, job, options);
+      cpu_ms[console_run ? 1 : 0] +=
+          1e3 * (ProcessCpuS() - cpu0_s) / static_cast<double>(frames * pairs);
+      done = true;
+      for (auto& c : page_clients) {
+        c->thread.join();
+        events += c->events;
+        images += c->images;
+        image_bytes += c->image_bytes;
+      }
+      console.reset();
+      rates[console_run ? 1 : 0] = result.timing["end_to_end_hz"].get<double>();
+      fs::remove_all(options.output_dir);
+    }
+    without_hz.push_back(rates[0]);
+    with_hz.push_back(rates[1]);
+    std::printf("%-6d %14.2f %24.2f\n", pair, rates[0], rates[1]);
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  const double ratio = median(with_hz) / median(without_hz);
+  std::printf("%-6s %14.2f %24.2f   ratio %.3f (criterion ≥ 0.97)\n",
+              "median",
+              median(without_hz),
+              median(with_hz),
+              ratio);
+  std::printf("process CPU per frame: %.1f ms without, %.1f ms with the console and its clients\n",
+              cpu_ms[0],
+              cpu_ms[1]);
+  std::printf(
+      "clients received %zu feed events and %zu images (%.1f MB) in all; peak RSS %.0f MB "
+      "(%.0f MB before these runs)\n",
+      events,
+      images,
+      image_bytes / 1e6,
+      PeakRssMb(),
+      rss_before_mb);
+  return {{"frames", frames},
+          {"pairs", pairs},
+          {"clients", clients},
+          {"without_hz", without_hz},
+          {"with_console_hz", with_hz},
+          {"ratio_of_medians", ratio},
+          {"cpu_ms_per_frame_without", cpu_ms[0]},
+          {"cpu_ms_per_frame_with", cpu_ms[1]},
+          {"feed_events", events},
+          {"images_served", images},
+          {"peak_rss_mb", PeakRssMb()}};
+}
+
 }  // namespace
 }  // namespace celestim
 
@@ -295,7 +438,8 @@ int main(int argc, char** argv) {
                                   {"calibration", "calibration-fake-gige"}},
                                  (dir / "bench.json").string());
   }
-  const bool want_mock = std::string("mock").rfind(only, 0) == 0 || only.rfind("mock", 0) == 0;
+  const bool want_mock =
+      std::string("mock").rfind(only, 0) == 0 || only.rfind("mock", 0) == 0 || only == "console";
   const bool want_fake =
       std::string("fake-gige").rfind(only, 0) == 0 || only.rfind("fake-gige", 0) == 0;
   nlohmann::json calibration_s = nlohmann::json::object();
@@ -352,6 +496,9 @@ int main(int argc, char** argv) {
   }
   results["steps"] =
       ProfileMockBench(LoadSyntheticOptics((dir / "optics.json").string()), SphereJob(1));
+  if (want_mock) {
+    results["console"] = ConsoleCost(mock, dir, frames, 5, 5);
+  }
   results["calibration_s"] = calibration_s;
   results["frames"] = frames;
   if (!json_out.empty()) std::ofstream(json_out) << results.dump(2) << "\n";

@@ -323,3 +323,42 @@ Calibration LoadCalibrationFor(const std::string& folder,
 }
 
 }  // namespace celestim
+
+namespace celestim {
+
+void SaveCheckRecord(const std::string& folder, const CheckRecord& r) {
+  const json j = {{"date_utc", r.date_utc},
+                  {"rms_px", r.rms_px},
+                  {"max_px", r.max_px},
+                  {"count", r.count},
+                  {"tolerance_rms_px", r.tolerance_rms_px},
+                  {"passed", r.passed}};
+  WriteTextAtomically((fs::path(folder) / "last_check.json").string(), j.dump(2) + "\n");
+}
+
+json CalibrationStatus(const std::string& folder) {
+  json status = {{"folder", folder}};
+  try {
+    const fs::path dir(folder);
+    const json c = ParseJsonFile((dir / "calibration.json").string());
+    json below = json::array();
+    for (const char* part : {"geometric", "photometric"}) {
+      if (!c.contains(part)) continue;
+      status[std::string(part) + "_date_utc"] = c[part].value("date_utc", "");
+      for (const auto& failure : c[part].value("below_quality_gates", json::array())) {
+        below.push_back(std::string(part) + ": " + failure.get<std::string>());
+      }
+    }
+    status["below_gates"] = below;
+    const fs::path residuals = dir / "geometric_residuals.png";
+    status["geometric_residuals_png"] =
+        fs::exists(residuals) ? json(fs::absolute(residuals).string()) : json();
+    const fs::path check = dir / "last_check.json";
+    status["last_check"] = fs::exists(check) ? ParseJsonFile(check.string()) : json();
+  } catch (const std::exception& e) {
+    status["error"] = e.what();
+  }
+  return status;
+}
+
+}  // namespace celestim

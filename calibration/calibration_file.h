@@ -8,6 +8,7 @@
 // parts are written by separate runs into the same folder; each keeps the other's part when
 // the devices match.
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,5 +55,22 @@ void CheckCalibrationDevices(const Calibration& calibration, const BenchDevices&
 Calibration LoadCalibrationFor(const std::string& folder,
                                const BenchDevices& now,
                                bool need_photometric);
+
+// The result of `celestim calibrate check`, kept in the folder as last_check.json, so that a
+// run's console shows when the bench was last checked and whether it had moved.
+struct CheckRecord {
+  std::string date_utc;
+  double rms_px = 0, max_px = 0;
+  int count = 0;
+  double tolerance_rms_px = 0;
+  bool passed = false;
+};
+void SaveCheckRecord(const std::string& folder, const CheckRecord& record);
+
+// What a monitor shows of a calibration folder: {"folder", "geometric_date_utc",
+// "photometric_date_utc", "geometric_residuals_png" (its path, or null), "below_gates": [...],
+// "last_check": {"date_utc", "rms_px", "max_px", "count", "tolerance_rms_px", "passed"} or null}.
+// Never throws: a folder it cannot read gives {"folder", "error"}.
+nlohmann::json CalibrationStatus(const std::string& folder);
 
 }  // namespace celestim

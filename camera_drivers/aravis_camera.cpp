@@ -150,6 +150,7 @@ class AravisCamera final : public Camera {
   void SoftwareTrigger() override;
   Frame Grab(double timeout_s) override;
   StreamStatistics statistics() const override;
+  std::optional<double> TemperatureC() const override;
   bool Reconnect(double timeout_s) override;
 
  private:
@@ -926,6 +927,14 @@ void CollectFeatures(ArvGc* genicam,
     return;
   }
   AddFeature(feature, features);
+}
+
+std::optional<double> AravisCamera::TemperatureC() const {
+  if (disconnected_ || camera_ == nullptr || !Has("DeviceTemperature")) return std::nullopt;
+  ErrorSlot error;
+  const double celsius = arv_camera_get_float(camera_, "DeviceTemperature", error.out());
+  if (error.failed() || !std::isfinite(celsius)) return std::nullopt;
+  return celsius;
 }
 
 std::vector<CameraFeature> AravisCamera::Features() const {

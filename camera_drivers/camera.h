@@ -156,6 +156,9 @@ class Camera {
   // statuses (kTimeout, kIncomplete, kDisconnected).
   virtual Frame Grab(double timeout_s) = 0;
   virtual StreamStatistics statistics() const = 0;
+  // The sensor's or device's temperature where the camera reports one (SFNC DeviceTemperature),
+  // for operators watching a run; never throws.
+  virtual std::optional<double> TemperatureC() const { return std::nullopt; }
   // After Grab returned kDisconnected: waits up to `timeout_s` for the camera to answer again,
   // reopens it, applies the settings that were applied before and restarts acquisition if it
   // was streaming. Returns false when the camera did not come back in time (or, as here by

@@ -15,8 +15,10 @@ celestim_add_library(
        device_registry.cpp
        fake_gige_bench.cpp
        net.cpp
+       monitored_devices.cpp
        open_loop.cpp
        postproc_stage.cpp
+       run_monitor.cpp
        server.cpp
        stages.cpp
        timing.cpp
@@ -25,3 +27,15 @@ celestim_add_library(
                    nlohmann_json::nlohmann_json
                    opencv_core opencv_imgproc opencv_imgcodecs
   PRIVATE_LINK_LIBS spdlog::spdlog Threads::Threads)
+
+# The operator console (docs/console.md): HTTP on cpp-httplib, the page embedded in the binary.
+set(console_page_files ${CMAKE_CURRENT_SOURCE_DIR}/console_page/console.html
+                       ${CMAKE_CURRENT_SOURCE_DIR}/console_page/console.js
+                       ${CMAKE_CURRENT_SOURCE_DIR}/console_page/console.css)
+celestim_embed_files(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/console_page.cpp NAMESPACE celestim
+                     FUNCTION ConsolePageFile HEADER hil/console_page.h FILES ${console_page_files})
+celestim_add_library(
+  NAME hil_console
+  SRCS console.cpp ${CMAKE_CURRENT_BINARY_DIR}/console_page.cpp
+  PUBLIC_LINK_LIBS celestim::hil
+  PRIVATE_LINK_LIBS PkgConfig::HTTPLIB spdlog::spdlog opencv_imgproc opencv_imgcodecs Threads::Threads)

@@ -18,6 +18,7 @@
 #include <sstream>
 #include <thread>
 
+#include "calibration/calibration_file.h"
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/progress.h"
@@ -306,9 +307,31 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
   FirstError error;
   timing.Start();
 
+  RunMonitor* monitor = options.monitor;
+  if (monitor) {
+    monitor->BeginRun("hil run",
+                      {{"scenes", job.geometry.source_file},
+                       {"output", options.output_dir},
+                       {"bench", bench.Describe()}},
+                      samples.size(),
+                      result.skipped);
+    monitor->AttachTiming(&timing);
+    if (config.calibration_folder)
+      monitor->PublishCalibration(CalibrationStatus(*config.calibration_folder));
+  }
+  // Between frames: wait while paused; false once an interrupt or a stop asks the run to end.
+  std::atomic<bool> interrupted{false};
+  const auto may_go_on = [&] {
+    const bool go_on = monitor ? monitor->control().WaitWhilePaused(options.stop)
+                               : !(options.stop && options.stop->load());
+    if (!go_on) interrupted = true;
+    return go_on;
+  };
+
   std::thread render_thread([&] {
     try {
       for (std::size_t index : todo) {
+        if (!may_go_on()) break;
         InFlight item;
         item.start_s = SteadyNowS();
         try {
@@ -348,6 +371,7 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
   });
 
   // The bench stage on this thread.
+  double last_camera_s = -1e300;
   std::size_t consecutive_drops = 0;
   std::string last_drop;
   try {
@@ -369,6 +393,8 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
         if (bench.postproc) bench.postproc->Apply(item->rendered, item->acquired);
         add_counters();
         consecutive_drops = 0;
+        if (monitor)
+          PublishAcquired(*monitor, *bench.path, item->rendered, item->acquired, last_camera_s);
       } catch (const FrameDropped& dropped) {
         // The grabs of a dropped frame count too: they say why it was dropped.
         add_counters();
@@ -380,6 +406,16 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
         }
         ++result.drops[kind];
         last_drop = dropped.what();
+        if (monitor) {
+          FrameReport report;
+          report.index = item->rendered.index;
+          report.frame_id = static_cast<std::uint32_t>(item->rendered.index);
+          report.dropped = true;
+          report.drop_reason = kind + ": " + last_drop;
+          monitor->PublishFrame(report);
+          monitor->Note("warn",
+                        "sample " + std::to_string(report.index) + " dropped: " + last_drop);
+        }
         if (options.max_consecutive_drops > 0 &&
             ++consecutive_drops == options.max_consecutive_drops) {
           result.stopped_because = ConsecutiveDropsAdvice(consecutive_drops, kind, last_drop);
@@ -412,6 +448,22 @@ OpenLoopResult RunOpenLoop(Bench& bench, const RenderJob& job, const OpenLoopOpt
   result.table = timing.Table();
   const std::string failure = error.Message();
   if (!failure.empty()) result.timing["stopped_by_error"] = failure;
+  result.interrupted = interrupted && failure.empty() && result.stopped_because.empty();
+  if (result.interrupted) {
+    result.timing["interrupted"] = true;
+    spdlog::warn(
+        "hil run stopped after {} of {} samples; every sample written is complete and the "
+        "same command resumes",
+        result.written + result.skipped,
+        samples.size());
+  }
+  if (monitor) {
+    monitor->EndRun(!failure.empty()                  ? "failed: " + failure
+                    : !result.stopped_because.empty() ? "stopped: " + result.stopped_because
+                    : result.interrupted              ? std::string("stopped, resumable")
+                    : result.dropped > 0              ? std::to_string(result.dropped) + " dropped"
+                                                      : std::string("complete"));
+  }
   // Also when the run failed (a camera gone for good): what was done, and why it stopped.
   WriteTextAtomically(
       (fs::path(options.output_dir) / "timing.json").string(),

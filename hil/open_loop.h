@@ -9,6 +9,7 @@
 // renders while the current one is displayed and grabbed. Resumable: samples already in the
 // dataset are skipped.
 
+#include <atomic>
 #include <cstddef>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 
 #include "core/render_job.h"
 #include "hil/bench.h"
+#include "hil/run_monitor.h"
 
 namespace celestim {
 
@@ -45,6 +47,12 @@ struct OpenLoopOptions {
   // Stop when this many frames in a row are dropped (0: never): a bench that drops every frame
   // has moved or is set up wrong, and retrying each pose only hides it.
   std::size_t max_consecutive_drops = 10;
+  // Checked before each frame is rendered (an interrupt): the frames in flight are finished and
+  // saved, the manifest and timing.json written, and the run ends with `interrupted` set.
+  const std::atomic<bool>* stop = nullptr;
+  // Where the run shows itself and takes pause / resume / stop (the operator console); may be
+  // null. A stop from it ends the run as `stop` does.
+  RunMonitor* monitor = nullptr;
 };
 
 struct OpenLoopResult {
@@ -56,6 +64,9 @@ struct OpenLoopResult {
   std::map<std::string, std::size_t> drops;
   // Non-empty when the run stopped at max_consecutive_drops: what it saw and what to do.
   std::string stopped_because;
+  // Stopped by `stop` or the monitor's control before every sample was done: the dataset is
+  // consistent and the same command resumes it.
+  bool interrupted = false;
   nlohmann::json timing;  // RunTiming::ToJson(), also written to DATASET/timing.json
   std::string table;      // RunTiming::Table()
 };

@@ -516,15 +516,39 @@ nlohmann::json BenchDescription(const Bench& bench, const CameraModel& render_ca
   return description;
 }
 
-RequestHandler MakeBenchHandler(Bench& bench) {
+RequestHandler MakeBenchHandler(Bench& bench, RunMonitor* monitor) {
   auto frame_id = std::make_shared<std::uint32_t>(0);
-  return [&bench, frame_id](const RenderRequest& request) {
+  auto last_camera_s = std::make_shared<double>(-1e300);
+  std::shared_ptr<RunTiming> timing;
+  if (monitor) {
+    timing = std::make_shared<RunTiming>();
+    timing->Start();
+    monitor->AttachTiming(std::shared_ptr<const RunTiming>(timing));
+  }
+  return [&bench, frame_id, last_camera_s, monitor, timing](const RenderRequest& request) {
+    if (monitor && !monitor->control().WaitWhilePaused()) {
+      throw std::runtime_error("the server is stopping (stopped from the console)");
+    }
     const double start_s = SteadyNowS();
     const RenderedImage rendered = bench.render->Render(
         request.sample, *frame_id, request.options.bit_depth, request.options.labels);
     FrameCounters counters;
-    AcquiredImage acquired =
-        bench.path->Acquire(rendered, (*frame_id)++, request.options.bit_depth, counters);
+    AcquiredImage acquired;
+    try {
+      acquired = bench.path->Acquire(rendered, (*frame_id)++, request.options.bit_depth, counters);
+    } catch (const FrameDropped& dropped) {
+      if (monitor) {
+        FrameReport report;
+        report.index = rendered.index;
+        report.frame_id = *frame_id - 1;
+        report.dropped = true;
+        report.drop_reason = dropped.what();
+        monitor->PublishFrame(report);
+        std::lock_guard lock(timing->mutex());
+        ++timing->counters().dropped;
+      }
+      throw;
+    }
     if (bench.postproc) bench.postproc->Apply(rendered, acquired);
     RenderReply reply;
     reply.request_id = request.request_id;
@@ -545,6 +569,21 @@ RequestHandler MakeBenchHandler(Bench& bench) {
                    {"postproc", acquired.postproc},
                    {"mismatched", counters.mismatched},
                    {"unreadable", counters.unreadable}};
+    if (monitor) {
+      timing->Record("render", rendered.render_s);
+      for (const auto& [stage, seconds] : acquired.timings_s) timing->Record(stage, seconds);
+      timing->Record("end_to_end", SteadyNowS() - start_s);
+      {
+        std::lock_guard lock(timing->mutex());
+        FrameCounters& total = timing->counters();
+        ++total.frames;
+        total.mismatched += counters.mismatched;
+        total.unreadable += counters.unreadable;
+        total.camera_faults += counters.camera_faults;
+        total.reconnects += counters.reconnects;
+      }
+      PublishAcquired(*monitor, *bench.path, rendered, acquired, *last_camera_s);
+    }
     return reply;
   };
 }

@@ -36,6 +36,7 @@
 #include "hil/bench.h"
 #include "hil/net.h"
 #include "hil/protocol.h"
+#include "hil/run_monitor.h"
 
 namespace celestim {
 
@@ -137,7 +138,10 @@ class CortoServer {
 
 // Serves requests with a bench: render → bench path, one frame at a time (the next pose depends
 // on this image). Replies carry the L1 labels and per-stage timings when asked.
-RequestHandler MakeBenchHandler(Bench& bench);
+// With a monitor (the operator console): each frame is published to it, its stage timings and
+// counters kept for it, and a request waits while the monitor's control is paused (a stop while
+// paused answers it with an error).
+RequestHandler MakeBenchHandler(Bench& bench, RunMonitor* monitor = nullptr);
 
 // What `ping` answers about a bench: the camera of the replies (ImagePath::OutputCamera: its size,
 // intrinsics where a calibration gives them, the frame marker's region to mask) as "camera" and,

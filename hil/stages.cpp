@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "hil/stages.h"
 
+#include "hil/monitored_devices.h"
+
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -422,6 +424,11 @@ class DisplayCameraPath final : public ImagePath {
     return reply;
   }
 
+  nlohmann::json CameraStatus() const override {
+    if (!camera_) return {{"id", camera_id_}, {"connected", false}};
+    return CameraStatusJson(*camera_);
+  }
+
   AcquiredImage Acquire(const RenderedImage& rendered,
                         std::uint32_t frame_id,
                         int bit_depth,
@@ -432,6 +439,7 @@ class DisplayCameraPath final : public ImagePath {
     double start_s = SteadyNowS();
     const cv::Mat screen = warp_->ToScreen(rendered.image);
     out.timings_s["warp"] = SteadyNowS() - start_s;
+    out.shown = screen;
     // A camera that an earlier request found gone for good (hil serve keeps answering).
     if (!camera_) {
       if (!reopen_) throw CameraError("camera " + camera_id_ + " is gone");

@@ -54,6 +54,9 @@ struct AcquiredImage {
   std::uint32_t frame_id = 0;
   int attempts = 1;       // grabs it took (1: the first was verified)
   nlohmann::json record;  // what the path did (noise steps, marker read-out, camera)
+  // The screen image shown for it (after the pre-warp), for monitors; empty without a display.
+  // May share its pixels with the path's buffers: valid until the path's next Acquire.
+  cv::Mat shown;
   // Set by the post-processing stage (hil/postproc_stage.h): the S0 → S2 transform and the S2
   // point labels; null when the bench does not post-process.
   nlohmann::json postproc;
@@ -113,6 +116,10 @@ class ImagePath {
                                 FrameCounters& counters) = 0;
   // GLFW displays must be driven from the main thread.
   virtual bool NeedsMainThread() const { return false; }
+  // The camera's settings as the device reports them now (exposure, gain, pixel format, ROI,
+  // trigger, temperature where it has one, stream statistics), for monitors; null without a
+  // camera. Call it from the thread that calls Acquire.
+  virtual nlohmann::json CameraStatus() const { return nullptr; }
 };
 
 // The noise model only (no display, no camera): the noise chain of noise/ on the rendered image

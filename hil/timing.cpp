@@ -54,6 +54,23 @@ void RunTiming::Record(const std::string& stage, double seconds) {
   samples_[stage].push_back(seconds);
 }
 
+std::map<std::string, std::vector<double>> RunTiming::SamplesFrom(
+    const std::map<std::string, std::size_t>& first) const {
+  std::lock_guard lock(mutex_);
+  std::map<std::string, std::vector<double>> out;
+  for (const auto& [stage, samples] : samples_) {
+    const auto it = first.find(stage);
+    const std::size_t from = std::min(samples.size(), it == first.end() ? 0 : it->second);
+    out[stage].assign(samples.begin() + static_cast<std::ptrdiff_t>(from), samples.end());
+  }
+  return out;
+}
+
+FrameCounters RunTiming::CountersSnapshot() const {
+  std::lock_guard lock(mutex_);
+  return counters_;
+}
+
 void RunTiming::Start() { start_s_ = stop_s_ = SteadyNowS(); }
 void RunTiming::Stop() { stop_s_ = SteadyNowS(); }
 

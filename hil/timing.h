@@ -54,6 +54,11 @@ class RunTiming {
   // Completed frames per second of wall time.
   double EndToEndHz() const;
   std::map<std::string, LatencySummary> Summaries() const;
+  // For monitors that read a run while it lasts (hil/run_monitor.h), each a copy under the lock:
+  // the samples of every stage from index first[stage] on, and the counters.
+  std::map<std::string, std::vector<double>> SamplesFrom(
+      const std::map<std::string, std::size_t>& first) const;
+  FrameCounters CountersSnapshot() const;
   nlohmann::json ToJson() const;
   std::string Table() const;
 

@@ -117,12 +117,12 @@ celestim_add_test(
 # benches. The fake GigE Vision bench runs in a program of its own: it enters a private network
 # namespace before any test starts, which the server tests and the CLI runs of the other program
 # do not need.
-list(FILTER hil_test_sources EXCLUDE REGEX "(fake_gige_bench|camera_reconnect)_test\\.cpp$")
+list(FILTER hil_test_sources EXCLUDE REGEX "(fake_gige_bench|camera_reconnect|console_browser)_test\\.cpp$")
 celestim_add_test(
   MODULE hil
   SRCS ${hil_test_sources}
-  LINK_LIBS celestim::hil celestim::validation celestim::calibration opencv_imgproc
-            opencv_imgcodecs
+  LINK_LIBS celestim::hil celestim::hil_console celestim::validation celestim::calibration
+            PkgConfig::HTTPLIB opencv_imgproc opencv_imgcodecs
   DEPENDS celestim)
 celestim_add_test(
   MODULE hil
@@ -133,3 +133,12 @@ celestim_add_test(
   LINK_LIBS celestim::hil celestim::validation opencv_calib3d opencv_imgcodecs
   DEFINITIONS ${fake_gige_definition}
   DEPENDS celestim celestim-fake-gige)
+# The operator console in headless Chromium: a program of its own, in a private network
+# namespace (only loopback: the browser cannot reach another host).
+celestim_add_test(
+  MODULE hil
+  VARIANT browser
+  SRCS ${CMAKE_CURRENT_SOURCE_DIR}/hil/console_browser_test.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/camera_drivers/private_network.cpp
+  LINK_LIBS celestim::hil PkgConfig::HTTPLIB opencv_imgcodecs
+  DEPENDS celestim)

@@ -61,6 +61,18 @@ inline int Wait(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// Ends a spawned process (SIGKILL) when a test leaves its scope early, at a failed assertion;
+// set `pid` to 0 once the test has waited for it.
+struct KillOnExit {
+  pid_t pid;
+  ~KillOnExit() {
+    if (pid > 0 && kill(pid, 0) == 0) {
+      kill(pid, SIGKILL);
+      Wait(pid);
+    }
+  }
+};
+
 // Writes scene.json, body.json and trajectory.csv of `job` into `dir`, and renders the poses as
 // the CSV holds them with render/'s own job runner into dir/reference (img/, l1/). `job`'s
 // geometry becomes the CSV's.

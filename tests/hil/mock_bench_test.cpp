@@ -10,12 +10,19 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
+#include "calibration/calibration_file.h"
 #include "hil/open_loop.h"
 #include "hil_test_scene.h"
 #include "killed_run.h"
+
+// After Eigen (through the headers above): httplib.h includes <resolv.h>, whose `_res` macro
+// breaks Eigen's parameter names.
+#include <httplib.h>
 
 namespace celestim {
 namespace {
@@ -87,6 +94,56 @@ TEST(MockBench, AMovedBenchStopsAfterTenDropsSayingItMayHaveMoved) {
   EXPECT_NE(result.stopped_because.find("celestim calibrate check"), std::string::npos)
       << result.stopped_because;
   EXPECT_EQ(result.drops.at("no_marker"), 10u);
+
+  // `calibrate check` with the console: it starts paused, shows its patterns and grabs once
+  // resumed with the token, finds the bench moved (exit 3) and leaves last_check.json, which
+  // every later console of this bench shows.
+  const fs::path port_file = dir / "console.port";
+  const pid_t check = testing::Spawn({CELESTIM_BINARY,
+                                      "--no-progress",
+                                      "-q",
+                                      "calibrate",
+                                      "check",
+                                      (dir / "calibration").string(),
+                                      "--bench",
+                                      (dir / "bench.json").string(),
+                                      "--console",
+                                      "127.0.0.1:0",
+                                      "--console-paused",
+                                      "--console-port-file",
+                                      port_file.string()});
+  for (int i = 0; i < 400 && !fs::exists(port_file); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  ASSERT_TRUE(fs::exists(port_file));
+  int port = 0;
+  std::string token;
+  std::ifstream(port_file) >> port >> token;
+  httplib::Client console("127.0.0.1", port);
+  const auto state = [&] { return nlohmann::json::parse(console.Get("/api/state")->body); };
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(state()["kind"], "calibrate check");
+  EXPECT_EQ(state()["state"], "paused");
+  EXPECT_EQ(state()["progress"]["published"], 0) << "no grab while paused";
+  EXPECT_TRUE(state()["calibration"]["geometric_residuals_png"].is_string());
+  EXPECT_EQ(console.Get("/image/residuals.png")->status, 200);
+  ASSERT_EQ(console
+                .Post("/api/control",
+                      {{"X-Celestim-Token", token}},
+                      R"({"action": "resume"})",
+                      "application/json")
+                ->status,
+            200);
+  std::size_t grabs_seen = 0;
+  while (auto res = console.Get("/api/state")) {
+    grabs_seen = nlohmann::json::parse(res->body)["progress"]["published"];
+    if (grabs_seen > 0) break;
+  }
+  EXPECT_GT(grabs_seen, 0u);
+  EXPECT_EQ(testing::Wait(check), 3) << "the bench moved";
+  const nlohmann::json status = CalibrationStatus((dir / "calibration").string());
+  EXPECT_EQ(status["last_check"]["passed"], false);
+  EXPECT_GT(status["last_check"]["rms_px"].get<double>(), 0.1);
 }
 
 }  // namespace
