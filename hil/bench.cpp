@@ -5,6 +5,8 @@
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <mutex>
+#include <opencv2/imgproc.hpp>
 
 #include "calibration/calibration_file.h"
 #include "calibration/prewarp.h"
@@ -190,7 +192,30 @@ void ReadCalibration(const JsonReader& root, const std::string& base_dir, BenchC
 class CalibrationWarp final : public ScreenWarp {
  public:
   CalibrationWarp(Calibration calibration, const CameraModel& render_camera)
-      : calibration_(std::move(calibration)), prewarp_(calibration_, render_camera) {}
+      : calibration_(std::move(calibration)),
+        prewarp_(calibration_, render_camera),
+        render_camera_(render_camera) {}
+
+  // Camera pixel c sees the render at render_camera.Project(camera.Unproject(c)): the pre-warp's
+  // own mapping, as one remap into the calibrated camera's pixels (maps built at the first call).
+  cv::Mat RenderedInOutput(const cv::Mat& rendered) const override {
+    std::call_once(output_maps_once_, [this] {
+      const CameraModel& camera = calibration_.geometric->camera;
+      output_map_x_.create(camera.height(), camera.width(), CV_32FC1);
+      output_map_y_.create(camera.height(), camera.width(), CV_32FC1);
+      for (int r = 0; r < camera.height(); ++r) {
+        for (int c = 0; c < camera.width(); ++c) {
+          const auto p = render_camera_.Project(camera.Unproject({c + 0.5, r + 0.5}));
+          output_map_x_.at<float>(r, c) = p ? static_cast<float>(p->x() - 0.5) : -1e6f;
+          output_map_y_.at<float>(r, c) = p ? static_cast<float>(p->y() - 0.5) : -1e6f;
+        }
+      }
+    });
+    cv::Mat out;
+    cv::remap(
+        rendered, out, output_map_x_, output_map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+    return out;
+  }
 
   PresentationOptions Presentation() const { return prewarp_.Presentation(); }
   cv::Mat ToScreen(const cv::Mat& rendered) override { return prewarp_.Apply(rendered); }
@@ -231,6 +256,9 @@ class CalibrationWarp final : public ScreenWarp {
  private:
   Calibration calibration_;
   PreWarp prewarp_;
+  CameraModel render_camera_;
+  mutable std::once_flag output_maps_once_;
+  mutable cv::Mat output_map_x_, output_map_y_;
 };
 
 // A calibration kept below its quality gates, or without its photometric part, is used but said:

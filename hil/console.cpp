@@ -161,8 +161,16 @@ struct ConsoleServer::Impl {
         encoded["rendered"] = EncodePng(rendered);
         encoded["shown"] = EncodePng(small(images.shown));
         encoded["grabbed"] = EncodePng(grabbed);
-        encoded["difference"] = EncodePng(Difference(
-            rendered, images.rendered.size(), grabbed, images.grabbed.size(), images.transform));
+        // The render where the grabbed image has it: resampled by the bench when the transform
+        // cannot say it (identity then), else carried by the transform's homography.
+        const bool resampled = !images.rendered_in_grabbed.empty();
+        const cv::Mat reference = resampled ? small(images.rendered_in_grabbed) : rendered;
+        encoded["difference"] = EncodePng(
+            Difference(reference,
+                       resampled ? images.rendered_in_grabbed.size() : images.rendered.size(),
+                       grabbed,
+                       images.grabbed.size(),
+                       resampled ? nlohmann::json() : images.transform));
         encoded_version = images.version;
       }
     }
@@ -325,6 +333,10 @@ ConsoleServer::ConsoleServer(const ConsoleOptions& options, RunMonitor& monitor)
 }
 
 ConsoleServer::~ConsoleServer() {
+  // Pages that are open get the run's last snapshot (its outcome) before the server goes.
+  if (impl_->feeds > 0) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(2.0 / impl_->options.state_rate_hz));
+  }
   impl_->stopping = true;
   impl_->server.stop();
   if (impl_->thread.joinable()) impl_->thread.join();

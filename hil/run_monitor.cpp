@@ -118,6 +118,7 @@ void RunMonitor::PublishFrame(const FrameReport& frame) {
     images.rendered = frame.rendered.clone();
     images.shown = frame.shown.clone();
     images.grabbed = frame.grabbed.clone();
+    images.rendered_in_grabbed = frame.rendered_in_grabbed.clone();
     images.transform = frame.transform;
     last_image_s_ = SteadyNowS();
   }
@@ -312,6 +313,7 @@ void PublishAcquired(RunMonitor& monitor,
     report.shown = acquired.shown;
     report.grabbed = acquired.image;
     report.transform = acquired.transform;
+    report.rendered_in_grabbed = path.RenderedInOutput(rendered.image);
   }
   monitor.PublishFrame(report);
   const double now_s = SteadyNowS();

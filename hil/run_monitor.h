@@ -71,6 +71,9 @@ struct FrameReport {
   cv::Mat rendered;  // the renderer's image
   cv::Mat shown;     // the screen image (pre-warped), empty without a display
   cv::Mat grabbed;   // the image the bench saved / returned
+  // The render in the grabbed image's pixels, where `transform` cannot say it (a calibrated
+  // camera other than the render camera: ImagePath::RenderedInOutput); else empty.
+  cv::Mat rendered_in_grabbed;
   // rendered pixel → grabbed pixel (AcquiredImage::transform), for the difference image
   nlohmann::json transform;
 };
@@ -79,7 +82,7 @@ struct FrameReport {
 struct MonitorImages {
   std::uint64_t version = 0;
   std::size_t index = 0;
-  cv::Mat rendered, shown, grabbed;
+  cv::Mat rendered, shown, grabbed, rendered_in_grabbed;
   nlohmann::json transform;
 };
 

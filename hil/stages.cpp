@@ -424,6 +424,10 @@ class DisplayCameraPath final : public ImagePath {
     return reply;
   }
 
+  cv::Mat RenderedInOutput(const cv::Mat& rendered) const override {
+    return warp_->RenderedInOutput(rendered);
+  }
+
   nlohmann::json CameraStatus() const override {
     if (!camera_) return {{"id", camera_id_}, {"connected", false}};
     return CameraStatusJson(*camera_);

@@ -20,6 +20,7 @@
 #include "core/image_io.h"
 #include "core/json_reader.h"
 #include "core/sample_layout.h"
+#include "hil/net.h"
 #include "hil_test_scene.h"
 #include "killed_run.h"
 #include "tests/camera_drivers/private_network.h"
@@ -88,7 +89,11 @@ class Browser {
                                                  "--disable-dev-shm-usage",
                                                  "--window-size=1500,1100",
                                                  "--no-first-run",
-                                                 "--disable-background-networking"}}}}}}}}};
+                                                 "--disable-background-networking",
+                                                 // DevTools over a pipe, not a TCP port that
+                                                 // chromedriver reaches as "localhost": a
+                                                 // machine without /etc/hosts cannot resolve it.
+                                                 "--remote-debugging-pipe"}}}}}}}}};
     const nlohmann::json reply = Call("POST", "/session", capabilities);
     session_ = reply["value"]["sessionId"];
   }
@@ -164,9 +169,7 @@ TEST(ConsoleBrowser, WatchesPausesResumesAndStopsAMockBenchRun) {
   }
   TempDir dir("console-browser");
   RenderJob job = testing::ApproachJob(kRenderPx, kPoses);
-  std::ofstream(dir / "scene.json") << SceneToJson(job.scene).dump(2);
-  std::ofstream(dir / "body.json") << BodyToJson(job.bodies[0]).dump(2);
-  std::ofstream(dir / "trajectory.csv") << TrajectoryCsv(job.geometry);
+  testing::WriteSceneFiles(job, dir.path());
   nlohmann::json bench = BenchJson();
   bench["scene"] = {{"scene", "scene.json"}, {"bodies", {"body.json"}}};
   std::ofstream(dir / "bench.json") << bench.dump(2);
@@ -177,28 +180,15 @@ TEST(ConsoleBrowser, WatchesPausesResumesAndStopsAMockBenchRun) {
   for (int i = 0; i < 200 && !status.Get("/status"); ++i) std::this_thread::sleep_for(50ms);
 
   const fs::path port_file = dir / "console.port";
-  const std::vector<std::string> run = {CELESTIM_BINARY,
-                                        "--no-progress",
-                                        "hil",
-                                        "run",
-                                        "--scenes",
-                                        (dir / "trajectory.csv").string(),
-                                        "--bench",
-                                        (dir / "bench.json").string(),
-                                        "-o",
-                                        (dir / "stopped").string()};
-  std::vector<std::string> with_console = run;
-  for (const char* a : {"--console", "127.0.0.1:0", "--console-paused", "--console-port-file"}) {
-    with_console.push_back(a);
-  }
-  with_console.push_back(port_file.string());
+  const std::vector<std::string> run = testing::HilRunCommand(dir.path(), dir / "stopped");
+  const std::vector<std::string> with_console = testing::HilRunCommand(
+      dir.path(),
+      dir / "stopped",
+      {"--console", "127.0.0.1:0", "--console-paused", "--console-port-file", port_file.string()});
   pid_t celestim = Spawn(with_console);
   testing::KillOnExit celestim_guard{celestim};
-  for (int i = 0; i < 400 && !fs::exists(port_file); ++i) std::this_thread::sleep_for(25ms);
-  ASSERT_TRUE(fs::exists(port_file)) << "the console did not start";
-  int port = 0;
-  std::string token;
-  std::ifstream(port_file) >> port >> token;
+  const auto [port, token] = testing::ReadPortFile(port_file);
+  ASSERT_GT(port, 0) << "the console did not start";
   const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/";
   const fs::path shots = fs::current_path() / "console_screenshots";
   {
@@ -234,15 +224,31 @@ TEST(ConsoleBrowser, WatchesPausesResumesAndStopsAMockBenchRun) {
     }
     EXPECT_EQ(browser.Script("return document.querySelectorAll('#stages canvas').length;"),
               stages.size());
+    // Control without the token, an oversized and a malformed request: refused with 4xx, and the
+    // run goes on (the counter below still advances).
+    httplib::Client anonymous("127.0.0.1", port);
+    EXPECT_EQ(anonymous.Post("/api/control", R"({"action": "stop"})", "application/json")->status,
+              403);
+    EXPECT_EQ(anonymous
+                  .Post("/api/control",
+                        {{"X-Celestim-Token", token}},
+                        std::string(100000, 'x'),
+                        "application/json")
+                  ->status,
+              413);
+    {
+      Fd raw = ConnectTcp({"127.0.0.1", port}, 2);
+      const std::string nonsense = "NONSENSE /\r\n\r\n";
+      ASSERT_EQ(WriteAll(raw.get(), nonsense.data(), nonsense.size(), 2), IoStatus::kOk);
+      std::string reply(12, '\0');
+      std::size_t got = 0;
+      ReadExact(raw.get(), reply.data(), reply.size(), 2, &got);
+      EXPECT_EQ(reply.substr(9, 1), "4") << reply;
+    }
     const int before = browser.Script(std::string("return ") + kDone + ";");
     std::this_thread::sleep_for(600ms);
     EXPECT_GT(browser.Script(std::string("return ") + kDone + ";").get<int>(), before);
     browser.Screenshot(shots / "running.png");
-
-    // Without the token the page offers no control, and the server refuses it.
-    httplib::Client anonymous("127.0.0.1", port);
-    EXPECT_EQ(anonymous.Post("/api/control", R"({"action": "stop"})", "application/json")->status,
-              403);
 
     browser.Click("#pause");
     ASSERT_TRUE(browser.WaitFor("window.celestimConsole.lastState.state === 'paused'", 10s));

@@ -414,37 +414,17 @@ TEST(OpenLoopMonitor, PausedRunWaitsAndAStopLeavesAResumableDataset) {
 // A noise-only bench with the test sphere (no display), for the command-line runs below.
 RenderJob WriteSphereBench(const TempDir& dir, std::size_t poses) {
   RenderJob job = ApproachJob(64, poses);
-  std::ofstream(dir / "scene.json") << SceneToJson(job.scene).dump(2);
-  std::ofstream(dir / "body.json") << BodyToJson(job.bodies[0]).dump(2);
-  std::ofstream(dir / "trajectory.csv") << TrajectoryCsv(job.geometry);
+  testing::WriteSceneFiles(job, dir.path());
   std::ofstream(dir / "bench.json")
       << nlohmann::json{{"scene", {{"scene", "scene.json"}, {"bodies", {"body.json"}}}}}.dump(2);
   return job;
 }
 
-std::pair<int, std::string> ReadPortFile(const std::filesystem::path& file) {
-  for (int i = 0; i < 400 && !std::filesystem::exists(file); ++i) std::this_thread::sleep_for(25ms);
-  int port = 0;
-  std::string token;
-  std::ifstream(file) >> port >> token;
-  return {port, token};
-}
-
 TEST(ConsoleCli, ANonLoopbackConsoleIsRefusedBeforeAnythingIsWritten) {
   TempDir dir("console-remote");
   WriteSphereBench(dir, 3);
-  const int status = testing::Wait(testing::Spawn({CELESTIM_BINARY,
-                                                   "-q",
-                                                   "hil",
-                                                   "run",
-                                                   "--scenes",
-                                                   (dir / "trajectory.csv").string(),
-                                                   "--bench",
-                                                   (dir / "bench.json").string(),
-                                                   "-o",
-                                                   (dir / "dataset").string(),
-                                                   "--console",
-                                                   "0.0.0.0:0"}));
+  const int status = testing::Wait(testing::Spawn(
+      testing::HilRunCommand(dir.path(), dir / "dataset", {"--console", "0.0.0.0:0"})));
   EXPECT_EQ(status, 2);
   EXPECT_FALSE(std::filesystem::exists(dir / "dataset"));
 }
@@ -467,8 +447,8 @@ TEST(ConsoleCli, HilServeShowsEveryRequestAndStopsFromTheConsole) {
                                       "--console-port-file",
                                       (dir / "console.port").string()});
   testing::KillOnExit guard{serve};
-  const auto [console_port, token] = ReadPortFile(dir / "console.port");
-  const int serve_port = ReadPortFile(dir / "serve.port").first;
+  const auto [console_port, token] = testing::ReadPortFile(dir / "console.port");
+  const int serve_port = testing::ReadPortFile(dir / "serve.port").first;
   ASSERT_GT(console_port, 0);
   ASSERT_GT(serve_port, 0);
   {
@@ -502,18 +482,7 @@ TEST(ConsoleCli, HilServeShowsEveryRequestAndStopsFromTheConsole) {
 TEST(ConsoleCli, AWatcherFollowsADatasetFolderAndTakesNoControl) {
   TempDir dir("console-watch");
   WriteSphereBench(dir, 12);
-  ASSERT_EQ(testing::Wait(testing::Spawn({CELESTIM_BINARY,
-                                          "-q",
-                                          "--no-progress",
-                                          "hil",
-                                          "run",
-                                          "--scenes",
-                                          (dir / "trajectory.csv").string(),
-                                          "--bench",
-                                          (dir / "bench.json").string(),
-                                          "-o",
-                                          (dir / "dataset").string()})),
-            0);
+  ASSERT_EQ(testing::Wait(testing::Spawn(testing::HilRunCommand(dir.path(), dir / "dataset"))), 0);
   const pid_t watcher = testing::Spawn({CELESTIM_BINARY,
                                         "-q",
                                         "console",
@@ -526,7 +495,7 @@ TEST(ConsoleCli, AWatcherFollowsADatasetFolderAndTakesNoControl) {
                                         "--poll",
                                         "0.05"});
   testing::KillOnExit guard{watcher};
-  const int port = ReadPortFile(dir / "console.port").first;
+  const int port = testing::ReadPortFile(dir / "console.port").first;
   ASSERT_GT(port, 0);
   httplib::Client console("127.0.0.1", port);
   nlohmann::json state;

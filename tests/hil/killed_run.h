@@ -73,13 +73,49 @@ struct KillOnExit {
   }
 };
 
+// Writes scene.json, body.json and trajectory.csv of `job` (one body) into `dir`.
+inline void WriteSceneFiles(const RenderJob& job, const std::filesystem::path& dir) {
+  std::ofstream(dir / "scene.json") << SceneToJson(job.scene).dump(2);
+  std::ofstream(dir / "body.json") << BodyToJson(job.bodies[0]).dump(2);
+  std::ofstream(dir / "trajectory.csv") << TrajectoryCsv(job.geometry);
+}
+
+// `celestim hil run` over dir/trajectory.csv on dir/bench.json into `dataset`, then `extra`.
+inline std::vector<std::string> HilRunCommand(const std::filesystem::path& dir,
+                                              const std::filesystem::path& dataset,
+                                              const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args = {CELESTIM_BINARY,
+                                   "--no-progress",
+                                   "-q",
+                                   "hil",
+                                   "run",
+                                   "--scenes",
+                                   (dir / "trajectory.csv").string(),
+                                   "--bench",
+                                   (dir / "bench.json").string(),
+                                   "-o",
+                                   dataset.string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+// The "PORT TOKEN" of a --console-port-file (or --port-file: "PORT"), once the command wrote it
+// (waiting up to 10 s); {0, ""} when it did not.
+inline std::pair<int, std::string> ReadPortFile(const std::filesystem::path& file) {
+  for (int i = 0; i < 400 && !std::filesystem::exists(file); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  int port = 0;
+  std::string token;
+  std::ifstream(file) >> port >> token;
+  return {port, token};
+}
+
 // Writes scene.json, body.json and trajectory.csv of `job` into `dir`, and renders the poses as
 // the CSV holds them with render/'s own job runner into dir/reference (img/, l1/). `job`'s
 // geometry becomes the CSV's.
 inline std::string WriteSceneAndReference(RenderJob& job, const std::filesystem::path& dir) {
-  std::ofstream(dir / "scene.json") << SceneToJson(job.scene).dump(2);
-  std::ofstream(dir / "body.json") << BodyToJson(job.bodies[0]).dump(2);
-  std::ofstream(dir / "trajectory.csv") << TrajectoryCsv(job.geometry);
+  WriteSceneFiles(job, dir);
   job.geometry = LoadTrajectoryCsv((dir / "trajectory.csv").string(), 1);
   JobRunOptions reference;
   reference.output_dir = (dir / "reference").string();
@@ -116,17 +152,7 @@ inline std::size_t RunKilledAndRestarted(const std::filesystem::path& dir,
                                          const std::filesystem::path& dataset,
                                          std::size_t kill_at,
                                          std::size_t poses) {
-  const std::vector<std::string> args = {CELESTIM_BINARY,
-                                         "--no-progress",
-                                         "-q",
-                                         "hil",
-                                         "run",
-                                         "--scenes",
-                                         (dir / "trajectory.csv").string(),
-                                         "--bench",
-                                         (dir / "bench.json").string(),
-                                         "-o",
-                                         dataset.string()};
+  const std::vector<std::string> args = HilRunCommand(dir, dataset);
   const pid_t first = Spawn(args);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(240);
   while (CountSamples(dataset) < kill_at && std::chrono::steady_clock::now() < deadline) {

@@ -112,13 +112,8 @@ TEST(MockBench, AMovedBenchStopsAfterTenDropsSayingItMayHaveMoved) {
                                       "--console-paused",
                                       "--console-port-file",
                                       port_file.string()});
-  for (int i = 0; i < 400 && !fs::exists(port_file); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-  }
-  ASSERT_TRUE(fs::exists(port_file));
-  int port = 0;
-  std::string token;
-  std::ifstream(port_file) >> port >> token;
+  const auto [port, token] = testing::ReadPortFile(port_file);
+  ASSERT_GT(port, 0) << "the console did not start";
   httplib::Client console("127.0.0.1", port);
   const auto state = [&] { return nlohmann::json::parse(console.Get("/api/state")->body); };
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
