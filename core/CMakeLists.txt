@@ -9,6 +9,7 @@ celestim_add_library(
        json_reader.cpp
        label_catalog.cpp
        mesh.cpp
+       gltf_io.cpp
        mesh_io.cpp
        model_config.cpp
        model_generator.cpp
@@ -21,4 +22,4 @@ celestim_add_library(
        render_job.cpp
        sample_layout.cpp
   PUBLIC_LINK_LIBS Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
-  PRIVATE_LINK_LIBS opencv_imgcodecs tinyobjloader::tinyobjloader)
+  PRIVATE_LINK_LIBS opencv_imgcodecs opencv_imgproc tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)

@@ -11,6 +11,7 @@
 #include "core/errors.h"
 #include "core/json_reader.h"
 #include "core/label_catalog.h"
+#include "core/mesh_io.h"
 #include "core/model_config.h"
 #include "core/record_json.h"
 #include "core/reflectance_catalog.h"
@@ -368,6 +369,12 @@ ShapeDesc ReadShape(const JsonReader& shape, const std::string& body_file) {
     result.kind = ShapeDesc::Kind::kFile;
     result.file = ResolveExistingFile(shape.Child("file"), body_file, "mesh file");
     result.scale_to_m = PositiveMember(shape, "scale_to_m", 1.0);
+    if (shape.Has("base_color")) {
+      if (!IsGltfFile(result.file)) {
+        shape.FailMember("base_color", "only applies to glTF shapes (.gltf, .glb)");
+      }
+      result.gltf_base_color = shape.BoolOr("base_color", true);
+    }
     // A shape model is coarser than the camera at close range: its facets would show as a
     // mosaic of triangles there, so a loaded mesh chooses per frame unless told.
     ReadNormals(shape, true, result);
@@ -766,6 +773,7 @@ nlohmann::json BodyToJson(const BodyDesc& body) {
   switch (body.shape.kind) {
     case ShapeDesc::Kind::kFile:
       shape = {{"file", body.shape.file}, {"scale_to_m", body.shape.scale_to_m}};
+      if (IsGltfFile(body.shape.file)) shape["base_color"] = body.shape.gltf_base_color;
       break;
     case ShapeDesc::Kind::kSphere:
       shape = {

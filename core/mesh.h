@@ -45,6 +45,7 @@ struct TriangleMesh {
 struct MeshCleanReport {
   std::size_t degenerate_faces_dropped = 0;  // zero-area faces or faces repeating a vertex
   bool winding_flipped = false;  // a closed mesh wound clockwise from outside was turned around
+  std::vector<std::string> notes;  // what a reader left out (a glTF's points and lines)
 };
 
 // Validates `mesh` read from `source` (a file name used in messages):

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/gltf_io.h"
 
 namespace celestim {
 namespace {
@@ -836,9 +837,15 @@ bool LooksLikeIcq(const std::string& text) {
 
 }  // namespace
 
+bool IsGltfFile(const std::string& path) {
+  const std::string extension = Lowercase(std::filesystem::path(path).extension().string());
+  return extension == ".gltf" || extension == ".glb";
+}
+
 LoadedMesh LoadMesh(const std::string& path) {
   const std::string extension = Lowercase(std::filesystem::path(path).extension().string());
   if (extension == ".obj") return LoadObj(path);
+  if (IsGltfFile(path)) return LoadGltf(path);
   if (extension == ".ply") return LoadPly(path);
   if (extension == ".icq") return LoadIcq(path);
   if (extension == ".csv" || extension == ".tab" || extension == ".txt" || extension == ".dat") {
@@ -854,7 +861,8 @@ LoadedMesh LoadMesh(const std::string& path) {
   const std::string what = extension.empty() ? "no extension" : "'" + extension + "'";
   Fail(path,
        "unknown mesh format (" + what +
-           "; expected .obj, .ply, .icq, or a vertex table .csv/.tab/.txt/.dat with its facet "
+           "; expected .obj, .ply, .icq, .gltf, .glb, or a vertex table .csv/.tab/.txt/.dat with "
+           "its facet "
            "table)");
 }
 

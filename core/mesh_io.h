@@ -13,12 +13,16 @@
 
 namespace celestim {
 
+// .gltf or .glb (case-insensitive): a glTF 2.0 file (core/gltf_io.h).
+bool IsGltfFile(const std::string& path);
+
 struct LoadedMesh {
   TriangleMesh mesh;
   MeshCleanReport report;
 };
 
-// Reads a shape model, picked by extension (case-insensitive): .obj, .ply, .icq; .txt/.tab/.dat
+// Reads a shape model, picked by extension (case-insensitive): .obj, .ply, .icq, .gltf, .glb
+// (core/gltf_io.h); .txt/.tab/.dat
 // holding an ICQ grid (a lone integer q on the first line); otherwise .csv/.tab/.txt/.dat is a
 // vertex table whose facet table is the sibling file with "vert..." in the name replaced by
 // "facet" (Didymos_A_vert_met.csv -> Didymos_A_facet.csv). Coordinates are returned as stored

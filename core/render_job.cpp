@@ -20,7 +20,7 @@ namespace celestim {
 bool IsShapeFile(const std::string& path) {
   std::string extension = std::filesystem::path(path).extension().string();
   for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return extension == ".obj" || extension == ".ply" || extension == ".icq";
+  return extension == ".obj" || extension == ".ply" || extension == ".icq" || IsGltfFile(path);
 }
 
 BodyDesc BodyFromShapeFile(const std::string& path, double unit_m) {

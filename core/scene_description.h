@@ -31,6 +31,9 @@ struct ShapeDesc {
   Kind kind = Kind::kProcedural;
   std::string file;                      // kFile: resolved path of an OBJ or PLY file
   double scale_to_m = 1.0;               // kFile: metres per mesh unit (1000 for a mesh in km)
+  // kFile, glTF: the file's base-colour texture becomes the body's albedo map (UV mapping) unless
+  // the Body sets albedo_map or this is false ("base_color": false in the shape).
+  bool gltf_base_color = true;
   ProceduralAsteroidOptions procedural;  // kProcedural
   double sphere_radius_m = 1.0;          // kSphere: geodesic sphere, vertices on the sphere
   int sphere_frequency = 100;            // kSphere: 20·frequency² faces

@@ -16,7 +16,9 @@
 #include <string>
 
 #include "core/errors.h"
+#include "core/gltf_io.h"
 #include "core/image_io.h"
+#include "core/mesh_io.h"
 #include "render/psf.h"
 #include "render/render_scene.h"
 
@@ -276,8 +278,18 @@ int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh,
 int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh, const BodyDesc& body) {
   std::optional<Texture> texture;
   double mean_factor = 1.0;
-  if (body.albedo_map) {
-    const TextureDesc& map = *body.albedo_map;
+  std::optional<TextureDesc> albedo_map = body.albedo_map;
+  // A glTF shape's base-colour texture, unless the Body names its own map or declines it.
+  if (!albedo_map && body.shape.kind == ShapeDesc::Kind::kFile && IsGltfFile(body.shape.file) &&
+      body.shape.gltf_base_color && mesh->HasTexcoords()) {
+    cv::Mat base_color = LoadGltfBaseColor(body.shape.file);
+    if (!base_color.empty()) {
+      texture = Texture(std::move(base_color));
+      albedo_map = TextureDesc{body.shape.file, TextureDesc::Mapping::kUv, 1.0, true};
+    }
+  }
+  if (albedo_map) {
+    const TextureDesc& map = *albedo_map;
     if (map.mapping == TextureDesc::Mapping::kUv) {
       if (!mesh->HasTexcoords()) {
         throw InputError("body '" + body.name + "': albedo_map uses texture coordinates, but " +
@@ -290,7 +302,7 @@ int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh, const BodyDesc& 
         }
       }
     }
-    texture = Texture::Load(map.file);
+    if (!texture) texture = Texture::Load(map.file);
     mean_factor = map.scale * MeanTexel(*texture, map.mapping);
   }
   cv::Mat label_map;
@@ -306,7 +318,7 @@ int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh, const BodyDesc& 
   BodyEntry& entry = impl_->data.bodies[static_cast<std::size_t>(id)];
   MeshEntry& mesh_entry = impl_->data.meshes[entry.mesh_index];
   entry.texture = std::move(texture);
-  if (body.albedo_map) entry.texture_desc = *body.albedo_map;
+  if (albedo_map) entry.texture_desc = *albedo_map;
   entry.mean_texture_factor = mean_factor;
   entry.smooth_normals = body.shape.smooth_normals || body.shape.auto_smooth_normals;
   entry.auto_smooth_normals = body.shape.auto_smooth_normals;

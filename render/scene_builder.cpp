@@ -34,6 +34,7 @@ BodyGeometry BuildGeometry(const BodyDesc& body) {
     spdlog::warn("{}: faces wind clockwise seen from outside (negative volume); turned around",
                  body.name);
   }
+  for (const std::string& note : report.notes) spdlog::warn("{}: {}", body.name, note);
   spdlog::info("body '{}': {} faces, {} vertices, bounding radius {:.6g} m",
                body.name,
                geometry.mesh->NumFaces(),

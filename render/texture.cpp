@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/errors.h"
+#include "core/gltf_io.h"
 #include "core/image_io.h"
 
 namespace celestim {
@@ -26,6 +27,12 @@ Texture::Texture(cv::Mat image) : image_(std::move(image)) {
 }
 
 Texture Texture::Load(const std::string& path) {
+  if (IsGltfFile(path)) {
+    // A glTF file's base-colour texture, already linear albedo factors.
+    cv::Mat values = LoadGltfBaseColor(path);
+    if (values.empty()) throw InputError(path + ": no material with a base-colour texture");
+    return Texture(values);
+  }
   cv::Mat image = ReadImage(path);
   if (image.channels() == 3) {
     cv::cvtColor(image, image, cv::COLOR_BGR2GRAY);

@@ -11,7 +11,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/errors.h"
+#include "core/gltf_io.h"
 #include "core/mesh_io.h"
+#include "core/model_io.h"
 #include "core/procedural_body.h"
 #include "render/renderer.h"
 
@@ -182,6 +184,109 @@ TEST(TexturedRender, ItokawaObjCarriesItsUvs) {
   EXPECT_EQ(loaded.mesh.texcoords.size(), 25350u);
   EXPECT_EQ(loaded.mesh.face_texcoords.size(), loaded.mesh.faces.size());
   for (const Eigen::Vector3i& c : loaded.mesh.face_texcoords) ASSERT_GE(c.minCoeff(), 0);
+}
+
+// glTF shapes: the same mesh as OBJ and as glTF gives the same image, bit for bit; the glTF's
+// base-colour texture (sRGB) is the albedo map, decoded to linear values.
+TEST(GltfRender, AGltfWrittenFromAnObjRendersIdentically) {
+  const auto dir = std::filesystem::temp_directory_path() / "celestim_gltf_render";
+  std::filesystem::create_directories(dir);
+  ProceduralAsteroidOptions asteroid;
+  asteroid.frequency = 20;
+  const TriangleMesh mesh = MakeProceduralAsteroid(asteroid);
+  SaveObj(mesh, (dir / "body.obj").string());
+  SaveGltf(mesh, (dir / "body.glb").string());
+  SaveGltf(mesh, (dir / "body.gltf").string());
+  SceneDesc scene;
+  scene.camera = CameraModel(96, 96, 120, 120, 48, 48);
+  GeometrySample sample;
+  sample.camera.position_m = {-2500, 400, 300};
+  sample.camera.orientation = LookAt(sample.camera.position_m, {0, 0, 0}, {0, 0, 1});
+  sample.sun.direction = Eigen::Vector3d(-0.4, 0.9, 0.2).normalized();
+  sample.bodies = {Pose{}};
+  const auto render = [&](const std::string& file) {
+    Renderer renderer;
+    BodyDesc body;
+    body.material = {"lambert", {{"albedo", 0.3}}};
+    renderer.AddBody(std::make_shared<const TriangleMesh>(LoadMesh((dir / file).string()).mesh),
+                     body);
+    return renderer.Render(scene, sample).radiance;
+  };
+  const cv::Mat obj = render("body.obj");
+  double peak = 0;
+  cv::minMaxLoc(obj, nullptr, &peak);
+  ASSERT_GT(peak, 0);
+  EXPECT_EQ(cv::norm(obj, render("body.glb"), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(obj, render("body.gltf"), cv::NORM_INF), 0.0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(GltfRender, TheBaseColourTextureIsTheAlbedoInLinearUnits) {
+  const auto dir = std::filesystem::temp_directory_path() / "celestim_gltf_texture";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "quad.obj") << "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n"
+                                     "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n";
+  // Four grey sRGB levels, and one colour (BGR order on disk): its luminance in linear units.
+  const cv::Mat map = (cv::Mat_<cv::Vec3b>(2, 2) << cv::Vec3b(255, 255, 255),
+                       cv::Vec3b(51, 51, 51),
+                       cv::Vec3b(102, 102, 102),
+                       cv::Vec3b(40, 180, 220));
+  cv::imwrite((dir / "map.png").string(), map);
+  SaveGltf(LoadMesh((dir / "quad.obj").string()).mesh,
+           (dir / "quad.glb").string(),
+           (dir / "map.png").string());
+  const auto linear = [](double dn) {
+    const double v = dn / 255;
+    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+  };
+  const cv::Mat base = LoadGltfBaseColor((dir / "quad.glb").string());
+  ASSERT_EQ(base.size(), cv::Size(2, 2));
+  EXPECT_NEAR(base.at<float>(0, 0), 1.0, 1e-6);
+  EXPECT_NEAR(base.at<float>(0, 1), linear(51), 1e-6);
+  EXPECT_NEAR(base.at<float>(1, 0), linear(102), 1e-6);
+  EXPECT_NEAR(base.at<float>(1, 1),
+              0.2126 * linear(220) + 0.7152 * linear(180) + 0.0722 * linear(40),
+              1e-6);
+
+  // Rendered as a shape file, the texture comes with it: radiance = linear texel at normal
+  // incidence (irradiance π, albedo 1), at the quadrants' centres where bilinear filtering
+  // of the 2×2 map gives the texel itself only at the texel centres (16, 16) etc.
+  BodyDesc body;
+  body.shape.kind = ShapeDesc::Kind::kFile;
+  body.shape.file = (dir / "quad.glb").string();
+  body.material = {"lambert", {{"albedo", 1.0}}};
+  Renderer renderer;
+  renderer.AddBody(std::make_shared<const TriangleMesh>(LoadMesh(body.shape.file).mesh), body);
+  SceneDesc scene;
+  scene.camera = CameraModel(64, 64, 64, 64, 32, 32);
+  scene.sun.irradiance_W_m2 = kPi;
+  GeometrySample sample;
+  sample.camera.position_m = {0, 0, 2};
+  sample.camera.orientation = LookAt(sample.camera.position_m, {0, 0, 0}, {0, 1, 0});
+  sample.sun.direction = Eigen::Vector3d(0, 0, 1);
+  sample.bodies = {Pose{}};
+  const cv::Mat image = renderer.Render(scene, sample).radiance;
+  // As the OBJ test above: the 2×2 map filtered bilinearly with wrap-around, image row 0 at v = 1.
+  auto expected_at = [&](int row, int col) {
+    const double u = (col + 0.5) / 64.0, v = 1.0 - (row + 0.5) / 64.0;
+    const double x = u * 2 - 0.5, y = (1 - v) * 2 - 0.5;
+    const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+    const double tx = x - x0, ty = y - y0;
+    auto t = [&](int r, int c) {
+      return static_cast<double>(base.at<float>((r + 2) % 2, (c + 2) % 2));
+    };
+    return (1 - ty) * ((1 - tx) * t(y0, x0) + tx * t(y0, x0 + 1)) +
+           ty * ((1 - tx) * t(y0 + 1, x0) + tx * t(y0 + 1, x0 + 1));
+  };
+  for (const auto& [row, col] : {std::pair{16, 16}, {16, 47}, {47, 16}, {47, 47}, {31, 32}}) {
+    EXPECT_NEAR(image.at<float>(row, col), expected_at(row, col), 2e-3) << row << "," << col;
+  }
+  // Declined in the shape: the plain albedo.
+  body.shape.gltf_base_color = false;
+  Renderer plain;
+  plain.AddBody(std::make_shared<const TriangleMesh>(LoadMesh(body.shape.file).mesh), body);
+  EXPECT_NEAR(plain.Render(scene, sample).radiance.at<float>(47, 47), 1.0, 2e-3);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
