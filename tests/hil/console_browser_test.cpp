@@ -20,7 +20,6 @@
 #include "core/image_io.h"
 #include "core/json_reader.h"
 #include "core/sample_layout.h"
-#include "hil/net.h"
 #include "hil_test_scene.h"
 #include "killed_run.h"
 #include "tests/camera_drivers/private_network.h"
@@ -236,15 +235,7 @@ TEST(ConsoleBrowser, WatchesPausesResumesAndStopsAMockBenchRun) {
                         "application/json")
                   ->status,
               413);
-    {
-      Fd raw = ConnectTcp({"127.0.0.1", port}, 2);
-      const std::string nonsense = "NONSENSE /\r\n\r\n";
-      ASSERT_EQ(WriteAll(raw.get(), nonsense.data(), nonsense.size(), 2), IoStatus::kOk);
-      std::string reply(12, '\0');
-      std::size_t got = 0;
-      ReadExact(raw.get(), reply.data(), reply.size(), 2, &got);
-      EXPECT_EQ(reply.substr(9, 1), "4") << reply;
-    }
+    EXPECT_EQ(testing::RawHttpStatus(port, "NONSENSE /\r\n\r\n") / 100, 4);
     const int before = browser.Script(std::string("return ") + kDone + ";");
     std::this_thread::sleep_for(600ms);
     EXPECT_GT(browser.Script(std::string("return ") + kDone + ";").get<int>(), before);

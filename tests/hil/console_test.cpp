@@ -156,16 +156,6 @@ struct Console {
   }
 };
 
-// Sends raw bytes and returns the status code of the reply (0: none).
-int RawStatus(int port, const std::string& bytes) {
-  Fd fd = ConnectTcp({"127.0.0.1", port}, 2);
-  if (WriteAll(fd.get(), bytes.data(), bytes.size(), 2) != IoStatus::kOk) return 0;
-  std::string reply(64, '\0');
-  std::size_t got = 0;
-  ReadExact(fd.get(), reply.data(), 12, 2, &got);
-  return got >= 12 ? std::stoi(reply.substr(9, 3)) : 0;
-}
-
 TEST(ConsoleServer, ServesThePageTheSnapshotAndTheFeed) {
   Console c;
   c.monitor.BeginRun("hil run", {{"scenes", "approach.csv"}}, 10, 0);
@@ -224,13 +214,15 @@ TEST(ConsoleServer, ControlNeedsTheTokenAndBadRequestsChangeNothing) {
                       "application/json")
                 ->status,
             413);
-  EXPECT_EQ(RawStatus(c.server.port(), "NONSENSE\r\n\r\n") / 100, 4);
-  EXPECT_EQ(
-      RawStatus(c.server.port(), "GET /" + std::string(20000, 'a') + " HTTP/1.1\r\n\r\n") / 100, 4);
-  EXPECT_EQ(
-      RawStatus(c.server.port(), "GET / HTTP/1.1\r\nX: " + std::string(20000, 'b') + "\r\n\r\n") /
-          100,
-      4);
+  EXPECT_EQ(testing::RawHttpStatus(c.server.port(), "NONSENSE\r\n\r\n") / 100, 4);
+  EXPECT_EQ(testing::RawHttpStatus(c.server.port(),
+                                   "GET /" + std::string(20000, 'a') + " HTTP/1.1\r\n\r\n") /
+                100,
+            4);
+  EXPECT_EQ(testing::RawHttpStatus(c.server.port(),
+                                   "GET / HTTP/1.1\r\nX: " + std::string(20000, 'b') + "\r\n\r\n") /
+                100,
+            4);
   EXPECT_EQ(c.monitor.control().state(), RunControl::State::kRunning);
   EXPECT_EQ(c.client.Get("/api/state")->status, 200);
 

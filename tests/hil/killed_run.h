@@ -27,6 +27,7 @@
 #include "core/json_reader.h"
 #include "core/render_job.h"
 #include "core/sample_layout.h"
+#include "hil/net.h"
 #include "hil/open_loop.h"
 #include "render/job_runner.h"
 #include "validation/metrics.h"
@@ -72,6 +73,17 @@ struct KillOnExit {
     }
   }
 };
+
+// Sends `bytes` to an HTTP server on loopback `port` as they are and returns the status code of
+// the reply (0: none): for requests no client library would send.
+inline int RawHttpStatus(int port, const std::string& bytes) {
+  Fd fd = ConnectTcp({"127.0.0.1", port}, 2);
+  if (WriteAll(fd.get(), bytes.data(), bytes.size(), 2) != IoStatus::kOk) return 0;
+  std::string reply(12, '\0');
+  std::size_t got = 0;
+  ReadExact(fd.get(), reply.data(), reply.size(), 2, &got);
+  return got == reply.size() ? std::stoi(reply.substr(9, 3)) : 0;
+}
 
 // Writes scene.json, body.json and trajectory.csv of `job` (one body) into `dir`.
 inline void WriteSceneFiles(const RenderJob& job, const std::filesystem::path& dir) {

@@ -22,6 +22,40 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+// A 2 × 2 square facing +z with UVs (0,0) bottom-left … (1,1) top-right.
+constexpr const char* kQuadObj =
+    "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n";
+
+// The square seen face-on from z = 2 by a 64² camera (mesh +Y up in the image), lit along the
+// normal by an irradiance of π: radiance = albedo × texel.
+struct QuadView {
+  SceneDesc scene;
+  GeometrySample sample;
+};
+QuadView FacingQuad() {
+  QuadView v;
+  v.scene.camera = CameraModel(64, 64, 64, 64, 32, 32);
+  v.scene.sun.irradiance_W_m2 = kPi;
+  v.sample.camera.position_m = {0, 0, 2};
+  v.sample.camera.orientation = LookAt(v.sample.camera.position_m, {0, 0, 0}, {0, 1, 0});
+  v.sample.sun.direction = Eigen::Vector3d(0, 0, 1);
+  v.sample.bodies = {Pose{}};
+  return v;
+}
+
+// What pixel (row, col) of FacingQuad reads of a 2 × 2 map `texel(r, c)` (image row 0 at v = 1),
+// filtered bilinearly with wrap-around.
+template <typename Texel>
+double QuadPixelValue(int row, int col, Texel texel) {
+  const double u = (col + 0.5) / 64.0, v = 1.0 - (row + 0.5) / 64.0;
+  const double x = u * 2 - 0.5, y = (1 - v) * 2 - 0.5;
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  const double tx = x - x0, ty = y - y0;
+  const auto t = [&](int r, int c) { return static_cast<double>(texel((r + 2) % 2, (c + 2) % 2)); };
+  return (1 - ty) * ((1 - tx) * t(y0, x0) + tx * t(y0, x0 + 1)) +
+         ty * ((1 - tx) * t(y0 + 1, x0) + tx * t(y0 + 1, x0 + 1));
+}
+
 TEST(Texture, BilinearIsExactAtTexelCentresAndLinearBetween) {
   const Texture t(cv::Mat((cv::Mat_<float>(2, 3) << 0, 1, 2, 10, 11, 12)));
   EXPECT_DOUBLE_EQ(t.Bilinear(0.5, 0.5, false, false), 0.0);
@@ -122,8 +156,7 @@ TEST(TexturedRender, UvMapFollowsObjTextureCoordinates) {
   // A square facing the camera with UVs (0,0) bottom-left … (1,1) top-right, and a 2×2 map.
   const auto dir = std::filesystem::temp_directory_path() / "celestim_texture_uv";
   std::filesystem::create_directories(dir);
-  std::ofstream(dir / "quad.obj") << "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n"
-                                     "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n";
+  std::ofstream(dir / "quad.obj") << kQuadObj;
   const cv::Mat map = (cv::Mat_<uint8_t>(2, 2) << 255, 51, 102, 153);
   cv::imwrite((dir / "map.png").string(), map);
   LoadedMesh loaded = LoadMesh((dir / "quad.obj").string());
@@ -134,31 +167,14 @@ TEST(TexturedRender, UvMapFollowsObjTextureCoordinates) {
   body.albedo_map = TextureDesc{(dir / "map.png").string(), TextureDesc::Mapping::kUv, 1.0, true};
   Renderer renderer;
   renderer.AddBody(std::make_shared<const TriangleMesh>(loaded.mesh), body);
-  SceneDesc scene;
-  scene.camera = CameraModel(64, 64, 64, 64, 32, 32);
-  scene.sun.irradiance_W_m2 = kPi;  // radiance = texel at normal incidence
-  GeometrySample sample;
-  // Camera on +Z looking down −Z with the mesh's +Y up in the image.
-  sample.camera.position_m = {0, 0, 2};
-  sample.camera.orientation = LookAt(sample.camera.position_m, {0, 0, 0}, {0, 1, 0});
-  sample.sun.direction = Eigen::Vector3d(0, 0, 1);
-  sample.bodies = {Pose{}};
-  const cv::Mat image = renderer.Render(scene, sample).radiance;
-  // Each pixel centre sees (x, y) = (u·32 − 32)/32… on the square; texture row 0 (top) is v = 1
-  // (the top of the square). Expected: the 2×2 map filtered bilinearly with wrap-around.
+  const QuadView view = FacingQuad();
+  const cv::Mat image = renderer.Render(view.scene, view.sample).radiance;
+  // Texture row 0 (top) is v = 1, the top of the square.
   const double texels[2][2] = {{1.0, 0.2}, {0.4, 0.6}};
-  auto expected_at = [&](int row, int col) {
-    const double u = (col + 0.5) / 64.0, v = 1.0 - (row + 0.5) / 64.0;
-    const double x = u * 2 - 0.5, y = (1 - v) * 2 - 0.5;
-    const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-    const double tx = x - x0, ty = y - y0;
-    auto t = [&](int r, int c) { return texels[(r + 2) % 2][(c + 2) % 2]; };
-    return (1 - ty) * ((1 - tx) * t(y0, x0) + tx * t(y0, x0 + 1)) +
-           ty * ((1 - tx) * t(y0 + 1, x0) + tx * t(y0 + 1, x0 + 1));
-  };
+  const auto texel = [&](int r, int c) { return texels[r][c]; };
   for (const auto& [row, col] :
        {std::pair{16, 16}, {16, 47}, {47, 16}, {47, 47}, {5, 60}, {31, 32}}) {
-    EXPECT_NEAR(image.at<float>(row, col), expected_at(row, col), 2e-3 * (1 + 1e-9))
+    EXPECT_NEAR(image.at<float>(row, col), QuadPixelValue(row, col, texel), 2e-3 * (1 + 1e-9))
         << row << "," << col;
   }
   // Top-left quadrant reads the top-left texel (255) more than any other.
@@ -224,8 +240,7 @@ TEST(GltfRender, AGltfWrittenFromAnObjRendersIdentically) {
 TEST(GltfRender, TheBaseColourTextureIsTheAlbedoInLinearUnits) {
   const auto dir = std::filesystem::temp_directory_path() / "celestim_gltf_texture";
   std::filesystem::create_directories(dir);
-  std::ofstream(dir / "quad.obj") << "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n"
-                                     "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n";
+  std::ofstream(dir / "quad.obj") << kQuadObj;
   // Four grey sRGB levels, and one colour (BGR order on disk): its luminance in linear units.
   const cv::Mat map = (cv::Mat_<cv::Vec3b>(2, 2) << cv::Vec3b(255, 255, 255),
                        cv::Vec3b(51, 51, 51),
@@ -257,35 +272,18 @@ TEST(GltfRender, TheBaseColourTextureIsTheAlbedoInLinearUnits) {
   body.material = {"lambert", {{"albedo", 1.0}}};
   Renderer renderer;
   renderer.AddBody(std::make_shared<const TriangleMesh>(LoadMesh(body.shape.file).mesh), body);
-  SceneDesc scene;
-  scene.camera = CameraModel(64, 64, 64, 64, 32, 32);
-  scene.sun.irradiance_W_m2 = kPi;
-  GeometrySample sample;
-  sample.camera.position_m = {0, 0, 2};
-  sample.camera.orientation = LookAt(sample.camera.position_m, {0, 0, 0}, {0, 1, 0});
-  sample.sun.direction = Eigen::Vector3d(0, 0, 1);
-  sample.bodies = {Pose{}};
-  const cv::Mat image = renderer.Render(scene, sample).radiance;
-  // As the OBJ test above: the 2×2 map filtered bilinearly with wrap-around, image row 0 at v = 1.
-  auto expected_at = [&](int row, int col) {
-    const double u = (col + 0.5) / 64.0, v = 1.0 - (row + 0.5) / 64.0;
-    const double x = u * 2 - 0.5, y = (1 - v) * 2 - 0.5;
-    const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-    const double tx = x - x0, ty = y - y0;
-    auto t = [&](int r, int c) {
-      return static_cast<double>(base.at<float>((r + 2) % 2, (c + 2) % 2));
-    };
-    return (1 - ty) * ((1 - tx) * t(y0, x0) + tx * t(y0, x0 + 1)) +
-           ty * ((1 - tx) * t(y0 + 1, x0) + tx * t(y0 + 1, x0 + 1));
-  };
+  const QuadView view = FacingQuad();
+  const cv::Mat image = renderer.Render(view.scene, view.sample).radiance;
+  const auto texel = [&](int r, int c) { return base.at<float>(r, c); };
   for (const auto& [row, col] : {std::pair{16, 16}, {16, 47}, {47, 16}, {47, 47}, {31, 32}}) {
-    EXPECT_NEAR(image.at<float>(row, col), expected_at(row, col), 2e-3) << row << "," << col;
+    EXPECT_NEAR(image.at<float>(row, col), QuadPixelValue(row, col, texel), 2e-3)
+        << row << "," << col;
   }
   // Declined in the shape: the plain albedo.
   body.shape.gltf_base_color = false;
   Renderer plain;
   plain.AddBody(std::make_shared<const TriangleMesh>(LoadMesh(body.shape.file).mesh), body);
-  EXPECT_NEAR(plain.Render(scene, sample).radiance.at<float>(47, 47), 1.0, 2e-3);
+  EXPECT_NEAR(plain.Render(view.scene, view.sample).radiance.at<float>(47, 47), 1.0, 2e-3);
   std::filesystem::remove_all(dir);
 }
 
