@@ -197,20 +197,24 @@ class CalibrationWarp final : public ScreenWarp {
         render_camera_(render_camera) {}
 
   // Camera pixel c sees the render at render_camera.Project(camera.Unproject(c)): the pre-warp's
-  // own mapping, as one remap into the calibrated camera's pixels (maps built at the first call).
-  cv::Mat RenderedInOutput(const cv::Mat& rendered) const override {
-    std::call_once(output_maps_once_, [this] {
+  // own mapping, as one remap onto `grid` (the camera's pixels scaled to it). The maps of the
+  // last grid are kept. Thread-safe: monitors call it on their own threads.
+  cv::Mat RenderedInOutput(const cv::Mat& rendered, cv::Size grid) const override {
+    std::lock_guard lock(output_maps_mutex_);
+    if (output_map_x_.size() != grid) {
       const CameraModel& camera = calibration_.geometric->camera;
-      output_map_x_.create(camera.height(), camera.width(), CV_32FC1);
-      output_map_y_.create(camera.height(), camera.width(), CV_32FC1);
-      for (int r = 0; r < camera.height(); ++r) {
-        for (int c = 0; c < camera.width(); ++c) {
-          const auto p = render_camera_.Project(camera.Unproject({c + 0.5, r + 0.5}));
+      const double sx = static_cast<double>(camera.width()) / grid.width;
+      const double sy = static_cast<double>(camera.height()) / grid.height;
+      output_map_x_.create(grid, CV_32FC1);
+      output_map_y_.create(grid, CV_32FC1);
+      for (int r = 0; r < grid.height; ++r) {
+        for (int c = 0; c < grid.width; ++c) {
+          const auto p = render_camera_.Project(camera.Unproject({(c + 0.5) * sx, (r + 0.5) * sy}));
           output_map_x_.at<float>(r, c) = p ? static_cast<float>(p->x() - 0.5) : -1e6f;
           output_map_y_.at<float>(r, c) = p ? static_cast<float>(p->y() - 0.5) : -1e6f;
         }
       }
-    });
+    }
     cv::Mat out;
     cv::remap(
         rendered, out, output_map_x_, output_map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
@@ -257,7 +261,7 @@ class CalibrationWarp final : public ScreenWarp {
   Calibration calibration_;
   PreWarp prewarp_;
   CameraModel render_camera_;
-  mutable std::once_flag output_maps_once_;
+  mutable std::mutex output_maps_mutex_;
   mutable cv::Mat output_map_x_, output_map_y_;
 };
 

@@ -163,14 +163,19 @@ struct ConsoleServer::Impl {
         encoded["grabbed"] = EncodePng(grabbed);
         // The render where the grabbed image has it: resampled by the bench when the transform
         // cannot say it (identity then), else carried by the transform's homography.
-        const bool resampled = !images.rendered_in_grabbed.empty();
-        const cv::Mat reference = resampled ? small(images.rendered_in_grabbed) : rendered;
-        encoded["difference"] = EncodePng(
-            Difference(reference,
-                       resampled ? images.rendered_in_grabbed.size() : images.rendered.size(),
-                       grabbed,
-                       images.grabbed.size(),
-                       resampled ? nlohmann::json() : images.transform));
+        // On the page's grid directly: a fraction of a full-size remap.
+        const cv::Mat in_grabbed =
+            images.rendered_to_grabbed && !images.rendered.empty() && !grabbed.empty()
+                ? images.rendered_to_grabbed(images.rendered, grabbed.size())
+                : cv::Mat();
+        const bool resampled = !in_grabbed.empty();
+        const cv::Mat reference = resampled ? in_grabbed : rendered;
+        encoded["difference"] =
+            EncodePng(Difference(reference,
+                                 resampled ? images.grabbed.size() : images.rendered.size(),
+                                 grabbed,
+                                 images.grabbed.size(),
+                                 resampled ? nlohmann::json() : images.transform));
         encoded_version = images.version;
       }
     }

@@ -118,7 +118,7 @@ void RunMonitor::PublishFrame(const FrameReport& frame) {
     images.rendered = frame.rendered.clone();
     images.shown = frame.shown.clone();
     images.grabbed = frame.grabbed.clone();
-    images.rendered_in_grabbed = frame.rendered_in_grabbed.clone();
+    images.rendered_to_grabbed = frame.rendered_to_grabbed;
     images.transform = frame.transform;
     last_image_s_ = SteadyNowS();
   }
@@ -313,7 +313,10 @@ void PublishAcquired(RunMonitor& monitor,
     report.shown = acquired.shown;
     report.grabbed = acquired.image;
     report.transform = acquired.transform;
-    report.rendered_in_grabbed = path.RenderedInOutput(rendered.image);
+    const ImagePath* bench_path = &path;
+    report.rendered_to_grabbed = [bench_path](const cv::Mat& r, cv::Size grid) {
+      return bench_path->RenderedInOutput(r, grid);
+    };
   }
   monitor.PublishFrame(report);
   const double now_s = SteadyNowS();

@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -71,9 +72,11 @@ struct FrameReport {
   cv::Mat rendered;  // the renderer's image
   cv::Mat shown;     // the screen image (pre-warped), empty without a display
   cv::Mat grabbed;   // the image the bench saved / returned
-  // The render in the grabbed image's pixels, where `transform` cannot say it (a calibrated
-  // camera other than the render camera: ImagePath::RenderedInOutput); else empty.
-  cv::Mat rendered_in_grabbed;
+  // The render resampled into the grabbed image's pixels on a grid of the given size
+  // (ImagePath::RenderedInOutput), called by the console on its own thread, never by the run;
+  // returns empty where `transform` says it. Must stay callable while a console runs (the bench
+  // outlives it).
+  std::function<cv::Mat(const cv::Mat&, cv::Size)> rendered_to_grabbed;
   // rendered pixel → grabbed pixel (AcquiredImage::transform), for the difference image
   nlohmann::json transform;
 };
@@ -82,8 +85,9 @@ struct FrameReport {
 struct MonitorImages {
   std::uint64_t version = 0;
   std::size_t index = 0;
-  cv::Mat rendered, shown, grabbed, rendered_in_grabbed;
+  cv::Mat rendered, shown, grabbed;
   nlohmann::json transform;
+  std::function<cv::Mat(const cv::Mat&, cv::Size)> rendered_to_grabbed;  // as FrameReport's
 };
 
 // Log-spaced latency bins: 10 per decade from 0.1 ms to 10 s (values outside go to the end bins).

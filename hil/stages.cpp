@@ -424,8 +424,8 @@ class DisplayCameraPath final : public ImagePath {
     return reply;
   }
 
-  cv::Mat RenderedInOutput(const cv::Mat& rendered) const override {
-    return warp_->RenderedInOutput(rendered);
+  cv::Mat RenderedInOutput(const cv::Mat& rendered, cv::Size grid) const override {
+    return warp_->RenderedInOutput(rendered, grid);
   }
 
   nlohmann::json CameraStatus() const override {

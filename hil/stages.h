@@ -120,10 +120,12 @@ class ImagePath {
   // trigger, temperature where it has one, stream statistics), for monitors; null without a
   // camera. Call it from the thread that calls Acquire.
   virtual nlohmann::json CameraStatus() const { return nullptr; }
-  // The render in the pixels of the images Acquire returns (ScreenWarp::RenderedInOutput), for
-  // monitors; empty when the transform of AcquiredImage says where it lands.
-  virtual cv::Mat RenderedInOutput(const cv::Mat& rendered) const {
+  // The render in the pixels of the images Acquire returns, on a grid of `grid`
+  // (ScreenWarp::RenderedInOutput), for monitors; empty when the transform of AcquiredImage says
+  // where it lands. Thread-safe.
+  virtual cv::Mat RenderedInOutput(const cv::Mat& rendered, cv::Size grid) const {
     static_cast<void>(rendered);
+    static_cast<void>(grid);
     return {};
   }
 };
@@ -161,11 +163,13 @@ class ScreenWarp {
   // The rendered image's corners in camera pixels when the warp places it on the screen as it
   // is (no pre-warp); empty when the warp resamples the render into the camera's own view.
   virtual std::vector<cv::Point2d> RenderedFieldInCamera() const { return {}; }
-  // The render resampled into the pixels of the images ToOutput gives, where Transform() cannot
-  // say it as a homography (a calibrated camera other than the render camera), for monitors;
-  // empty: Transform() says it.
-  virtual cv::Mat RenderedInOutput(const cv::Mat& rendered) const {
+  // The render resampled into the pixels of the images ToOutput gives, on a grid of `grid` (the
+  // output image scaled to that size, e.g. shrunk for a page), where Transform() cannot say it as
+  // a homography (a calibrated camera other than the render camera), for monitors; empty:
+  // Transform() says it. Thread-safe.
+  virtual cv::Mat RenderedInOutput(const cv::Mat& rendered, cv::Size grid) const {
     static_cast<void>(rendered);
+    static_cast<void>(grid);
     return {};
   }
 };
