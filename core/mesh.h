@@ -44,7 +44,7 @@ struct TriangleMesh {
 // What CheckAndCleanMesh found.
 struct MeshCleanReport {
   std::size_t degenerate_faces_dropped = 0;  // zero-area faces or faces repeating a vertex
-  bool winding_flipped = false;  // a closed mesh wound clockwise from outside was turned around
+  bool winding_flipped = false;    // a closed mesh wound clockwise from outside was turned around
   std::vector<std::string> notes;  // what a reader left out (a glTF's points and lines)
 };
 

@@ -29,8 +29,8 @@ namespace celestim {
 struct ShapeDesc {
   enum class Kind { kFile, kProcedural, kSphere, kGenerated };
   Kind kind = Kind::kProcedural;
-  std::string file;                      // kFile: resolved path of an OBJ or PLY file
-  double scale_to_m = 1.0;               // kFile: metres per mesh unit (1000 for a mesh in km)
+  std::string file;         // kFile: resolved path of an OBJ or PLY file
+  double scale_to_m = 1.0;  // kFile: metres per mesh unit (1000 for a mesh in km)
   // kFile, glTF: the file's base-colour texture becomes the body's albedo map (UV mapping) unless
   // the Body sets albedo_map or this is false ("base_color": false in the shape).
   bool gltf_base_color = true;
