@@ -266,7 +266,7 @@ TEST_F(GltfFiles, MalformedFilesSayWhatIsWrongAndWhere) {
   // No triangles at all.
   path = Write({0, 0, 0}, {0}, {{"nodes", {{{"name", "empty"}}}}}, "empty.gltf");
   EXPECT_NE(ErrorOf(path).find("no triangles"), std::string::npos) << ErrorOf(path);
-  // A base colour texture whose image is not an image.
+  // A file without materials has no base-colour texture.
   EXPECT_TRUE(LoadGltfBaseColor(Triangle({{{"mesh", 0}}})).empty()) << "no material: no texture";
 }
 

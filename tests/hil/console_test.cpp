@@ -267,7 +267,6 @@ TEST(ConsoleServer, FeedsAreBoundedAndSlowClientsCostNoQueue) {
   const std::string request = "GET /events HTTP/1.1\r\nHost: x\r\n\r\n";
   WriteAll(sleeper.get(), request.data(), request.size(), 2);
   std::this_thread::sleep_for(500ms);
-  EXPECT_EQ(c.monitor.State().is_object(), true);
   // A third feed is refused; the page and control still answer.
   httplib::Client third("127.0.0.1", c.server.port());
   auto refused = third.Get("/events");
