@@ -12,12 +12,16 @@ endif()
 option(CELESTIM_WERROR "Treat compiler warnings as errors" OFF)
 option(CELESTIM_BUILD_TESTS "Build the test suite" ON)
 option(CELESTIM_BUILD_BENCH "Build the benchmarks" ON)
+option(CELESTIM_BUILD_PYTHON "Build the Python package (pybind11)" ON)
 # Sanitizers for every celestim target, e.g. "address;undefined" (docs/architecture.md).
 set(CELESTIM_SANITIZE "" CACHE STRING "Sanitizers to build with (address, undefined, ...)")
 # libFuzzer harnesses for the input readers (tests/fuzz); needs clang, implies address;undefined.
 option(CELESTIM_FUZZ "Build the libFuzzer harnesses (clang only)" OFF)
 # Reference data (shape models, mission images) used by some tests; they skip when it is absent.
 set(CELESTIM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Reference data directory")
+
+# The Python extension links the static module libraries into a shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 include(cmake/CelestimHelpers.cmake)
 include(cmake/EmbedFiles.cmake)
@@ -43,6 +47,20 @@ pkg_check_modules(CFITSIO REQUIRED IMPORTED_TARGET cfitsio)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib>=0.11)
 find_package(LibXml2 REQUIRED)
 find_package(GDAL 3 REQUIRED)
+if(CELESTIM_BUILD_PYTHON)
+  # Debian's interpreter, which python3-numpy and python3-pytest serve, unless one is named: an
+  # interpreter first on PATH (pyenv, a venv) may lack them.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+  # Where `cmake --install` puts the package: Debian's site directory under the prefix
+  # (/usr/local/lib/python3.X/dist-packages is on Debian's sys.path).
+  set(CELESTIM_PYTHON_INSTALL_DIR
+      "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+      CACHE STRING "Install folder of the Python package, relative to the prefix")
+endif()
 
 add_subdirectory(core)
 add_subdirectory(spice)
@@ -58,6 +76,10 @@ add_subdirectory(mission)
 add_subdirectory(dataset)
 add_subdirectory(hil)
 add_subdirectory(apps)
+if(CELESTIM_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+install(TARGETS celestim RUNTIME DESTINATION bin)
 
 if(CELESTIM_BUILD_TESTS)
   find_package(GTest REQUIRED)
@@ -74,5 +96,5 @@ if(CELESTIM_FUZZ)
 endif()
 
 message(STATUS "celestim ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}, Werror ${CELESTIM_WERROR}, "
-               "tests ${CELESTIM_BUILD_TESTS}, bench ${CELESTIM_BUILD_BENCH}, "
+               "tests ${CELESTIM_BUILD_TESTS}, bench ${CELESTIM_BUILD_BENCH}, python ${CELESTIM_BUILD_PYTHON}, "
                "sanitize '${CELESTIM_SANITIZE}', fuzz ${CELESTIM_FUZZ}")

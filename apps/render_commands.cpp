@@ -98,8 +98,11 @@ int RunRender(const RenderArgs& args, const CommonOptions& common) {
   RenderJob job = LoadRenderJob(files);
   if (!args.labels.empty()) job.scene.outputs.labels = ParseLabelList(args.labels, "--labels");
   for (const std::string& warning : job.warnings) spdlog::warn("{}", warning);
-  JobRunOptions options{
-      args.output_dir, args.resume, common.threads, !common.no_progress && !common.quiet};
+  JobRunOptions options;
+  options.output_dir = args.output_dir;
+  options.resume = args.resume;
+  options.num_threads = common.threads;
+  options.progress = !common.no_progress && !common.quiet;
   if (!args.samples.empty()) ParseSampleRange(args.samples, options);
   options.max_samples = args.max_samples;
   options.stop = &StopRequestedBySignal();
@@ -120,7 +123,10 @@ int RunRender(const RenderArgs& args, const CommonOptions& common) {
 
 int RunDemo(const std::string& output_dir, const CommonOptions& common) {
   const RenderJob job = MakeDemoJob();
-  JobRunOptions options{output_dir, /*resume=*/false, common.threads, !common.no_progress};
+  JobRunOptions options;
+  options.output_dir = output_dir;
+  options.num_threads = common.threads;
+  options.progress = !common.no_progress;
   const JobRunResult result = RunRenderJob(job, options);
   // The demo's inputs, so that `celestim render` can reproduce and vary it.
   namespace fs = std::filesystem;

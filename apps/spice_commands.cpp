@@ -48,16 +48,8 @@ int RunState(const SpiceArgs& args, const CommonOptions& common) {
   for (const std::string& time : args.times) {
     const double et = kernels.EtFromText(time, "--time");
     double light_time_s = 0;
-    spice::StateVector s =
-        kernels.ephemeris().State(target, observer, et, correction, &light_time_s);
-    if (frame != 1) {
-      // Into the frame at `et`: r' = R r, v' = R v + Ṙ r (Ṙ from R at et ± 1 s).
-      const Eigen::Matrix3d r = kernels.FrameFromJ2000(frame, et);
-      const Eigen::Matrix3d rate =
-          0.5 * (kernels.FrameFromJ2000(frame, et + 1) - kernels.FrameFromJ2000(frame, et - 1));
-      s.velocity_km_s = r * s.velocity_km_s + rate * s.position_km;
-      s.position_km = r * s.position_km;
-    }
+    const spice::StateVector s =
+        kernels.StateInFrame(target, observer, frame, et, correction, &light_time_s);
     if (args.json) {
       out.push_back(
           {{"et", et},

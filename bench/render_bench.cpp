@@ -17,6 +17,7 @@
 #include "core/default_scene.h"
 #include "core/frames.h"
 #include "core/render_job.h"
+#include "render/job_runner.h"
 #include "render/psf.h"
 #include "render/renderer.h"
 #include "render/scene_builder.h"
@@ -51,6 +52,25 @@ BENCHMARK(BM_RenderDemo)
     ->Args({1, 0})
     ->Args({0, 0})
     ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The demo job as `celestim render` and the Python module render it: every body of the job
+// (boulders included) through BuildRenderer, then the digital image developed. The reference for
+// bench/python_bench.py, which times the same work through `celestim.Renderer.render`.
+void BM_RenderDemoJob(benchmark::State& state) {
+  const RenderJob job = MakeDemoJob();
+  const std::unique_ptr<Renderer> renderer = BuildRenderer(job, static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    RenderedFrame frame = renderer->Render(job.scene, job.geometry.samples[0]);
+    const DevelopedFrame developed = DevelopFrame(job.scene, frame.radiance);
+    benchmark::DoNotOptimize(developed.digital.data);
+  }
+}
+BENCHMARK(BM_RenderDemoJob)
+    ->ArgName("threads")
+    ->Arg(0)
+    ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -14,6 +14,13 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// An InputError for a file that is named but does not exist (or is not a regular file), so that
+// callers (the Python module: FileNotFoundError) can tell it from a file that is there but wrong.
+class MissingFileError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 // An InputError raised while reading a JSON config, with its parts kept for tests and tools.
 class ConfigError : public InputError {
  public:

@@ -47,7 +47,7 @@ bool KeepEncodedImage(tinygltf::Image* image,
 }
 
 tinygltf::Model ReadModel(const std::string& path) {
-  if (!fs::exists(path)) Fail(path, "no such file");
+  if (!fs::exists(path)) throw MissingFileError(path + ": no such file");
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&KeepEncodedImage, nullptr);
   tinygltf::Model model;

@@ -98,7 +98,10 @@ void WritePng(const std::string& path, const cv::Mat& image) {
 
 void WriteFloatTiff(const std::string& path, const cv::Mat& image) {
   CV_Assert(image.type() == CV_32FC1 || image.type() == CV_32FC3);
-  EncodeAndWrite(path, ".tiff", image, {});
+  // Lossless LZW named explicitly: without a compression parameter OpenCV (4.6) writes 3-channel
+  // float images as SGILOG (LogLuv HDR), which moves normals and body_xyz by up to a few
+  // percent. 5 is COMPRESSION_LZW (tiff.h).
+  EncodeAndWrite(path, ".tiff", image, {cv::IMWRITE_TIFF_COMPRESSION, 5});
 }
 
 std::optional<double> UnitScaleOfDepth(int depth) {
@@ -116,7 +119,8 @@ std::optional<double> UnitScaleOfDepth(int depth) {
 }
 
 cv::Mat ReadImage(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": image file not found");
+  if (!std::filesystem::is_regular_file(path))
+    throw MissingFileError(path + ": image file not found");
   cv::Mat image;
   try {
     image = cv::imread(path, cv::IMREAD_UNCHANGED);

@@ -3,6 +3,7 @@
 #include "core/json_reader.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -206,6 +207,9 @@ nlohmann::json ParseJsonText(const std::string& text, const std::string& source_
 
 nlohmann::json ParseJsonFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
+  std::error_code error;
+  if (!in && !std::filesystem::exists(path, error))
+    throw MissingFileError(path + ": cannot open file");
   if (!in) throw InputError(path + ": cannot open file");
   std::stringstream buffer;
   buffer << in.rdbuf();

@@ -39,6 +39,7 @@ std::string ReadWholeFile(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) Fail(path, "cannot open (it is a directory)");
   std::ifstream in(path, std::ios::binary);
+  if (!in && !std::filesystem::exists(path, ec)) throw MissingFileError(path + ": cannot open");
   if (!in) Fail(path, "cannot open");
   std::string data;
   char buffer[1 << 16];

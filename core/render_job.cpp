@@ -24,7 +24,8 @@ bool IsShapeFile(const std::string& path) {
 }
 
 BodyDesc BodyFromShapeFile(const std::string& path, double unit_m) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": shape file not found");
+  if (!std::filesystem::is_regular_file(path))
+    throw MissingFileError(path + ": shape file not found");
   BodyDesc body;
   body.name = std::filesystem::path(path).stem().string();
   body.shape.kind = ShapeDesc::Kind::kFile;
@@ -79,39 +80,61 @@ GeometryDesc LoadGeometryFile(const std::string& path, double corto_unit_m) {
   return GeometryFromJson(ParseJsonFile(path), path, corto_unit_m, {});
 }
 
+namespace {
+
+nlohmann::json JsonOf(const JobInput& input) {
+  return input.json ? *input.json : ParseJsonFile(input.source);
+}
+
+}  // namespace
+
 RenderJob LoadRenderJob(const RenderJobFiles& files) {
+  RenderJobInputs inputs;
+  inputs.scene.source = files.scene;
+  if (!files.geometry.empty()) inputs.geometry = JobInput{files.geometry, std::nullopt};
+  for (const std::string& path : files.bodies) inputs.bodies.push_back({path, std::nullopt});
+  inputs.corto_unit_m = files.corto_unit_m;
+  inputs.geometry_reader = files.geometry_reader;
+  return MakeRenderJob(inputs);
+}
+
+RenderJob MakeRenderJob(const RenderJobInputs& inputs) {
   RenderJob job;
-  const nlohmann::json scene_json = ParseJsonFile(files.scene);
+  const nlohmann::json scene_json = JsonOf(inputs.scene);
+  const std::string& scene_source = inputs.scene.source;
   std::vector<int> corto_pass_indices;
   if (IsCortoScene(scene_json)) {
-    CortoScene corto = ImportCortoScene(scene_json, files.scene);
+    CortoScene corto = ImportCortoScene(scene_json, scene_source);
     job.scene = std::move(corto.scene);
     job.warnings = std::move(corto.warnings);
     corto_pass_indices = std::move(corto.pass_indices);
   } else {
-    job.scene = ReadScene(scene_json, files.scene);
+    job.scene = ReadScene(scene_json, scene_source);
   }
-  if (!files.geometry.empty()) {
-    job.geometry = GeometryFromJson(
-        ParseJsonFile(files.geometry), files.geometry, files.corto_unit_m, files.geometry_reader);
+  if (inputs.geometry) {
+    job.geometry = GeometryFromJson(JsonOf(*inputs.geometry),
+                                    inputs.geometry->source,
+                                    inputs.corto_unit_m,
+                                    inputs.geometry_reader);
   }
-  for (const std::string& path : files.bodies) {
-    if (IsShapeFile(path)) {
+  for (const JobInput& input : inputs.bodies) {
+    const std::string& path = input.source;
+    if (!input.json && IsShapeFile(path)) {
       // A shape model where a Body JSON is expected, as CORTO takes a body: a body with a default
       // material, said so.
-      job.bodies.push_back(BodyFromShapeFile(path, files.corto_unit_m));
+      job.bodies.push_back(BodyFromShapeFile(path, inputs.corto_unit_m));
       char note[160];
       std::snprintf(note,
                     sizeof(note),
                     ": a shape file given as a body: Lambert albedo %g, %g m per mesh unit "
                     "(--corto-unit-m)",
                     job.bodies.back().material.Parameter("albedo"),
-                    files.corto_unit_m);
+                    inputs.corto_unit_m);
       job.warnings.push_back(path + note +
                              "; write a Body JSON to choose the material (docs/config.md)");
       continue;
     }
-    job.bodies.push_back(ReadBodyFile(path));
+    job.bodies.push_back(ReadBody(JsonOf(input), path));
   }
   // A CORTO scene's pass indices apply to bodies whose own file does not set one.
   for (std::size_t b = 0; b < job.bodies.size() && b < corto_pass_indices.size(); ++b) {

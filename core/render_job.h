@@ -51,6 +51,23 @@ struct RenderJobFiles {
 // Reads and validates every file (format detected from the top-level keys), and checks that each
 // geometry sample has one pose per body. Throws InputError / ConfigError.
 RenderJob LoadRenderJob(const RenderJobFiles& files);
+
+// One input of a job given as a file or as JSON already in memory (the Python module's dicts).
+// `source` names it in messages; for JSON, relative paths in it resolve against its folder (none:
+// the working directory).
+struct JobInput {
+  std::string source;
+  std::optional<nlohmann::json> json;  // empty: read the file `source`
+};
+struct RenderJobInputs {
+  JobInput scene;
+  std::optional<JobInput> geometry;  // none: no samples
+  std::vector<JobInput> bodies;      // Body JSON, or a shape file path (IsShapeFile)
+  double corto_unit_m = 1.0;
+  GeometryReader geometry_reader;
+};
+// LoadRenderJob for inputs that may be in memory: the same readers, checks and messages.
+RenderJob MakeRenderJob(const RenderJobInputs& inputs);
 // True for the shape files a body may be given as directly (OBJ, PLY, ICQ; any case).
 bool IsShapeFile(const std::string& path);
 // A shape file given where a Body JSON is expected (as CORTO takes a body): its mesh at `unit_m`

@@ -425,12 +425,18 @@ GenerateResult GenerateDataset(const DatasetConfig& config, const GenerateOption
   std::atomic<bool> failed{false};
   std::exception_ptr error;
   std::mutex error_mutex;
+  std::mutex callback_mutex;
+  std::size_t done = 0;
   auto work = [&] {
     try {
       SampleGenerator generator(config, renderer_threads);
       for (std::size_t k; !failed && (k = next++) < todo.size();) {
         generator.Generate(todo[k], dir.string());
         progress.Advance();
+        if (options.on_sample) {
+          std::lock_guard lock(callback_mutex);
+          options.on_sample(++done, todo.size());
+        }
       }
     } catch (...) {
       std::lock_guard lock(error_mutex);

@@ -15,6 +15,7 @@
 // killed run of the same shard left behind.
 
 #include <cstddef>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -39,6 +40,9 @@ struct GenerateOptions {
   // Measured as fast as samples in parallel with a third less memory (docs/dataset.md).
   ParallelMode parallel = ParallelMode::kTiles;
   bool progress = true;
+  // Called after each sample written with (samples done, samples to do in this run), one call at
+  // a time (from the worker threads). An exception it throws stops the run as an error does.
+  std::function<void(std::size_t done, std::size_t total)> on_sample = nullptr;
 };
 
 struct GenerateResult {

@@ -484,7 +484,7 @@ namespace {
 
 MissionImage ReadByFormat(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw MissingFileError(path + ": no such file");
   const std::string ext = Extension(path);
   if (ext == ".cub") return ReadIsisImage(path);
   if (ext == ".fits" || ext == ".fit" || ext == ".fts") return ReadFitsImage(path);

@@ -41,7 +41,8 @@ bool NamesOutputFile(const fs::path& path) {
 
 std::vector<fs::path> ListInputs(const fs::path& input) {
   if (fs::is_regular_file(input)) return {input};
-  if (!fs::is_directory(input)) throw InputError(input.string() + ": no such image file or folder");
+  if (!fs::is_directory(input))
+    throw MissingFileError(input.string() + ": no such image file or folder");
   std::vector<fs::path> files;
   for (const fs::directory_entry& entry : fs::directory_iterator(input)) {
     if (entry.is_regular_file() && IsImageFile(entry.path())) files.push_back(entry.path());

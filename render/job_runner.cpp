@@ -64,28 +64,40 @@ SampleFiles SampleOutputFiles(const RenderJob& job,
   return files;
 }
 
+DevelopedFrame DevelopFrame(const SceneDesc& scene, const cv::Mat& radiance, bool with_digital) {
+  const Film film(scene);
+  DevelopedFrame developed;
+  if (scene.line_scan) {
+    // Every row was seen by the same detector line: its pixels' solid angles, row by row.
+    for (int r = 0; r < radiance.rows; ++r) {
+      const cv::Mat row = film.Electrons(radiance.row(r));
+      if (row.empty()) break;  // no sensor: radiance straight to DN
+      if (developed.electrons.empty()) developed.electrons.create(radiance.size(), row.type());
+      row.copyTo(developed.electrons.row(r));
+    }
+  } else {
+    developed.electrons = film.Electrons(radiance);
+  }
+  if (with_digital) developed.digital = film.Digital(radiance, developed.electrons);
+  return developed;
+}
+
+nlohmann::json L1RecordOfSample(const nlohmann::json& l1, std::size_t index) {
+  nlohmann::json record = l1;
+  record["sample"] = index;
+  return record;
+}
+
 namespace {
 
 void WriteSampleOutputs(const SceneDesc& scene,
                         const RenderedFrame& frame,
                         std::size_t index,
                         const SampleFiles& files) {
-  const Film film(scene);
-  cv::Mat electrons;
-  if (scene.line_scan) {
-    // Every row was seen by the same detector line: its pixels' solid angles, row by row.
-    for (int r = 0; r < frame.radiance.rows; ++r) {
-      const cv::Mat row = film.Electrons(frame.radiance.row(r));
-      if (row.empty()) break;  // no sensor: radiance straight to DN
-      if (electrons.empty()) electrons.create(frame.radiance.size(), row.type());
-      row.copyTo(electrons.row(r));
-    }
-  } else {
-    electrons = film.Electrons(frame.radiance);
-  }
-  if (!files.image_png.empty()) WritePng(files.image_png, film.Digital(frame.radiance, electrons));
+  const DevelopedFrame developed = DevelopFrame(scene, frame.radiance, !files.image_png.empty());
+  if (!files.image_png.empty()) WritePng(files.image_png, developed.digital);
   if (!files.radiance_tiff.empty()) WriteFloatTiff(files.radiance_tiff, frame.radiance);
-  if (!files.electrons_tiff.empty()) WriteFloatTiff(files.electrons_tiff, electrons);
+  if (!files.electrons_tiff.empty()) WriteFloatTiff(files.electrons_tiff, developed.electrons);
   for (const auto& [key, path] : files.labels) {
     const cv::Mat& map = frame.labels.at(key);
     if (IsIntegerLabel(key)) {
@@ -95,9 +107,7 @@ void WriteSampleOutputs(const SceneDesc& scene,
     }
   }
   if (!files.l1_json.empty()) {
-    nlohmann::json l1 = frame.l1;
-    l1["sample"] = index;
-    WriteTextAtomically(files.l1_json, l1.dump(2) + "\n");
+    WriteTextAtomically(files.l1_json, L1RecordOfSample(frame.l1, index).dump(2) + "\n");
   }
 }
 
@@ -230,6 +240,7 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
         sample.skipped = true;
         result.samples.push_back(std::move(sample));
         progress.Advance();
+        if (options.on_sample) options.on_sample(i + 1 - options.first_sample, count);
         continue;
       }
     }
@@ -257,6 +268,7 @@ JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options) {
     result.samples.push_back(std::move(sample));
     ++rendered;
     progress.Advance();
+    if (options.on_sample) options.on_sample(i + 1 - options.first_sample, count);
   }
   progress.Finish();
   return result;

@@ -18,6 +18,7 @@
 // killed run are removed.
 
 #include <atomic>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -39,6 +40,8 @@ struct JobRunOptions {
   std::size_t max_samples = 0;  // render at most this many (0: no limit); present ones not counted
   // Checked between samples: when it becomes true the run stops, with the manifest written.
   const std::atomic<bool>* stop = nullptr;
+  // Called after each sample rendered or found present, with (samples done, samples of the range).
+  std::function<void(std::size_t done, std::size_t total)> on_sample = nullptr;
 };
 
 struct SampleResult {
@@ -62,6 +65,20 @@ std::vector<std::string> LabelOutputKeys(const RenderJob& job);
 SampleFiles SampleOutputFiles(const RenderJob& job,
                               const std::string& output_dir,
                               std::size_t index);
+
+// A frame's sensor and image outputs as the job writes them: the electrons (empty without a
+// sensor) and the digital image of img/NNNNNN.png. A line-scan frame's rows each have the
+// detector line's pixel solid angles. `with_digital` false leaves `digital` empty.
+struct DevelopedFrame {
+  cv::Mat electrons;
+  cv::Mat digital;
+};
+DevelopedFrame DevelopFrame(const SceneDesc& scene,
+                            const cv::Mat& radiance,
+                            bool with_digital = true);
+
+// The L1 record as written to l1/NNNNNN.json: the frame's record with its sample index.
+nlohmann::json L1RecordOfSample(const nlohmann::json& l1, std::size_t index);
 
 // Builds every body mesh first (so bad input fails before anything is written), then renders.
 JobRunResult RunRenderJob(const RenderJob& job, const JobRunOptions& options);

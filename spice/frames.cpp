@@ -105,6 +105,22 @@ Eigen::Matrix3d KernelSet::FrameFromJ2000(int frame, double et) const {
   return FrameChain(frame, et, 1);
 }
 
+StateVector KernelSet::StateInFrame(int target,
+                                    int observer,
+                                    int frame,
+                                    double et,
+                                    Aberration correction,
+                                    double* light_time_s) const {
+  StateVector s = ephemeris_.State(target, observer, et, correction, light_time_s);
+  if (frame == 1) return s;  // J2000
+  const Eigen::Matrix3d r = FrameFromJ2000(frame, et);
+  const Eigen::Matrix3d rate =
+      0.5 * (FrameFromJ2000(frame, et + 1) - FrameFromJ2000(frame, et - 1));
+  s.velocity_km_s = r * s.velocity_km_s + rate * s.position_km;
+  s.position_km = r * s.position_km;
+  return s;
+}
+
 Eigen::Matrix3d KernelSet::FrameFromFrame(int to, int from, double et) const {
   // `from` on `to`'s chain (an instrument on its spacecraft): only the links between them, so
   // the kernels need not give the spacecraft's attitude. Else through J2000.

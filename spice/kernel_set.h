@@ -50,6 +50,15 @@ class KernelSet {
   // relative frames (an instrument mounted on its spacecraft) only the links between them are
   // evaluated, so the kernels need not give the frames below `from`.
   Eigen::Matrix3d FrameFromFrame(int to, int from, double et) const;
+  // `target` seen from `observer` (NAIF ids), corrected by `correction`, in frame `frame` at
+  // `et`: r' = R r, v' = R v + Ṙ r with R = FrameFromJ2000(frame) and Ṙ from R at et ± 1 s.
+  // The one-way light time goes to `light_time_s` when given. Throws InputError.
+  StateVector StateInFrame(int target,
+                           int observer,
+                           int frame,
+                           double et,
+                           Aberration correction,
+                           double* light_time_s = nullptr) const;
   // CK frame `frame` taken as constant where its CK does not cover the time: a structural
   // alignment whose CK was sliced to other dates. Its segment must not turn (checked).
   void HoldFrameConstant(int frame) { constant_frames_.insert(frame); }

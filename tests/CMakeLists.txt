@@ -142,3 +142,21 @@ celestim_add_test(
        ${CMAKE_CURRENT_SOURCE_DIR}/camera_drivers/private_network.cpp
   LINK_LIBS celestim::hil PkgConfig::HTTPLIB opencv_imgcodecs
   DEPENDS celestim)
+
+# The Python package (python/): each tests/python/test_*.py file is one ctest running pytest with
+# the build tree's package, the celestim command and the reference data. The examples they run
+# live in examples/python/.
+if(CELESTIM_BUILD_PYTHON)
+  file(GLOB python_test_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(test_file ${python_test_files})
+    get_filename_component(test_name ${test_file} NAME_WE)
+    add_test(NAME python/${test_name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider --rootdir
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python ${test_file})
+    set_tests_properties(
+      python/${test_name}
+      PROPERTIES LABELS python
+                 ENVIRONMENT
+                 "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CELESTIM_EXE=$<TARGET_FILE:celestim>;CELESTIM_SHARED_DIR=${CELESTIM_SHARED_DIR};CELESTIM_BUILD_DIR=${CMAKE_BINARY_DIR};CELESTIM_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

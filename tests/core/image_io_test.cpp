@@ -49,13 +49,22 @@ TEST(ImageIo, PngAndTiffRoundTrip) {
   const cv::Mat back = ReadImage((dir / "r.tiff").string());
   ASSERT_EQ(back.type(), CV_32FC1);
   EXPECT_EQ(cv::norm(radiance, back, cv::NORM_INF), 0.0);
+
+  // Three-channel maps (normals, body_xyz) too: OpenCV's default for them is lossy LogLuv.
+  cv::Mat normals(5, 6, CV_32FC3);
+  cv::randu(normals, -1.0, 1.0);
+  normals.at<cv::Vec3f>(1, 2) = cv::Vec3f(0.123456789f, -1e-20f, 3.0e7f);
+  WriteFloatTiff((dir / "n.tiff").string(), normals);
+  const cv::Mat normals_back = ReadImage((dir / "n.tiff").string());
+  ASSERT_EQ(normals_back.type(), CV_32FC3);
+  EXPECT_EQ(cv::norm(normals, normals_back, cv::NORM_INF), 0.0);
   // No temporary file left next to the outputs.
   std::size_t files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     (void)entry;
     ++files;
   }
-  EXPECT_EQ(files, 2u);
+  EXPECT_EQ(files, 3u);
   std::filesystem::remove_all(dir);
 }
 
