@@ -10,20 +10,26 @@ Prints a table of median milliseconds per frame (C++, Python, the ratio) for eve
 one thread, and the resident memory after the frames.
 """
 import json
+import pathlib
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 import celestim
 
 
 def cpp_median_ms(bench, threads, repetitions):
-    out = subprocess.run(
-        [bench, f"--benchmark_filter=BM_RenderDemoJob/threads:{threads}$",
-         f"--benchmark_repetitions={repetitions}", "--benchmark_report_aggregates_only=true",
-         "--benchmark_format=json"], check=True, capture_output=True, text=True).stdout
-    for run in json.loads(out)["benchmarks"]:
+    with tempfile.TemporaryDirectory() as folder:
+        out = pathlib.Path(folder) / "bench.json"
+        subprocess.run(
+            [bench, f"--benchmark_filter=BM_RenderDemoJob/threads:{threads}/",
+             f"--benchmark_repetitions={repetitions}", "--benchmark_report_aggregates_only=true",
+             f"--benchmark_out={out}", "--benchmark_out_format=json"],
+            check=True, capture_output=True, text=True)
+        results = json.loads(out.read_text())["benchmarks"]
+    for run in results:
         if run.get("aggregate_name") == "median":
             return run["real_time"]  # milliseconds (the benchmark's unit)
     raise RuntimeError("no median in the benchmark's output")
