@@ -54,3 +54,20 @@ def test_an_installed_package_imports_from_anywhere(tmp_path):
     lines = result.stdout.split()
     assert lines[0].startswith(str(site))
     assert int(lines[1]) > 50
+
+
+def stub_names(path):
+    return set(re.findall(r"^(?:def|class) (\w+)", path.read_text(), flags=re.M))
+
+
+def test_the_stubs_name_every_public_function_and_class():
+    import celestim
+
+    package = pathlib.Path(celestim.__file__).parent
+    public = {n for n in dir(celestim) if not n.startswith("_") and callable(getattr(celestim, n))}
+    assert public == stub_names(package / "__init__.pyi")
+    spice_public = {n for n in dir(celestim.spice) if not n.startswith("_")}
+    assert spice_public == stub_names(package / "spice.pyi")
+    # And every one has a docstring.
+    for name in public:
+        assert getattr(celestim, name).__doc__, name
