@@ -105,19 +105,6 @@ PipelineOptions PipelineOptionsOf(const py::object& size,
   return options;
 }
 
-py::array Point2(const Eigen::Vector2d& p) {
-  py::array_t<double> out(2);
-  out.mutable_at(0) = p.x();
-  out.mutable_at(1) = p.y();
-  return out;
-}
-
-py::array Point3(const Eigen::Vector3d& p) {
-  py::array_t<double> out(3);
-  for (int k = 0; k < 3; ++k) out.mutable_at(k) = p[k];
-  return out;
-}
-
 Eigen::Vector2d Vector2Of(const py::handle& xy) {
   const auto v = py::cast<std::vector<double>>(xy);
   if (v.size() != 2)
@@ -230,7 +217,7 @@ void BindTransform(py::module_& m) {
                              })
       .def_property_readonly("scale", &PostprocTransform::Scale, "s = M / γ.")
       .def_property_readonly("cob_s0_px",
-                             [](const PostprocTransform& t) { return Point2(t.cob_s0_px); })
+                             [](const PostprocTransform& t) { return VectorArray(t.cob_s0_px); })
       .def_property_readonly("threshold", [](const PostprocTransform& t) { return t.threshold; })
       .def_property_readonly("padded", [](const PostprocTransform& t) { return t.padded; })
       .def(
@@ -250,28 +237,28 @@ void BindTransform(py::module_& m) {
           py::arg("path"))
       .def("s0_to_s2",
            [](const PostprocTransform& t, const py::object& p) {
-             return Point2(t.S0ToS2(Vector2Of(p)));
+             return VectorArray(t.S0ToS2(Vector2Of(p)));
            })
       .def("s2_to_s0",
            [](const PostprocTransform& t, const py::object& p) {
-             return Point2(t.S2ToS0(Vector2Of(p)));
+             return VectorArray(t.S2ToS0(Vector2Of(p)));
            })
       .def("offset_s0_to_s2",
            [](const PostprocTransform& t, const py::object& d) {
-             return Point2(t.OffsetS0ToS2(Vector2Of(d)));
+             return VectorArray(t.OffsetS0ToS2(Vector2Of(d)));
            })
       .def("offset_s2_to_s0",
            [](const PostprocTransform& t, const py::object& d) {
-             return Point2(t.OffsetS2ToS0(Vector2Of(d)));
+             return VectorArray(t.OffsetS2ToS0(Vector2Of(d)));
            })
       .def("length_s0_to_s2", &PostprocTransform::LengthS0ToS2)
       .def("length_s2_to_s0", &PostprocTransform::LengthS2ToS0)
       .def("position_s0_to_s2",
            [](const PostprocTransform& t, const py::object& p) {
-             return Point3(t.PositionS0ToS2(Vector3Of(p)));
+             return VectorArray(t.PositionS0ToS2(Vector3Of(p)));
            })
       .def("position_s2_to_s0", [](const PostprocTransform& t, const py::object& p) {
-        return Point3(t.PositionS2ToS0(Vector3Of(p)));
+        return VectorArray(t.PositionS2ToS0(Vector3Of(p)));
       });
 }
 
@@ -409,55 +396,34 @@ void BindProcessing(py::module_& m) {
         "block as a dict.");
 
   BindTransform(m);
-  auto pipeline = [](const py::object& size,
-                     const std::string& threshold,
-                     double fixed_threshold,
-                     int num_blobs,
-                     const std::string& gamma,
-                     double box_margin,
-                     const std::string& padding,
-                     const std::string& background,
-                     double background_value,
-                     const std::string& interpolation) {
-    return PipelineOptionsOf(size,
-                             threshold,
-                             fixed_threshold,
-                             num_blobs,
-                             gamma,
-                             box_margin,
-                             padding,
-                             background,
-                             background_value,
-                             interpolation);
-  };
   m.def(
       "postprocess",
-      [pipeline](const py::object& image,
-                 const py::object& size,
-                 std::uint64_t seed,
-                 std::uint64_t sample,
-                 int repeat,
-                 const std::string& threshold,
-                 double fixed_threshold,
-                 int num_blobs,
-                 const std::string& gamma,
-                 double box_margin,
-                 const std::string& padding,
-                 const std::string& background,
-                 double background_value,
-                 const std::string& interpolation,
-                 const py::object& detect_on) {
+      [](const py::object& image,
+         const py::object& size,
+         std::uint64_t seed,
+         std::uint64_t sample,
+         int repeat,
+         const std::string& threshold,
+         double fixed_threshold,
+         int num_blobs,
+         const std::string& gamma,
+         double box_margin,
+         const std::string& padding,
+         const std::string& background,
+         double background_value,
+         const std::string& interpolation,
+         const py::object& detect_on) {
         return Postprocess(image,
-                           pipeline(size,
-                                    threshold,
-                                    fixed_threshold,
-                                    num_blobs,
-                                    gamma,
-                                    box_margin,
-                                    padding,
-                                    background,
-                                    background_value,
-                                    interpolation),
+                           PipelineOptionsOf(size,
+                                             threshold,
+                                             fixed_threshold,
+                                             num_blobs,
+                                             gamma,
+                                             box_margin,
+                                             padding,
+                                             background,
+                                             background_value,
+                                             interpolation),
                            seed,
                            sample,
                            repeat,
@@ -495,19 +461,19 @@ void BindProcessing(py::module_& m) {
         "The L1 point labels of a frame moved to S2 (A1–A14): l1_s2/NNNNNN.json's record.");
   m.def(
       "run_postproc",
-      [pipeline](const py::object& input_dir,
-                 const py::object& output_dir,
-                 const py::object& size,
-                 int repeat,
-                 std::uint64_t seed,
-                 const py::object& image_dir,
-                 bool resume,
-                 const std::string& threshold,
-                 const std::string& padding) {
+      [](const py::object& input_dir,
+         const py::object& output_dir,
+         const py::object& size,
+         int repeat,
+         std::uint64_t seed,
+         const py::object& image_dir,
+         bool resume,
+         const std::string& threshold,
+         const std::string& padding) {
         return RunPostprocOn(
             input_dir,
             output_dir,
-            pipeline(size, threshold, 0.0, 1, "tight", 1.0, padding, "fixed", 0.0, "area"),
+            PipelineOptionsOf(size, threshold, 0.0, 1, "tight", 1.0, padding, "fixed", 0.0, "area"),
             repeat,
             seed,
             image_dir,

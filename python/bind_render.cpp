@@ -124,12 +124,6 @@ class Frame {
 
 // ---- the renderer -----------------------------------------------------------------------------
 
-GeometrySample SampleFromDict(const py::handle& sample) {
-  // One sample of the native Geometry JSON, read by the Geometry reader itself.
-  const nlohmann::json geometry = {{"samples", nlohmann::json::array({ToJson(sample)})}};
-  return ReadGeometry(geometry, "sample (dict)").samples.front();
-}
-
 class PyRenderer {
  public:
   PyRenderer(JobPtr job, int threads) : job_(std::move(job)) {
@@ -152,7 +146,7 @@ class PyRenderer {
       index = static_cast<std::size_t>(i);
       pose_set = job_->geometry.samples[*index];
     } else if (IsMapping(sample)) {
-      pose_set = SampleFromDict(sample);
+      pose_set = GeometrySampleOf(sample);
     } else {
       throw py::type_error("sample: expected an index or a dict of one geometry sample");
     }
@@ -192,12 +186,7 @@ py::dict RunJob(const RenderJob& job,
   options.resume = resume;
   options.num_threads = threads;
   options.progress = false;
-  if (!progress.is_none()) {
-    options.on_sample = [&progress](std::size_t done, std::size_t total) {
-      py::gil_scoped_acquire acquire;
-      progress(done, total);
-    };
-  }
+  options.on_sample = ProgressCallback(progress);
   JobRunResult result;
   {
     py::gil_scoped_release release;

@@ -39,12 +39,7 @@ py::dict GenerateDatasetFrom(const py::object& config_in,
   options.shard = shard.first;
   options.shard_count = shard.second;
   options.progress = false;
-  if (!progress.is_none()) {
-    options.on_sample = [&progress](std::size_t done, std::size_t total) {
-      py::gil_scoped_acquire acquire;
-      progress(done, total);
-    };
-  }
+  options.on_sample = ProgressCallback(progress);
   GenerateResult result;
   {
     py::gil_scoped_release release;
@@ -61,12 +56,6 @@ py::dict GenerateDatasetFrom(const py::object& config_in,
 }
 
 // ---- SPICE ----------------------------------------------------------------------------------
-
-py::array Vector3(const Eigen::Vector3d& v) {
-  py::array_t<double> out(3);
-  for (int k = 0; k < 3; ++k) out.mutable_at(k) = v[k];
-  return out;
-}
 
 py::array Matrix3(const Eigen::Matrix3d& m) {
   py::array_t<double> out({3, 3});
@@ -98,8 +87,8 @@ py::dict State(const spice::KernelSet& kernels,
       kernels.StateInFrame(target_id, observer_id, frame_id, et, correction, &light_time_s);
   py::dict out;
   out["et"] = et;
-  out["position_m"] = Vector3(1e3 * s.position_km);
-  out["velocity_m_s"] = Vector3(1e3 * s.velocity_km_s);
+  out["position_m"] = VectorArray<3>(1e3 * s.position_km);
+  out["velocity_m_s"] = VectorArray<3>(1e3 * s.velocity_km_s);
   out["light_time_s"] = light_time_s;
   return out;
 }
@@ -180,11 +169,6 @@ py::dict ReplyToDict(const RenderReply& reply) {
   return out;
 }
 
-GeometrySample SampleOf(const py::handle& sample) {
-  const nlohmann::json geometry = {{"samples", nlohmann::json::array({ToJson(sample)})}};
-  return ReadGeometry(geometry, "sample (dict)").samples.front();
-}
-
 void BindClient(py::module_& m) {
   py::class_<HilClient>(m,
                         "HilClient",
@@ -212,7 +196,7 @@ void BindClient(py::module_& m) {
       .def(
           "render",
           [](HilClient& c, const py::object& sample, int bit_depth, bool labels, bool timings) {
-            const GeometrySample pose_set = SampleOf(sample);
+            const GeometrySample pose_set = GeometrySampleOf(sample);
             RequestOptions options;
             options.bit_depth = bit_depth;
             options.labels = labels;

@@ -4,6 +4,7 @@
 
 #include <pybind11/stl.h>
 
+#include "core/config_io.h"
 #include "core/errors.h"
 #include "core/json_reader.h"
 
@@ -108,6 +109,19 @@ nlohmann::json JsonOfInput(const py::handle& object,
   }
   *source = PathOf(object);
   return ParseJsonFile(*source);
+}
+
+GeometrySample GeometrySampleOf(const py::handle& sample) {
+  const nlohmann::json geometry = {{"samples", nlohmann::json::array({ToJson(sample)})}};
+  return ReadGeometry(geometry, "sample (dict)").samples.front();
+}
+
+std::function<void(std::size_t, std::size_t)> ProgressCallback(const py::object& callback) {
+  if (callback.is_none()) return nullptr;
+  return [callback](std::size_t done, std::size_t total) {
+    py::gil_scoped_acquire acquire;
+    callback(done, total);
+  };
 }
 
 namespace {

@@ -13,6 +13,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <Eigen/Core>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -45,6 +47,13 @@ nlohmann::json JsonOfInput(const py::handle& object,
                            std::string* source,
                            const std::string& dict_name);
 
+// One pose set given as the native Geometry JSON's sample object, read by the Geometry reader
+// (errors name "sample (dict)" and the path /samples/0/...).
+GeometrySample GeometrySampleOf(const py::handle& sample);
+
+// A progress callback(done, total) for the C++ runs: called with the GIL taken; empty for None.
+std::function<void(std::size_t, std::size_t)> ProgressCallback(const py::object& callback);
+
 // ---- images ---------------------------------------------------------------------------------
 // A numpy array sharing `mat`'s pixels (H×W, or H×W×C for several channels).
 py::array ToArray(cv::Mat mat);
@@ -52,6 +61,14 @@ py::array ToArray(cv::Mat mat);
 // float64. `keep` receives the (possibly made contiguous) array that owns the pixels: keep it
 // alive while the view is used. TypeError naming `what` for other arrays.
 cv::Mat ViewOf(const py::handle& object, py::object& keep, const std::string& what);
+
+// A float64 numpy vector of a fixed-size Eigen vector (positions, pixels).
+template <int N>
+py::array VectorArray(const Eigen::Matrix<double, N, 1>& v) {
+  py::array_t<double> out(N);
+  for (int k = 0; k < N; ++k) out.mutable_at(k) = v[k];
+  return out;
+}
 
 // ---- module parts ---------------------------------------------------------------------------
 void BindRender(py::module_& m);

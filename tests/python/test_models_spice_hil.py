@@ -107,7 +107,9 @@ def test_spice_state_and_frame_match_the_isd_and_the_cli(tmp_path):
                      "--abcorr", "LT+S", "--frame", "CERES_FIXED", "-t", time_text, "--json")
     cli = json.loads(out[out.index("["):])[0]
     fixed = kernels.state("DAWN", "CERES", time_text, frame="CERES_FIXED", abcorr="LT+S")
-    assert list(fixed["position_m"] / 1e3) == cli["position_km"]  # bit for bit
+    # The CLI's numbers, up to the km → m scaling's rounding.
+    np.testing.assert_allclose(fixed["position_m"], np.array(cli["position_km"]) * 1e3, rtol=1e-15,
+                               atol=0)
     rotation = kernels.rotation("J2000", "DAWN_FC2", time_text)
     np.testing.assert_allclose(rotation @ rotation.T, np.eye(3), atol=1e-14)
     with pytest.raises(celestim.InputError, match="NOWHERE"):
