@@ -585,6 +585,47 @@ std::set<std::string> ParseLabelList(const std::string& comma_separated,
   return ReadLabelNames(JsonReader(names, source));
 }
 
+namespace {
+
+ExposureDesc ReadExposure(const JsonReader& node, const std::optional<SensorDesc>& sensor) {
+  ExposureDesc exposure;
+  if (node.Has("duration_s")) {
+    exposure.duration_s = PositiveMember(node, "duration_s", 1.0);
+    if (sensor && sensor->exposure_s != exposure.duration_s) {
+      node.FailMember("duration_s",
+                      "differs from sensor.exposure_s (" + std::to_string(sensor->exposure_s) +
+                          " s): give the exposure once");
+    }
+  } else if (sensor) {
+    exposure.duration_s = sensor->exposure_s;
+  } else {
+    node.Fail("needs duration_s (or a scene \"sensor\" block with exposure_s)");
+  }
+  const std::string shutter = node.StringOr("shutter", "global");
+  if (shutter == "rolling") {
+    exposure.rolling_shutter = true;
+  } else if (shutter != "global") {
+    node.FailMember("shutter", "expected \"global\" or \"rolling\"");
+  }
+  if (node.Has("row_time_s")) {
+    if (!exposure.rolling_shutter) node.FailMember("row_time_s", "is for \"shutter\": \"rolling\"");
+    exposure.row_time_s = PositiveMember(node, "row_time_s", 1.0);
+  } else if (exposure.rolling_shutter) {
+    node.Fail("a rolling shutter needs row_time_s");
+  }
+  exposure.frame_transfer_s = node.NumberOr("frame_transfer_s", 0.0);
+  if (!(exposure.frame_transfer_s >= 0)) node.FailMember("frame_transfer_s", "must be ≥ 0");
+  if (node.Has("max_step_px")) exposure.max_step_px = PositiveMember(node, "max_step_px", 1.0);
+  exposure.max_time_samples = node.IntOr("max_time_samples", exposure.max_time_samples);
+  if (exposure.max_time_samples < 1 || exposure.max_time_samples > 4097) {
+    node.FailMember("max_time_samples", "must be in [1, 4097]");
+  }
+  node.CheckAllKeysRead();
+  return exposure;
+}
+
+}  // namespace
+
 SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
   const JsonReader root(json, file);
   SceneDesc scene;
@@ -625,6 +666,14 @@ SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
     outputs->CheckAllKeysRead();
   }
   if (auto render = root.OptionalChild("render")) ReadRenderSettings(*render, scene.render);
+  if (auto exposure = root.OptionalChild("exposure")) {
+    scene.exposure = ReadExposure(*exposure, scene.sensor);
+    if (scene.line_scan) {
+      root.FailMember("exposure",
+                      "a line-scan camera's rows are the Geometry's samples: give "
+                      "each its own pose instead of exposure timing");
+    }
+  }
   root.CheckAllKeysRead();
   return scene;
 }
@@ -752,6 +801,16 @@ nlohmann::json SceneToJson(const SceneDesc& scene) {
                       {"full_well_e", sensor.full_well_e}};
   }
   if (scene.optics.HasPsf()) json["optics"] = OpticsToJson(scene.optics);
+  if (scene.exposure) {
+    const ExposureDesc& e = *scene.exposure;
+    nlohmann::json exposure = {{"duration_s", e.duration_s},
+                               {"shutter", e.rolling_shutter ? "rolling" : "global"},
+                               {"frame_transfer_s", e.frame_transfer_s},
+                               {"max_step_px", e.max_step_px},
+                               {"max_time_samples", e.max_time_samples}};
+    if (e.rolling_shutter) exposure["row_time_s"] = e.row_time_s;
+    json["exposure"] = exposure;
+  }
   return json;
 }
 

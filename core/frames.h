@@ -45,12 +45,32 @@ struct RigidTransform {
 };
 
 // Pose of a frame F in the inertial frame: position of its origin and q_F (F → inertial).
+//
+// Rates (zero unless a Geometry gives them) hold over one exposure: the frame moves at
+// velocity_m_s and turns at angular_velocity_rad_s, both in the INERTIAL frame, so that at a time
+// dt after the pose's own time, position = position_m + v·dt and R(q(dt)) = Exp(ω·dt) · R(q).
 struct Pose {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_velocity_rad_s = Eigen::Vector3d::Zero();
 
   // inertial_from_frame: x_in_inertial = R(q) · x_in_frame + position.
   RigidTransform InertialFromFrame() const { return {orientation.toRotationMatrix(), position_m}; }
+  bool Moves() const { return !velocity_m_s.isZero(0) || !angular_velocity_rad_s.isZero(0); }
+  // The pose dt_s seconds later (earlier for dt_s < 0), rates unchanged.
+  Pose At(double dt_s) const {
+    Pose later = *this;
+    later.position_m = position_m + velocity_m_s * dt_s;
+    const double angle_rad = angular_velocity_rad_s.norm() * dt_s;
+    if (angle_rad != 0) {
+      later.orientation =
+          (Eigen::Quaterniond(Eigen::AngleAxisd(angle_rad, angular_velocity_rad_s.normalized())) *
+           orientation)
+              .normalized();
+    }
+    return later;
+  }
 };
 
 // camera_from_body computed in camera-relative double precision: the difference of the two

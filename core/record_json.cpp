@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "core/record_json.h"
 
+#include <numbers>
+
 namespace celestim {
 
 nlohmann::json Vector3ToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -11,8 +13,15 @@ nlohmann::json QuaternionToJson(const Eigen::Quaterniond& q) {
 }
 
 nlohmann::json PoseToJson(const Pose& pose) {
-  return {{"position_m", Vector3ToJson(pose.position_m)},
-          {"orientation", QuaternionToJson(pose.orientation)}};
+  nlohmann::json json = {{"position_m", Vector3ToJson(pose.position_m)},
+                         {"orientation", QuaternionToJson(pose.orientation)}};
+  // Rates only where a pose has them, so still scenes keep their files (and fingerprints).
+  if (!pose.velocity_m_s.isZero(0)) json["velocity_m_s"] = Vector3ToJson(pose.velocity_m_s);
+  if (!pose.angular_velocity_rad_s.isZero(0)) {
+    json["angular_velocity_deg_s"] =
+        Vector3ToJson(pose.angular_velocity_rad_s * (180.0 / std::numbers::pi));
+  }
+  return json;
 }
 
 Pose ReadPoseJson(const JsonReader& node) {
@@ -23,6 +32,11 @@ Pose ReadPoseJson(const JsonReader& node) {
     node.FailMember("orientation_wxyz", "repeats \"orientation\": give one of them");
   }
   pose.orientation = node.Child(v1_spelling ? "orientation_wxyz" : "orientation").AsQuaternion();
+  if (node.Has("velocity_m_s")) pose.velocity_m_s = node.Child("velocity_m_s").AsVector3();
+  if (node.Has("angular_velocity_deg_s")) {
+    pose.angular_velocity_rad_s =
+        node.Child("angular_velocity_deg_s").AsVector3() * (std::numbers::pi / 180.0);
+  }
   node.CheckAllKeysRead();
   return pose;
 }

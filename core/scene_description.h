@@ -129,6 +129,22 @@ struct SensorDesc {
   double full_well_e = 20000.0;     // electrons mapped to the largest digital number
 };
 
+// Exposure timing (docs/config.md, "Exposure timing"): what the detector integrates over time.
+// Every row integrates for duration_s; the Geometry's poses hold at the middle of the frame's
+// exposure (for a rolling shutter, of its middle row's), and its rates (core/frames.h) move the
+// camera and the bodies over it.
+struct ExposureDesc {
+  double duration_s = 0;
+  bool rolling_shutter = false;
+  double row_time_s = 0;        // rolling: row r + 1 starts row_time_s after row r
+  double frame_transfer_s = 0;  // frame-transfer readout: the charge crosses the whole image area
+                                // in this time, lit all the while (smear); 0: none
+  // Time samples per row window: as many as keep the image's motion between two of them at most
+  // max_step_px (bounded by max_time_samples; always odd, so one of them is the window's middle).
+  double max_step_px = 0.25;
+  int max_time_samples = 129;
+};
+
 // The L2 label maps a run can ask for (docs/config.md, "Labels"), and "l1" for the per-image JSON.
 const std::vector<std::string>& KnownLabels();
 
@@ -159,7 +175,8 @@ struct SceneDesc {
   SunDesc sun;
   ImageDesc image;
   std::optional<SensorDesc> sensor;
-  OpticsDesc optics;  // the PSF spreading focal-plane radiance; none by default
+  OpticsDesc optics;                     // the PSF spreading focal-plane radiance; none by default
+  std::optional<ExposureDesc> exposure;  // none: an instant, without smear
   OutputsDesc outputs;
   RenderSettings render;
   std::string source_file;

@@ -3,11 +3,15 @@
 #include "noise/noise_config.h"
 
 #include <array>
+#include <filesystem>
 #include <map>
+#include <mutex>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 
 #include "core/errors.h"
+#include "core/image_io.h"
 #include "core/random.h"
 
 namespace celestim {
@@ -148,6 +152,51 @@ RadiationOptions ReadRadiation(const JsonReader& b) {
   ReadRange(b, "length_px", o.length_min_px, o.length_max_px);
   ReadRange(b, "intensity", o.intensity_min, o.intensity_max);
   o.width_px = b.NumberOr("width_px", o.width_px);
+  return o;
+}
+
+// A map file of the pixel_defects block, relative to the Noise JSON's folder; read once per
+// process (keyed by path, size and time of change), since every image's draw reads the block.
+cv::Mat ReadDefectMap(const JsonReader& b, const std::string& key, std::string& resolved) {
+  namespace fs = std::filesystem;
+  const fs::path given(b.String(key));
+  const fs::path path = given.is_absolute() ? given : fs::path(b.file()).parent_path() / given;
+  resolved = path.string();
+  std::error_code error;
+  if (!fs::is_regular_file(path, error)) b.FailMember(key, "no such file: " + resolved);
+  const auto stamp =
+      std::make_tuple(resolved, fs::file_size(path, error), fs::last_write_time(path, error));
+  static std::mutex mutex;
+  static std::map<std::string, std::pair<std::remove_const_t<decltype(stamp)>, cv::Mat>> cache;
+  std::lock_guard lock(mutex);
+  auto it = cache.find(resolved);
+  if (it != cache.end() && it->second.first == stamp) return it->second.second;
+  cv::Mat map = ReadImage(resolved);
+  if (map.channels() != 1) b.FailMember(key, "must be a single-channel image: " + resolved);
+  if (key == "dead_map") {
+    if (map.depth() != CV_8U && map.depth() != CV_16U)
+      b.FailMember(key, "must be an 8/16-bit mask: " + resolved);
+    map = map != 0;  // CV_8UC1, 255 where dead
+  } else {
+    map.convertTo(map, CV_32F);
+  }
+  cache.insert_or_assign(resolved, std::make_pair(stamp, map));
+  return map;
+}
+
+PixelDefectOptions ReadPixelDefects(const JsonReader& b) {
+  PixelDefectOptions o;
+  if (b.Has("dead_map")) o.dead = ReadDefectMap(b, "dead_map", o.dead_map_file);
+  if (b.Has("hot_map")) o.hot_e_per_s = ReadDefectMap(b, "hot_map", o.hot_map_file);
+  return o;
+}
+
+CosmicRayOptions ReadCosmicRays(const JsonReader& b) {
+  CosmicRayOptions o;
+  o.rate_per_cm2_s = b.NumberOr("rate_per_cm2_s", o.rate_per_cm2_s);
+  o.pixel_pitch_um = b.NumberOr("pixel_pitch_um", o.pixel_pitch_um);
+  ReadRange(b, "length_px", o.length_min_px, o.length_max_px);
+  o.charge_e_per_px = b.NumberOr("charge_e_per_px", o.charge_e_per_px);
   return o;
 }
 
@@ -467,6 +516,10 @@ NoiseOptions ReadNoiseOptions(const JsonReader& root) {
   o.dead_buckets = ReadStep(root, "dead_buckets", ReadDeadBuckets);
   o.blooming = ReadStep(root, "blooming", ReadBlooming);
   o.radiation_lines = ReadStep(root, "radiation_lines", ReadRadiation);
+  o.pixel_defects = ReadStep(root, "pixel_defects", ReadPixelDefects);
+  if (o.pixel_defects && !o.sensor) root.FailMember("pixel_defects", kPixelDefectsNeedASensor);
+  o.cosmic_rays = ReadStep(root, "cosmic_rays", ReadCosmicRays);
+  if (o.cosmic_rays && !o.sensor) root.FailMember("cosmic_rays", kCosmicRaysNeedASensor);
   root.CheckAllKeysRead();
   return o;
 }
@@ -567,6 +620,17 @@ Json NoiseOptionsToJson(const NoiseOptions& options) {
                             {"intensity", {o->intensity_min, o->intensity_max}},
                             {"width_px", o->width_px}};
   }
+  if (const auto& o = options.pixel_defects) {
+    j["pixel_defects"] = Json::object();
+    if (!o->dead_map_file.empty()) j["pixel_defects"]["dead_map"] = o->dead_map_file;
+    if (!o->hot_map_file.empty()) j["pixel_defects"]["hot_map"] = o->hot_map_file;
+  }
+  if (const auto& o = options.cosmic_rays) {
+    j["cosmic_rays"] = {{"rate_per_cm2_s", o->rate_per_cm2_s},
+                        {"pixel_pitch_um", o->pixel_pitch_um},
+                        {"length_px", {o->length_min_px, o->length_max_px}},
+                        {"charge_e_per_px", o->charge_e_per_px}};
+  }
   return j;
 }
 
@@ -578,13 +642,22 @@ Json NoiseRecordToJson(const NoiseRecord& record) {
                      {"intensity", line.intensity},
                      {"width_px", line.width_px}});
   }
+  Json hits = Json::array();
+  for (const CosmicRayHit& hit : record.cosmic_rays) {
+    hits.push_back({{"start_px", PointJson(hit.start_px)},
+                    {"end_px", PointJson(hit.end_px)},
+                    {"charge_e", hit.charge_e}});
+  }
   return {{"applied_steps", record.applied},
           {"skipped_steps", record.skipped},
           {"dead_pixels", PixelsJson(record.dead_pixels)},
           {"dead_rows", record.dead_rows},
           {"dead_columns", record.dead_columns},
           {"blooming_pixels", record.blooming_pixels},
-          {"radiation_lines", std::move(lines)}};
+          {"radiation_lines", std::move(lines)},
+          {"cosmic_rays", std::move(hits)},
+          {"pixel_defects",
+           {{"dead_pixels", record.pixel_defects.dead}, {"hot_pixels", record.pixel_defects.hot}}}};
 }
 
 }  // namespace celestim

@@ -47,6 +47,16 @@ void NoiseOptions::Check() const {
   if (dead_buckets) dead_buckets->Check();
   if (blooming) blooming->Check();
   if (radiation_lines) radiation_lines->Check();
+  if (pixel_defects) {
+    pixel_defects->Check();
+    if (!sensor) throw InputError(std::string("pixel_defects: ") + kPixelDefectsNeedASensor);
+  }
+  if (cosmic_rays) {
+    cosmic_rays->Check();
+    if (!sensor) {
+      throw InputError(std::string("cosmic_rays: ") + kCosmicRaysNeedASensor);
+    }
+  }
 }
 
 NoiseOutput ApplyNoise(const cv::Mat& image, const NoiseOptions& options, std::uint64_t seed) {
@@ -62,6 +72,12 @@ NoiseOutput ApplyNoise(const cv::Mat& image, const NoiseOptions& options, std::u
   });
   RunStep(
       options.motion_blur, "motion_blur", record, [&](const auto& o) { MotionBlurInPlace(w, o); });
+  RunStep(options.pixel_defects, "pixel_defects", record, [&](const auto& o) {
+    record.pixel_defects = PixelDefectsInPlace(w, o, options.sensor->exposure_s);
+  });
+  RunStep(options.cosmic_rays, "cosmic_rays", record, [&](const auto& o) {
+    record.cosmic_rays = CosmicRaysInPlace(w, o, options.sensor->exposure_s, seed);
+  });
   if (options.sensor) {
     w = RunSensor(w, *options.sensor, seed);
     record.applied.emplace_back("sensor");

@@ -25,6 +25,14 @@
 
 namespace celestim {
 
+// Why cosmic_rays is refused without a sensor (for the Noise JSON reader's message too).
+inline constexpr const char* kCosmicRaysNeedASensor =
+    "needs a \"sensor\" block: the hits are charge, counted in electrons before the sensor reads "
+    "them out";
+inline constexpr const char* kPixelDefectsNeedASensor =
+    "needs a \"sensor\" block: dead and hot pixels act on the charge before the sensor reads it "
+    "out";
+
 // Every step is off unless set.
 struct NoiseOptions {
   std::optional<GaussianBlurOptions> gaussian_blur;
@@ -37,7 +45,9 @@ struct NoiseOptions {
   std::optional<DeadBucketsOptions> dead_buckets;
   std::optional<BloomingOptions> blooming;
   std::optional<RadiationOptions> radiation_lines;
-  void Check() const;  // each set step's Check()
+  std::optional<PixelDefectOptions> pixel_defects;  // on electrons, before the sensor (needs one)
+  std::optional<CosmicRayOptions> cosmic_rays;      // on electrons, before the sensor (needs one)
+  void Check() const;                               // each set step's Check()
 };
 
 // What a run did, for the image's labels.
@@ -51,6 +61,8 @@ struct NoiseRecord {
   std::vector<int> dead_columns;
   int blooming_pixels = 0;
   std::vector<RadiationLine> radiation_lines;
+  std::vector<CosmicRayHit> cosmic_rays;
+  PixelDefectCounts pixel_defects;
 };
 
 struct NoiseOutput {

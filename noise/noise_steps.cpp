@@ -365,6 +365,58 @@ void BloomingOptions::Check() const {
   Require(InClosed(amplitude, 0, 1), "blooming", "amplitude", "must be in [0, 1]", amplitude);
 }
 
+void CosmicRayOptions::Check() const {
+  const char* step = "cosmic_rays";
+  Require(InClosed(rate_per_cm2_s, 0, 1e9),
+          step,
+          "rate_per_cm2_s",
+          "must be in [0, 1e9]",
+          rate_per_cm2_s);
+  Require(pixel_pitch_um > 0 && pixel_pitch_um <= 1e4,
+          step,
+          "pixel_pitch_um",
+          "must be in (0, 1e4]",
+          pixel_pitch_um);
+  Require(
+      InClosed(length_min_px, 0, 1e5), step, "length_px/0", "must be in [0, 1e5]", length_min_px);
+  Require(InClosed(length_max_px, length_min_px, 1e5),
+          step,
+          "length_px/1",
+          "must be in [minimum length, 1e5]",
+          length_max_px);
+  Require(InClosed(charge_e_per_px, 0, 1e9),
+          step,
+          "charge_e_per_px",
+          "must be in [0, 1e9]",
+          charge_e_per_px);
+}
+
+void PixelDefectOptions::Check() const {
+  if (!dead.empty() && dead.type() != CV_8UC1) {
+    throw OptionError(
+        "pixel_defects", "dead_map", "must be an 8-bit single-channel mask", dead_map_file);
+  }
+  if (!hot_e_per_s.empty()) {
+    if (hot_e_per_s.type() != CV_32FC1) {
+      throw OptionError("pixel_defects", "hot_map", "must be a single-channel map", hot_map_file);
+    }
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(hot_e_per_s, &lo, &hi);
+    if (!(lo >= 0) || !std::isfinite(hi)) {
+      throw OptionError(
+          "pixel_defects", "hot_map", "must hold finite values ≥ 0 (e⁻/s)", hot_map_file);
+    }
+  }
+  if (!dead.empty() && !hot_e_per_s.empty() && dead.size() != hot_e_per_s.size()) {
+    throw OptionError("pixel_defects", "hot_map", "must have the dead map's size", hot_map_file);
+  }
+}
+
+double CosmicRayOptions::MeanHits(cv::Size size, double exposure_s) const {
+  const double pitch_cm = pixel_pitch_um * 1e-4;
+  return rate_per_cm2_s * size.area() * pitch_cm * pitch_cm * exposure_s;
+}
+
 void RadiationOptions::Check() const {
   const char* step = "radiation_lines";
   Require(count >= 0 && count <= 1000000, step, "count", "must be in [0, 1e6]", count);
@@ -609,6 +661,64 @@ std::vector<RadiationLine> RadiationLinesInPlace(WorkingImage& image,
     lines.push_back(line);
   }
   return lines;
+}
+
+std::vector<CosmicRayHit> CosmicRaysInPlace(WorkingImage& image,
+                                            const CosmicRayOptions& options,
+                                            double exposure_s,
+                                            std::uint64_t seed) {
+  cv::Mat& e = image.values;
+  SampleStream count_stream(seed, kCosmicRayStream, 0);
+  const auto hits =
+      static_cast<std::uint64_t>(Poisson(count_stream, options.MeanHits(e.size(), exposure_s)));
+  std::vector<CosmicRayHit> out;
+  out.reserve(hits);
+  for (std::uint64_t i = 0; i < hits; ++i) {
+    SampleStream stream(seed, kCosmicRayStream, i + 1);
+    CosmicRayHit hit;
+    hit.start_px = {e.cols * stream.Next(), e.rows * stream.Next()};
+    const double length =
+        options.length_min_px + (options.length_max_px - options.length_min_px) * stream.Next();
+    const double angle = 2 * std::numbers::pi * stream.Next();
+    hit.end_px = hit.start_px + length * cv::Point2d(std::cos(angle), -std::sin(angle));
+    hit.charge_e = options.charge_e_per_px * std::max(length, 1.0);
+    // The charge in equal parts at points 1/8 px apart along the track, each in the pixel that
+    // holds it: a pixel gets its share of the path (to 1/8 px).
+    const int points = std::max(1, static_cast<int>(std::ceil(8 * length)));
+    const double share = hit.charge_e / points;
+    for (int k = 0; k < points; ++k) {
+      const cv::Point2d p = hit.start_px + (k + 0.5) / points * (hit.end_px - hit.start_px);
+      const int c = static_cast<int>(std::floor(p.x)), r = static_cast<int>(std::floor(p.y));
+      if (c >= 0 && r >= 0 && c < e.cols && r < e.rows)
+        e.at<float>(r, c) += static_cast<float>(share);
+    }
+    out.push_back(hit);
+  }
+  return out;
+}
+
+PixelDefectCounts PixelDefectsInPlace(WorkingImage& image,
+                                      const PixelDefectOptions& options,
+                                      double exposure_s) {
+  cv::Mat& e = image.values;
+  PixelDefectCounts counts;
+  for (const auto& [map, name] :
+       {std::pair{&options.dead, "dead_map"}, std::pair{&options.hot_e_per_s, "hot_map"}}) {
+    if (!map->empty() && map->size() != e.size()) {
+      throw InputError(std::string("pixel_defects.") + name + ": a " + std::to_string(map->cols) +
+                       "x" + std::to_string(map->rows) + " map for a " + std::to_string(e.cols) +
+                       "x" + std::to_string(e.rows) + " image");
+    }
+  }
+  if (!options.hot_e_per_s.empty()) {
+    cv::scaleAdd(options.hot_e_per_s, exposure_s, e, e);
+    counts.hot = cv::countNonZero(options.hot_e_per_s > 0);
+  }
+  if (!options.dead.empty()) {
+    e.setTo(0.0f, options.dead);
+    counts.dead = cv::countNonZero(options.dead);
+  }
+  return counts;
 }
 
 // ---- Public steps -----------------------------------------------------------------------

@@ -208,4 +208,47 @@ RadiationOutput ApplyRadiationLines(const cv::Mat& image,
                                     const RadiationOptions& options,
                                     std::uint64_t seed);
 
+// ---- Cosmic-ray hits: charge deposited on the detector during the exposure -------------------
+// Runs on electrons, before the sensor (the pipeline needs its "sensor" block, whose exposure_s
+// it takes). Hits per frame ~ Poisson(rate · A · t), A = width · height · pitch², t the exposure;
+// each hit is a straight track from a uniform point of the detector, in a uniform direction, of
+// a length uniform in [min, max] px (0: a single pixel), laying charge_e_per_px along its path
+// (so a hit deposits charge_e_per_px · max(length, 1) e⁻, split over the pixels it crosses).
+// Unlike radiation_lines (CORTO's saturated strokes on the final image), the charge then goes
+// through the sensor: its full well, gain and noise.
+struct CosmicRayOptions {
+  double rate_per_cm2_s = 5;  // hits per cm² per s (of the order of the galactic flux in space)
+  double pixel_pitch_um = 10;
+  double length_min_px = 0;
+  double length_max_px = 10;
+  double charge_e_per_px = 1000;
+  bool IsIdentity() const { return rate_per_cm2_s == 0; }
+  void Check() const;
+  // Mean number of hits on a width × height detector in exposure_s.
+  double MeanHits(cv::Size size, double exposure_s) const;
+};
+// ---- Pixel defect maps: a camera's dead and hot pixels, on electrons before the sensor --------
+// dead_map: an 8/16-bit image, nonzero where a pixel has no photo-response (its charge is set to
+// 0; the sensor still adds its offset, dark signal and read noise). hot_map: a single-channel
+// image of each pixel's extra dark current in e⁻/s (a float TIFF, or integer DN read as e⁻/s),
+// whose mean charge hot · exposure_s is added (its shot noise comes from the sensor). Both the
+// image's size. Maps measured on a camera (or drawn once) stay the same in every frame.
+struct PixelDefectOptions {
+  std::string dead_map_file, hot_map_file;  // as resolved, for the record
+  cv::Mat dead;                             // CV_8UC1 (nonzero: dead) or empty
+  cv::Mat hot_e_per_s;                      // CV_32FC1 or empty
+  bool IsIdentity() const { return dead.empty() && hot_e_per_s.empty(); }
+  void Check() const;
+};
+struct PixelDefectCounts {
+  int dead = 0;
+  int hot = 0;  // pixels with hot_e_per_s > 0
+};
+
+struct CosmicRayHit {
+  cv::Point2d start_px;
+  cv::Point2d end_px;
+  double charge_e = 0;  // total deposited
+};
+
 }  // namespace celestim

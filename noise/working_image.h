@@ -26,6 +26,7 @@ enum NoiseStreamTag : std::uint64_t {
   kPrnuStream,
   kDsnuStream,
   kParameterStream,
+  kCosmicRayStream,
 };
 
 struct WorkingImage {
@@ -71,5 +72,13 @@ int BloomingInPlace(WorkingImage& image, const BloomingOptions& options);
 std::vector<RadiationLine> RadiationLinesInPlace(WorkingImage& image,
                                                  const RadiationOptions& options,
                                                  std::uint64_t seed);
+// On electrons (not quantised: the sensor follows). Throws InputError for a map of another size.
+PixelDefectCounts PixelDefectsInPlace(WorkingImage& image,
+                                      const PixelDefectOptions& options,
+                                      double exposure_s);
+std::vector<CosmicRayHit> CosmicRaysInPlace(WorkingImage& image,
+                                            const CosmicRayOptions& options,
+                                            double exposure_s,
+                                            std::uint64_t seed);
 
 }  // namespace celestim

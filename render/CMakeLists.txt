@@ -1,4 +1,5 @@
 set(render_sources
+    exposure.cpp
     film.cpp
     frame_tracer.cpp
     job_runner.cpp

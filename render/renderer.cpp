@@ -19,6 +19,7 @@
 #include "core/gltf_io.h"
 #include "core/image_io.h"
 #include "core/mesh_io.h"
+#include "render/exposure.h"
 #include "render/psf.h"
 #include "render/render_scene.h"
 
@@ -389,9 +390,20 @@ int Renderer::NumBoulders(int body) const {
 }
 
 RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sample) const {
-  std::unique_ptr<FrameContext> context = impl_->Acquire();
-  RenderedFrame frame = FrameTracer(impl_->data, *context).Render(scene, sample);
-  impl_->Release(std::move(context));  // not on an exception: a context mid-frame is dropped
+  const InstantRender instant = [this](const SceneDesc& at, const GeometrySample& poses) {
+    std::unique_ptr<FrameContext> context = impl_->Acquire();
+    RenderedFrame frame = FrameTracer(impl_->data, *context).Render(at, poses);
+    impl_->Release(std::move(context));  // not on an exception: a context mid-frame is dropped
+    return frame;
+  };
+  RenderedFrame frame;
+  if (NeedsTimeIntegration(scene, sample)) {
+    std::vector<double> body_radii_m;
+    for (const BodyEntry& body : impl_->data.bodies) body_radii_m.push_back(body.extent_radius_m);
+    frame = RenderExposure(scene, sample, body_radii_m, instant);
+  } else {
+    frame = instant(scene, sample);
+  }
   if (scene.optics.HasPsf()) {
     // After the point sources are deposited: a sub-pixel body or star is spread like the rest.
     const auto start = std::chrono::steady_clock::now();
@@ -399,6 +411,8 @@ RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sam
     frame.stats.seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
+  // Readout after the optics: the smear of the image the focal plane holds.
+  if (scene.exposure) AddFrameTransferSmear(*scene.exposure, frame.radiance);
   return frame;
 }
 
