@@ -74,6 +74,54 @@ BENCHMARK(BM_RenderDemoJob)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// Exposure timing on the demo body (1024², 1 spp): the instant; a global shutter while the camera
+// turns (the image moves 8 px over the exposure: 33 instants at max_step_px 0.25); rolling
+// shutters whose rows share 4 bands, 64 bands, and a band per row (1024). The L1 record's
+// "exposure" entry says how many instants and bands each rendered.
+void BM_RenderDemoExposure(benchmark::State& state) {
+  RenderJob job = MakeDemoJob();
+  job.scene.outputs.labels = {"l1"};
+  const int mode = static_cast<int>(state.range(0));
+  GeometrySample sample = job.geometry.samples[0];
+  const double f_px = job.scene.camera.fx();
+  ExposureDesc exposure;
+  exposure.duration_s = 0.01;
+  if (mode == 1) {
+    // 8 px over 10 ms, about the camera's y axis (inertial frame: the camera's y in inertial).
+    sample.camera.angular_velocity_rad_s =
+        sample.camera.orientation * Eigen::Vector3d(0, 8.0 / (f_px * exposure.duration_s), 0);
+  } else if (mode >= 2) {
+    exposure.duration_s = 1e-4;  // short: one instant per band
+    exposure.rolling_shutter = true;
+    exposure.row_time_s = 1e-5;
+    const double bands = mode == 2 ? 4 : mode == 3 ? 64 : 1024;
+    // Rows per band = max_step_px / (speed · row_time): speed for that many bands.
+    const double speed_px_s = exposure.max_step_px * bands / (1024 * exposure.row_time_s);
+    sample.camera.angular_velocity_rad_s =
+        sample.camera.orientation * Eigen::Vector3d(0, 0.98 * speed_px_s / f_px, 0);
+  }
+  if (mode > 0) job.scene.exposure = exposure;
+  const std::unique_ptr<Renderer> renderer = BuildRenderer(job, 0);
+  nlohmann::json record;
+  for (auto _ : state) {
+    RenderedFrame frame = renderer->Render(job.scene, sample);
+    benchmark::DoNotOptimize(frame.radiance.data);
+    record = frame.l1;
+  }
+  if (record.contains("exposure")) {
+    state.counters["instants"] = record["exposure"]["time_samples_per_window"].get<double>();
+    state.counters["bands"] = record["exposure"]["row_bands"].get<double>();
+  }
+  static const char* kNames[] = {
+      "instant", "global 8 px", "rolling 4 bands", "rolling 64 bands", "rolling 1024 bands"};
+  state.SetLabel(kNames[mode]);
+}
+BENCHMARK(BM_RenderDemoExposure)
+    ->ArgName("mode")
+    ->DenseRange(0, 4)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 // The cost of labels: none, L1 only, masks, depth maps, every label.
 void BM_RenderDemoLabels(benchmark::State& state) {
   RenderJob job = MakeDemoJob();
