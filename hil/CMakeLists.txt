@@ -26,7 +26,7 @@ celestim_add_library(
                    celestim::camera_drivers celestim::calibration celestim::core
                    nlohmann_json::nlohmann_json
                    opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE_LINK_LIBS spdlog::spdlog Threads::Threads)
+  PRIVATE_LINK_LIBS spdlog::spdlog Threads::Threads opencv_calib3d)
 
 # The operator console (docs/console.md): HTTP on cpp-httplib, the page embedded in the binary.
 set(console_page_files ${CMAKE_CURRENT_SOURCE_DIR}/console_page/console.html

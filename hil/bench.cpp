@@ -194,7 +194,8 @@ class CalibrationWarp final : public ScreenWarp {
   CalibrationWarp(Calibration calibration, const CameraModel& render_camera)
       : calibration_(std::move(calibration)),
         prewarp_(calibration_, render_camera),
-        render_camera_(render_camera) {}
+        render_camera_(render_camera),
+        homography_(HomographyBetweenCameras(render_camera, calibration_.geometric->camera)) {}
 
   // Camera pixel c sees the render at render_camera.Project(camera.Unproject(c)): the pre-warp's
   // own mapping, as one remap onto `grid` (the camera's pixels scaled to it). The maps of the
@@ -232,17 +233,17 @@ class CalibrationWarp final : public ScreenWarp {
   }
   nlohmann::json Transform() const override {
     const GeometricCalibration& g = *calibration_.geometric;
-    return {{"type", "homography"},
-            {"image_from_rendered", {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}},
-            {"convention", "pixel centres at +0.5"},
-            {"calibration",
-             {{"geometric_date_utc", calibration_.geometric_date_utc},
-              {"photometric_date_utc", calibration_.photometric_date_utc},
-              {"dense_rms_px", g.dense_residuals.rms_px},
-              {"parametric_rms_px", g.parametric_residuals.rms_px},
-              {"geometric_below_quality_gates", calibration_.geometric_below_gates},
-              {"photometric_below_quality_gates", calibration_.photometric_below_gates}}},
-            {"photometric_correction", calibration_.photometric.has_value()}};
+    // The grab is the camera's view of the pre-warped screen: rendered pixels land where the
+    // calibrated camera sees their directions (not at the same pixel when the cameras differ).
+    nlohmann::json t = CameraHomographyTransform(homography_, render_camera_, g.camera);
+    t["calibration"] = {{"geometric_date_utc", calibration_.geometric_date_utc},
+                        {"photometric_date_utc", calibration_.photometric_date_utc},
+                        {"dense_rms_px", g.dense_residuals.rms_px},
+                        {"parametric_rms_px", g.parametric_residuals.rms_px},
+                        {"geometric_below_quality_gates", calibration_.geometric_below_gates},
+                        {"photometric_below_quality_gates", calibration_.photometric_below_gates}};
+    t["photometric_correction"] = calibration_.photometric.has_value();
+    return t;
   }
   cv::Mat ToOutput(const cv::Mat& frame, int bits, int bit_depth) const override {
     if (!calibration_.photometric) return ToBitDepth(frame, bits, bit_depth);
@@ -261,6 +262,7 @@ class CalibrationWarp final : public ScreenWarp {
   Calibration calibration_;
   PreWarp prewarp_;
   CameraModel render_camera_;
+  CameraHomography homography_;  // rendered pixel → camera pixel
   mutable std::mutex output_maps_mutex_;
   mutable cv::Mat output_map_x_, output_map_y_;
 };

@@ -3,10 +3,12 @@
 #include "hil/postproc_stage.h"
 
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "core/errors.h"
 #include "core/json_reader.h"
+#include "core/record_json.h"
 #include "postproc/labels.h"
 #include "postproc/transform.h"
 
@@ -27,6 +29,12 @@ bool IsIdentity(const nlohmann::json& transform) {
     }
   }
   return true;
+}
+
+// The two cameras of a calibrated bench's transform (hil/stages.h, CameraHomographyTransform).
+bool HasCameraModels(const nlohmann::json& transform) {
+  return transform.is_object() && transform.contains("render_camera") &&
+         transform.contains("image_camera");
 }
 
 }  // namespace
@@ -78,6 +86,44 @@ PipelineOptions ReadPostprocOptions(const JsonReader& node) {
   return o;
 }
 
+// A calibrated grab is the camera's view: rendered pixel p is at
+// image_camera.Project(render_camera.Unproject(p)). Resampled there (bilinear), the image is in
+// rendered pixels and the labels follow it; the transform says so.
+void PostprocStage::ResampleIntoRenderedPixels(AcquiredImage& acquired) {
+  const nlohmann::json& t = acquired.transform;
+  const std::string key = t["render_camera"].dump() + t["image_camera"].dump();
+  if (key != resample_key_) {
+    const CameraModel render =
+        ReadCameraIntrinsicsJson(JsonReader(t["render_camera"], "transform", "/render_camera"));
+    const CameraModel image =
+        ReadCameraIntrinsicsJson(JsonReader(t["image_camera"], "transform", "/image_camera"));
+    resample_x_.create(render.height(), render.width(), CV_32FC1);
+    resample_y_.create(render.height(), render.width(), CV_32FC1);
+    for (int r = 0; r < render.height(); ++r) {
+      for (int c = 0; c < render.width(); ++c) {
+        const auto q = image.Project(render.Unproject({c + 0.5, r + 0.5}));
+        resample_x_.at<float>(r, c) = q ? static_cast<float>(q->x() - 0.5) : -1e6f;
+        resample_y_.at<float>(r, c) = q ? static_cast<float>(q->y() - 0.5) : -1e6f;
+      }
+    }
+    resample_key_ = key;
+  }
+  cv::Mat resampled;
+  cv::remap(acquired.image,
+            resampled,
+            resample_x_,
+            resample_y_,
+            cv::INTER_LINEAR,
+            cv::BORDER_CONSTANT,
+            0);
+  acquired.image = resampled;
+  nlohmann::json identity = {{"type", "homography"},
+                             {"image_from_rendered", {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}},
+                             {"convention", "pixel centres at +0.5"},
+                             {"resampled_from_camera", t}};
+  acquired.transform = std::move(identity);
+}
+
 PostprocStage::PostprocStage(const PipelineOptions& options, std::uint64_t seed)
     : options_(options), seed_(seed) {
   options_.Check();
@@ -85,6 +131,9 @@ PostprocStage::PostprocStage(const PipelineOptions& options, std::uint64_t seed)
 
 void PostprocStage::Apply(const RenderedImage& rendered, AcquiredImage& acquired) {
   const double start_s = SteadyNowS();
+  if (!IsIdentity(acquired.transform) && HasCameraModels(acquired.transform)) {
+    ResampleIntoRenderedPixels(acquired);
+  }
   if (!IsIdentity(acquired.transform)) {
     throw InputError(
         "postproc: the acquired image is not in rendered pixels (transform " +

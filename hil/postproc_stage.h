@@ -31,14 +31,19 @@ class PostprocStage {
 
   // Replaces acquired.image by its S2 image and sets acquired.postproc to {"transform": the S0 →
   // S2 record, "labels_s2": the S2 point labels (null without an L1 record)}; records the time
-  // as stage "postproc". Throws FrameDropped when the image shows no body, InputError when the
-  // acquired image is not in rendered pixels.
+  // as stage "postproc". A calibrated grab (its transform names both cameras) is first resampled
+  // into rendered pixels. Throws FrameDropped when the image shows no body, InputError when the
+  // acquired image is neither in rendered pixels nor resamplable.
   void Apply(const RenderedImage& rendered, AcquiredImage& acquired);
 
  private:
+  void ResampleIntoRenderedPixels(AcquiredImage& acquired);
+
   PipelineOptions options_;
   std::uint64_t seed_;
   PipelineWorkspace workspace_;
+  std::string resample_key_;  // the cameras the maps below are for
+  cv::Mat resample_x_, resample_y_;
 };
 
 }  // namespace celestim

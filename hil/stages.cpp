@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
@@ -641,6 +642,76 @@ class ScreenCamera final : public Camera {
 };
 
 }  // namespace
+
+CameraHomography HomographyBetweenCameras(const CameraModel& render_camera,
+                                          const CameraModel& output_camera) {
+  CameraHomography result;
+  if (render_camera.distortion().IsZero() && output_camera.distortion().IsZero()) {
+    // Both pinholes along the same directions: x_out = K_out · K_render⁻¹ · x_render.
+    const cv::Matx33d k_render(render_camera.fx(),
+                               0,
+                               render_camera.cx(),
+                               0,
+                               render_camera.fy(),
+                               render_camera.cy(),
+                               0,
+                               0,
+                               1);
+    const cv::Matx33d k_output(output_camera.fx(),
+                               0,
+                               output_camera.cx(),
+                               0,
+                               output_camera.fy(),
+                               output_camera.cy(),
+                               0,
+                               0,
+                               1);
+    result.image_from_rendered = k_output * k_render.inv();
+    result.exact = true;
+    return result;
+  }
+  std::vector<cv::Point2d> rendered, seen;
+  constexpr int kGrid = 33;
+  for (int j = 0; j < kGrid; ++j) {
+    for (int i = 0; i < kGrid; ++i) {
+      const Eigen::Vector2d p(render_camera.width() * i / (kGrid - 1.0),
+                              render_camera.height() * j / (kGrid - 1.0));
+      const auto q = output_camera.Project(render_camera.Unproject(p));
+      if (!q) continue;
+      rendered.emplace_back(p.x(), p.y());
+      seen.emplace_back(q->x(), q->y());
+    }
+  }
+  if (rendered.size() < 4) {
+    throw InputError(
+        "the rendered image and the camera share no field of view: no transform "
+        "between their pixels");
+  }
+  const cv::Mat h = cv::findHomography(rendered, seen, 0);
+  if (h.empty()) throw InputError("no homography between the rendered image and the camera");
+  result.image_from_rendered = cv::Matx33d(h);
+  double sum_sq = 0;
+  for (std::size_t k = 0; k < rendered.size(); ++k) {
+    const double error = cv::norm(Apply(result.image_from_rendered, rendered[k]) - seen[k]);
+    sum_sq += error * error;
+    result.max_px = std::max(result.max_px, error);
+  }
+  result.rms_px = std::sqrt(sum_sq / rendered.size());
+  return result;
+}
+
+nlohmann::json CameraHomographyTransform(const CameraHomography& homography,
+                                         const CameraModel& render_camera,
+                                         const CameraModel& output_camera) {
+  nlohmann::json t = HomographyTransform(homography.image_from_rendered);
+  t["exact"] = homography.exact;
+  t["fit_rms_px"] = homography.rms_px;
+  t["fit_max_px"] = homography.max_px;
+  t["render_camera"] = CameraIntrinsicsToJson(render_camera);
+  t["image_camera"] = CameraIntrinsicsToJson(output_camera);
+  t["exact_map"] = "p_image = image_camera.Project(render_camera.Unproject(p_render))";
+  return t;
+}
 
 cv::Mat ToBitDepth(const cv::Mat& image, int bits, int bit_depth) {
   const int type = bit_depth == 16 ? CV_16UC1 : CV_8UC1;

@@ -35,6 +35,25 @@
 
 namespace celestim {
 
+// The homography that best maps rendered pixels to the pixels of an image seen through
+// `output_camera` along the same directions (a calibrated bench: camera pixel c shows the render
+// at render_camera.Project(output_camera.Unproject(c))). Exact, K_output · K_render⁻¹, when neither
+// camera has distortion; otherwise a least-squares fit over a 33 × 33 grid of the rendered image,
+// with its residuals against the exact map output_camera.Project(render_camera.Unproject(p)).
+struct CameraHomography {
+  cv::Matx33d image_from_rendered = cv::Matx33d::eye();
+  bool exact = false;
+  double rms_px = 0, max_px = 0;  // of the fit, over the grid points seen by both cameras
+};
+CameraHomography HomographyBetweenCameras(const CameraModel& render_camera,
+                                          const CameraModel& output_camera);
+// The transform record of such an image: "type": "homography" with the homography, the fit
+// ("exact", "fit_rms_px", "fit_max_px") and both cameras' intrinsics ("render_camera",
+// "image_camera") for the exact map.
+nlohmann::json CameraHomographyTransform(const CameraHomography& homography,
+                                         const CameraModel& render_camera,
+                                         const CameraModel& output_camera);
+
 struct RenderedImage {
   std::size_t index = 0;
   GeometrySample sample;
