@@ -34,6 +34,16 @@ void Require(bool ok, const char* step, const char* field, const std::string& pr
   if (!ok) throw OptionError(step, field, problem, NumberText(v));
 }
 
+// A track length range [min, max] in px, its ends named by their JSON Pointer below the field.
+void RequireLengthRange(const char* step, double min_px, double max_px) {
+  Require(InClosed(min_px, 0, 1e5), step, "length_px/0", "must be in [0, 1e5]", min_px);
+  Require(InClosed(max_px, min_px, 1e5),
+          step,
+          "length_px/1",
+          "must be in [minimum length, 1e5]",
+          max_px);
+}
+
 // Largest blur σ and motion length accepted: kernels stay below ~4000 taps.
 constexpr double kMaxSigmaPx = 1000;
 constexpr double kMaxMotionLengthPx = 1000;
@@ -377,13 +387,7 @@ void CosmicRayOptions::Check() const {
           "pixel_pitch_um",
           "must be in (0, 1e4]",
           pixel_pitch_um);
-  Require(
-      InClosed(length_min_px, 0, 1e5), step, "length_px/0", "must be in [0, 1e5]", length_min_px);
-  Require(InClosed(length_max_px, length_min_px, 1e5),
-          step,
-          "length_px/1",
-          "must be in [minimum length, 1e5]",
-          length_max_px);
+  RequireLengthRange(step, length_min_px, length_max_px);
   Require(InClosed(charge_e_per_px, 0, 1e9),
           step,
           "charge_e_per_px",
@@ -421,13 +425,7 @@ void RadiationOptions::Check() const {
   const char* step = "radiation_lines";
   Require(count >= 0 && count <= 1000000, step, "count", "must be in [0, 1e6]", count);
   // Range ends are named by their JSON Pointer below the field ([min, max]).
-  Require(
-      InClosed(length_min_px, 0, 1e5), step, "length_px/0", "must be in [0, 1e5]", length_min_px);
-  Require(InClosed(length_max_px, length_min_px, 1e5),
-          step,
-          "length_px/1",
-          "must be in [minimum length, 1e5]",
-          length_max_px);
+  RequireLengthRange(step, length_min_px, length_max_px);
   Require(InClosed(intensity_min, 0, 1), step, "intensity/0", "must be in [0, 1]", intensity_min);
   Require(InClosed(intensity_max, intensity_min, 1),
           step,
