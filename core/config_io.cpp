@@ -215,7 +215,9 @@ std::string ResolveExistingFile(const JsonReader& field,
                                 const std::string& what) {
   std::filesystem::path path = field.AsString();
   if (path.is_relative()) path = std::filesystem::path(config_file).parent_path() / path;
-  if (!std::filesystem::is_regular_file(path)) field.Fail(what + " not found: " + path.string());
+  std::error_code error;  // a name too long for the system is "not found", not a crash
+  if (!std::filesystem::is_regular_file(path, error))
+    field.Fail(what + " not found: " + path.string());
   return path.string();
 }
 

@@ -47,7 +47,8 @@ bool KeepEncodedImage(tinygltf::Image* image,
 }
 
 tinygltf::Model ReadModel(const std::string& path) {
-  if (!fs::exists(path)) throw MissingFileError(path + ": no such file");
+  std::error_code exists_error;
+  if (!fs::exists(path, exists_error)) throw MissingFileError(path + ": no such file");
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&KeepEncodedImage, nullptr);
   tinygltf::Model model;

@@ -119,7 +119,8 @@ std::optional<double> UnitScaleOfDepth(int depth) {
 }
 
 cv::Mat ReadImage(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path))
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error))
     throw MissingFileError(path + ": image file not found");
   cv::Mat image;
   try {

@@ -162,7 +162,8 @@ ModelBase ReadBase(const JsonReader& base, const std::string& file) {
     std::filesystem::path path = path_field.AsString();
     if (path.is_relative() && !file.empty())
       path = std::filesystem::path(file).parent_path() / path;
-    if (!std::filesystem::is_regular_file(path))
+    std::error_code error;
+    if (!std::filesystem::is_regular_file(path, error))
       path_field.Fail("mesh file not found: " + path.string());
     result.mesh_file = path.string();
     result.scale_to_m = PositiveNumber(mesh, "scale_to_m", 1.0);

@@ -24,7 +24,8 @@ bool IsShapeFile(const std::string& path) {
 }
 
 BodyDesc BodyFromShapeFile(const std::string& path, double unit_m) {
-  if (!std::filesystem::is_regular_file(path))
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error))
     throw MissingFileError(path + ": shape file not found");
   BodyDesc body;
   body.name = std::filesystem::path(path).stem().string();

@@ -40,8 +40,9 @@ bool NamesOutputFile(const fs::path& path) {
 }
 
 std::vector<fs::path> ListInputs(const fs::path& input) {
-  if (fs::is_regular_file(input)) return {input};
-  if (!fs::is_directory(input))
+  std::error_code error;
+  if (fs::is_regular_file(input, error)) return {input};
+  if (!fs::is_directory(input, error))
     throw MissingFileError(input.string() + ": no such image file or folder");
   std::vector<fs::path> files;
   for (const fs::directory_entry& entry : fs::directory_iterator(input)) {

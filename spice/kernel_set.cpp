@@ -114,7 +114,8 @@ void KernelSet::Load(const std::string& path) { LoadOne(path, 0); }
 
 void KernelSet::LoadOne(const std::string& path, int depth) {
   if (depth > 8) throw InputError(path + ": meta-kernels nested more than 8 deep");
-  if (!std::filesystem::is_regular_file(path))
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error))
     throw MissingFileError(path + ": no such kernel file");
   std::string form;
   if (IsDafFile(path, form)) {

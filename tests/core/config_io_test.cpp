@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "core/errors.h"
+#include "core/image_io.h"
 #include "core/json_reader.h"
 
 namespace celestim {
@@ -399,6 +400,27 @@ TEST(ReadBody, AlbedoMap) {
     EXPECT_EQ(e.json_path(), "/albedo_map/file");
   }
   std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace celestim
+
+namespace celestim {
+namespace {
+
+// A file name longer than the system takes (ENAMETOOLONG) is a file not found, named in the
+// error: not a std::filesystem exception escaping the reader (found by the config fuzzer).
+TEST(ReadBody, AFileNameTooLongForTheSystemIsNotFound) {
+  const std::string name(5000, 'v');
+  const nlohmann::json body = {{"shape", {{"file", name + ".obj"}}},
+                               {"material", {{"model", "lambert"}, {"albedo", 0.1}}}};
+  try {
+    ReadBody(body, "/tmp/b.json");
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.json_path(), "/shape/file");
+  }
+  EXPECT_THROW(ReadImage(name + ".png"), MissingFileError);
 }
 
 }  // namespace
