@@ -98,9 +98,7 @@ def main(argv=None):
             "phase_deg": didymos["phase_angle"]["deg"],
         })
 
-    keys = list(summary[0])
-    cc.print_table(keys, [[row[k] for k in keys] for row in summary])
-    cc.write_json(args.out / "summary.json", summary)
+    cc.print_and_save_summary(summary, args.out)
     print(f"images and instance masks in {args.out}; summary in {args.out / 'summary.json'}")
     return 0
 

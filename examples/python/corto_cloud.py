@@ -77,9 +77,7 @@ def main(argv=None):
             "mean_dn": float(frame.image.mean()),
         })
 
-    keys = list(summary[0])
-    cc.print_table(keys, [[row[k] for k in keys] for row in summary])
-    cc.write_json(args.out / "summary.json", summary)
+    cc.print_and_save_summary(summary, args.out)
     print(f"images in {args.out / 'img'}; summary in {args.out / 'summary.json'}")
     return 0
 

@@ -173,6 +173,13 @@ def blender_look_at(camera_position, target=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0))
     return quaternion_from_matrix(np.column_stack([right, np.cross(back, right), back]))
 
 
+def print_and_save_summary(summary, out):
+    """Prints the rows of `summary` (dicts with the same keys) as a table, writes summary.json."""
+    keys = list(summary[0])
+    print_table(keys, [[row[k] for k in keys] for row in summary])
+    write_json(out / "summary.json", summary)
+
+
 def print_table(headers, rows):
     """A plain text table: one header line, then one line per row."""
     text = [[h for h in headers]] + [[_cell(v) for v in row] for row in rows]
