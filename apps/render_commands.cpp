@@ -121,8 +121,8 @@ int RunRender(const RenderArgs& args, const CommonOptions& common) {
   return kExitOk;
 }
 
-int RunDemo(const std::string& output_dir, const CommonOptions& common) {
-  const RenderJob job = MakeDemoJob();
+int RunDemo(const std::string& output_dir, bool stars, const CommonOptions& common) {
+  const RenderJob job = stars ? MakeStarTrackerDemoJob() : MakeDemoJob();
   JobRunOptions options;
   options.output_dir = output_dir;
   options.num_threads = common.threads;
@@ -193,10 +193,22 @@ void AddRenderCommands(CLI::App& app, const CommonOptions& common, CommandTable&
       ->check(CLI::PositiveNumber);
   table.Add(render, [args, &common] { return RunRender(*args, common); });
 
-  auto demo_output = std::make_shared<std::string>("celestim-demo");
+  auto demo_output = std::make_shared<std::string>();
+  auto demo_stars = std::make_shared<bool>(false);
   CLI::App* demo = app.add_subcommand("demo", "Render the embedded demo asteroid (no input files)");
-  demo->add_option("-o,--output", *demo_output, "Output directory")->capture_default_str();
-  table.Add(demo, [demo_output, &common] { return RunDemo(*demo_output, common); });
+  demo->add_option("-o,--output",
+                   *demo_output,
+                   "Output directory (default celestim-demo, or celestim-demo-stars with --stars)");
+  demo->add_flag("--stars",
+                 *demo_stars,
+                 "The star-tracker scene: a 20° field with stars to V 7 (Debian stellarium-data) "
+                 "and the asteroid 100 km away, in-band radiometry");
+  table.Add(demo, [demo_output, demo_stars, &common] {
+    const std::string output = !demo_output->empty() ? *demo_output
+                               : *demo_stars         ? "celestim-demo-stars"
+                                                     : "celestim-demo";
+    return RunDemo(output, *demo_stars, common);
+  });
 
   auto markdown = std::make_shared<bool>(false);
   CLI::App* labels =

@@ -17,6 +17,7 @@
 #include "core/default_scene.h"
 #include "core/frames.h"
 #include "core/render_job.h"
+#include "core/star_catalog.h"
 #include "render/job_runner.h"
 #include "render/psf.h"
 #include "render/renderer.h"
@@ -119,6 +120,52 @@ void BM_RenderDemoExposure(benchmark::State& state) {
 BENCHMARK(BM_RenderDemoExposure)
     ->ArgName("mode")
     ->DenseRange(0, 4)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The star-tracker demo (`celestim demo --stars`: 20° field, 1024², the asteroid 100 km away):
+// the body alone, with the stars to V 7, and to V 10.5 (the catalogue's end). The catalogue is
+// read before the timing (StarCatalog::Shared, once per process; BM_StarCatalogRead times it).
+void BM_RenderStarTracker(benchmark::State& state) {
+  RenderJob job = MakeStarTrackerDemoJob();
+  const int mode = static_cast<int>(state.range(0));
+  if (mode == 0) job.scene.stars.reset();
+  if (mode == 2) job.scene.stars->magnitude_limit = 10.5;
+  const std::unique_ptr<Renderer> renderer = BuildRenderer(job, 0);
+  nlohmann::json record;
+  renderer->Render(job.scene, job.geometry.samples[0]);  // reads the catalogue
+  for (auto _ : state) {
+    RenderedFrame frame = renderer->Render(job.scene, job.geometry.samples[0]);
+    benchmark::DoNotOptimize(frame.radiance.data);
+    record = frame.l1;
+  }
+  if (record.contains("stars")) state.counters["stars"] = record["stars"]["in_field"].get<double>();
+  static const char* kNames[] = {"body only", "stars to V 7", "stars to V 10.5"};
+  state.SetLabel(kNames[mode]);
+}
+BENCHMARK(BM_RenderStarTracker)
+    ->ArgName("mode")
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Reading Stellarium's star files down to V 7 and V 10.5, with the sky index; memory held.
+void BM_StarCatalogRead(benchmark::State& state) {
+  const double limit = state.range(0) / 10.0;
+  std::size_t bytes = 0, stars = 0;
+  for (auto _ : state) {
+    const StarCatalog catalog = StarCatalog::Read({StarCatalogOptions{}.directory, limit});
+    bytes = catalog.memory_bytes();
+    stars = catalog.stars().size();
+    benchmark::DoNotOptimize(stars);
+  }
+  state.counters["stars"] = static_cast<double>(stars);
+  state.counters["MB"] = static_cast<double>(bytes) / 1e6;
+}
+BENCHMARK(BM_StarCatalogRead)
+    ->ArgName("limit_x10")
+    ->Arg(70)
+    ->Arg(105)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

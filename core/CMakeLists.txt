@@ -2,6 +2,8 @@ celestim_add_library(
   NAME core
   SRCS camera_model.cpp
        config_io.cpp
+       spectral.cpp
+       star_catalog.cpp
        corto_import.cpp
        default_scene.cpp
        errors.cpp

@@ -123,7 +123,68 @@ void ReadSun(const JsonReader& sun, SunDesc& out) {
   sun.CheckAllKeysRead();
 }
 
-SensorDesc ReadSensor(const JsonReader& sensor) {
+std::string ResolveExistingFile(const JsonReader& field,
+                                const std::string& config_file,
+                                const std::string& what);
+
+// A {"wavelength_nm": [...], <value_key>: [...]} table: increasing wavelengths, values in
+// [0, max_value].
+SpectralTable ReadSpectralTable(const JsonReader& node,
+                                const std::string& value_key,
+                                double max_value) {
+  const JsonReader wavelengths = node.Child("wavelength_nm");
+  const JsonReader values = node.Child(value_key);
+  if (wavelengths.ArraySize() < 2) wavelengths.Fail("needs at least two wavelengths");
+  if (values.ArraySize() != wavelengths.ArraySize()) {
+    values.Fail("has " + std::to_string(values.ArraySize()) + " values for " +
+                std::to_string(wavelengths.ArraySize()) + " wavelengths");
+  }
+  SpectralTable table;
+  table.wavelength_nm = wavelengths.AsNumbers(wavelengths.ArraySize());
+  table.value = values.AsNumbers(values.ArraySize());
+  for (std::size_t i = 0; i < table.value.size(); ++i) {
+    if (!(table.wavelength_nm[i] >= 100 && table.wavelength_nm[i] <= 20000))
+      wavelengths.Element(i).Fail("must be in [100, 20000] nm");
+    if (i > 0 && !(table.wavelength_nm[i] > table.wavelength_nm[i - 1]))
+      wavelengths.Element(i).Fail("wavelengths must increase");
+    if (!(table.value[i] >= 0 && table.value[i] <= max_value))
+      values.Element(i).Fail("must be in [0, " + JsonValueText(max_value) + "]");
+  }
+  node.CheckAllKeysRead();
+  return table;
+}
+
+BandDesc ReadBand(const JsonReader& band, const std::string& scene_file) {
+  BandDesc out;
+  if (band.Has("quantum_efficiency"))
+    out.quantum_efficiency = ReadSpectralTable(band.Child("quantum_efficiency"), "value", 1.0);
+  if (band.Has("filter")) out.filter = ReadSpectralTable(band.Child("filter"), "transmission", 1.0);
+  if (band.Has("edges_nm")) {
+    const auto edges = band.Child("edges_nm").AsNumbers(2);
+    if (!(edges[0] >= 100 && edges[1] > edges[0] && edges[1] <= 20000))
+      band.FailMember("edges_nm", "must be [min, max] nm with 100 ≤ min < max ≤ 20000");
+    out.min_nm = edges[0];
+    out.max_nm = edges[1];
+  } else if (out.quantum_efficiency || out.filter) {
+    out.min_nm = 0;
+    out.max_nm = 1e9;
+    for (const auto* table : {&out.quantum_efficiency, &out.filter}) {
+      if (!*table) continue;
+      out.min_nm = std::max(out.min_nm, (*table)->MinNm());
+      out.max_nm = std::min(out.max_nm, (*table)->MaxNm());
+    }
+    if (!(out.max_nm > out.min_nm)) band.Fail("the QE and filter tables do not overlap");
+  } else {
+    band.Fail("needs edges_nm, a quantum_efficiency table or a filter table");
+  }
+  if (band.Has("solar_spectrum"))
+    out.solar_spectrum_file =
+        ResolveExistingFile(band.Child("solar_spectrum"), scene_file, "solar spectrum");
+  band.CheckAllKeysRead();
+  return out;
+}
+
+SensorDesc ReadSensor(const JsonReader& sensor, const std::string& scene_file) {
   SensorDesc out;
   out.aperture_diameter_m = sensor.Number("aperture_diameter_m");
   if (!(out.aperture_diameter_m > 0)) sensor.FailMember("aperture_diameter_m", "must be positive");
@@ -132,8 +193,28 @@ SensorDesc ReadSensor(const JsonReader& sensor) {
   out.transmission = NumberInRange(sensor, "transmission", out.transmission, 1e-6, 1.0);
   out.quantum_efficiency =
       NumberInRange(sensor, "quantum_efficiency", out.quantum_efficiency, 1e-6, 1.0);
-  out.wavelength_nm = NumberInRange(sensor, "wavelength_nm", out.wavelength_nm, 100.0, 20000.0);
   out.full_well_e = PositiveMember(sensor, "full_well_e", out.full_well_e);
+  if (auto band = sensor.OptionalChild("band")) {
+    if (sensor.Has("wavelength_nm"))
+      sensor.FailMember("wavelength_nm", "is for a sensor without a band: give one or the other");
+    if (sensor.Has("quantum_efficiency") && band->Has("quantum_efficiency")) {
+      sensor.FailMember("quantum_efficiency",
+                        "and band.quantum_efficiency both given: give the QE once");
+    }
+    out.band = ReadBand(*band, scene_file);
+    try {
+      out.band_radiometry = std::make_shared<const BandRadiometry>(ComputeBandRadiometry(
+          *out.band, ReadSolarSpectrum(out.band->solar_spectrum_file), out.quantum_efficiency));
+      // The Airy PSF's wavelength: where the detected photons are on average.
+      out.wavelength_nm = out.band_radiometry->effective_wavelength_nm;
+    } catch (const MissingFileError& e) {
+      throw MissingFileError(band->file() + ": " + band->path() + ": " + e.what());
+    } catch (const InputError& e) {
+      band->Fail(e.what());
+    }
+  } else {
+    out.wavelength_nm = NumberInRange(sensor, "wavelength_nm", out.wavelength_nm, 100.0, 20000.0);
+  }
   sensor.CheckAllKeysRead();
   return out;
 }
@@ -628,6 +709,56 @@ ExposureDesc ReadExposure(const JsonReader& node, const std::optional<SensorDesc
 
 }  // namespace
 
+namespace {
+
+StarsDesc ReadStars(const JsonReader& node) {
+  StarsDesc stars;
+  if (node.Has("catalog_directory")) {
+    stars.catalog_directory = node.String("catalog_directory");
+    std::error_code error;
+    if (!std::filesystem::is_directory(stars.catalog_directory, error))
+      node.FailMember("catalog_directory", "is not a directory");
+  }
+  stars.magnitude_limit = NumberInRange(node, "magnitude_limit", stars.magnitude_limit, -2.0, 20.0);
+  stars.epoch_julian_year =
+      NumberInRange(node, "epoch_julian_year", stars.epoch_julian_year, 1000.0, 3000.0);
+  stars.inertial_frame = node.StringOr("inertial_frame", stars.inertial_frame);
+  if (stars.inertial_frame == "ecliptic_j2000") {
+    // ICRS from the J2000 ecliptic: a rotation about x by the obliquity ε = 84381.448″.
+    const double epsilon = 84381.448 / 3600.0 * std::numbers::pi / 180.0;
+    stars.icrs_from_inertial =
+        Eigen::AngleAxisd(epsilon, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  } else if (stars.inertial_frame != "icrs") {
+    node.FailMember("inertial_frame", "expected \"icrs\" or \"ecliptic_j2000\"");
+  }
+  if (node.Has("origin_position_m"))
+    stars.origin_position_m = node.Child("origin_position_m").AsVector3();
+  if (node.Has("origin_velocity_m_s")) {
+    stars.origin_velocity_m_s = node.Child("origin_velocity_m_s").AsVector3();
+    if (!(stars.origin_velocity_m_s.norm() < 0.1 * 299792458.0))
+      node.FailMember("origin_velocity_m_s", "must be below 0.1 c");
+  }
+  stars.aberration = node.BoolOr("aberration", stars.aberration);
+  stars.psf_sigma_px = NumberInRange(node, "psf_sigma_px", stars.psf_sigma_px, 0.0, 20.0);
+  node.CheckAllKeysRead();
+  return stars;
+}
+
+nlohmann::json SpectralTableToJson(const SpectralTable& table, const std::string& value_key) {
+  return {{"wavelength_nm", table.wavelength_nm}, {value_key, table.value}};
+}
+
+nlohmann::json BandToJson(const BandDesc& band) {
+  nlohmann::json json = {{"edges_nm", {band.min_nm, band.max_nm}},
+                         {"solar_spectrum", band.solar_spectrum_file}};
+  if (band.quantum_efficiency)
+    json["quantum_efficiency"] = SpectralTableToJson(*band.quantum_efficiency, "value");
+  if (band.filter) json["filter"] = SpectralTableToJson(*band.filter, "transmission");
+  return json;
+}
+
+}  // namespace
+
 SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
   const JsonReader root(json, file);
   SceneDesc scene;
@@ -649,7 +780,7 @@ SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
     }
     image->CheckAllKeysRead();
   }
-  if (auto sensor = root.OptionalChild("sensor")) scene.sensor = ReadSensor(*sensor);
+  if (auto sensor = root.OptionalChild("sensor")) scene.sensor = ReadSensor(*sensor, file);
   if (auto optics = root.OptionalChild("optics"))
     scene.optics = ReadOptics(*optics, scene.sensor, file);
   if (auto outputs = root.OptionalChild("outputs")) {
@@ -675,6 +806,10 @@ SceneDesc ReadScene(const nlohmann::json& json, const std::string& file) {
                       "a line-scan camera's rows are the Geometry's samples: give "
                       "each its own pose instead of exposure timing");
     }
+  }
+  if (auto stars = root.OptionalChild("stars")) {
+    scene.stars = ReadStars(*stars);
+    if (scene.line_scan) root.FailMember("stars", "are not rendered for a line-scan camera");
   }
   root.CheckAllKeysRead();
   return scene;
@@ -798,9 +933,15 @@ nlohmann::json SceneToJson(const SceneDesc& scene) {
     json["sensor"] = {{"aperture_diameter_m", sensor.aperture_diameter_m},
                       {"exposure_s", sensor.exposure_s},
                       {"transmission", sensor.transmission},
-                      {"quantum_efficiency", sensor.quantum_efficiency},
-                      {"wavelength_nm", sensor.wavelength_nm},
                       {"full_well_e", sensor.full_well_e}};
+    if (sensor.band) {
+      json["sensor"]["band"] = BandToJson(*sensor.band);
+      if (!sensor.band->quantum_efficiency)
+        json["sensor"]["quantum_efficiency"] = sensor.quantum_efficiency;
+    } else {
+      json["sensor"]["quantum_efficiency"] = sensor.quantum_efficiency;
+      json["sensor"]["wavelength_nm"] = sensor.wavelength_nm;
+    }
   }
   if (scene.optics.HasPsf()) json["optics"] = OpticsToJson(scene.optics);
   if (scene.exposure) {
@@ -812,6 +953,17 @@ nlohmann::json SceneToJson(const SceneDesc& scene) {
                                {"max_time_samples", e.max_time_samples}};
     if (e.rolling_shutter) exposure["row_time_s"] = e.row_time_s;
     json["exposure"] = exposure;
+  }
+  if (scene.stars) {
+    const StarsDesc& st = *scene.stars;
+    json["stars"] = {{"catalog_directory", st.catalog_directory},
+                     {"magnitude_limit", st.magnitude_limit},
+                     {"epoch_julian_year", st.epoch_julian_year},
+                     {"inertial_frame", st.inertial_frame},
+                     {"origin_position_m", Vector3ToJson(st.origin_position_m)},
+                     {"origin_velocity_m_s", Vector3ToJson(st.origin_velocity_m_s)},
+                     {"aberration", st.aberration},
+                     {"psf_sigma_px", st.psf_sigma_px}};
   }
   return json;
 }

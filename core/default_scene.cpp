@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "core/model_config.h"
+#include "core/spectral.h"
 
 namespace celestim {
 namespace {
@@ -65,6 +66,52 @@ RenderJob MakeDemoJob() {
   job.geometry.samples.push_back(sample);
   job.geometry.source_file = "(embedded demo)";
   job.scene.source_file = "(embedded demo)";
+  return job;
+}
+
+RenderJob MakeStarTrackerDemoJob() {
+  RenderJob job = MakeDemoJob();
+  SceneDesc& scene = job.scene;
+  scene.camera =
+      CameraModel::FromFieldOfView(1024, 1024, /*fov_rad=*/20.0 * std::numbers::pi / 180.0);
+  scene.sun.irradiance_W_m2.reset();  // 1 au, in the band
+  scene.image.radiance_full_scale_W_m2_sr.reset();
+  SensorDesc sensor;
+  sensor.aperture_diameter_m = 0.02;
+  sensor.exposure_s = 0.1;
+  sensor.transmission = 0.8;
+  sensor.quantum_efficiency = 0.6;
+  sensor.full_well_e = 5000;  // a V 4 star fills a pixel; fainter ones stay in range
+  sensor.band = BandDesc{};
+  sensor.band->min_nm = 400;
+  sensor.band->max_nm = 700;
+  sensor.band_radiometry = std::make_shared<const BandRadiometry>(
+      ComputeBandRadiometry(*sensor.band,
+                            ReadSolarSpectrum(sensor.band->solar_spectrum_file),
+                            sensor.quantum_efficiency));
+  scene.sensor = sensor;
+  StarsDesc stars;
+  stars.magnitude_limit = 7.0;
+  stars.epoch_julian_year = 2027.0;
+  scene.stars = stars;
+  scene.outputs.labels = {"l1"};
+  scene.source_file = "(embedded star-tracker demo)";
+
+  // Boresight towards Orion's belt (RA 84°, Dec −1.5°, ICRS = the inertial frame); the asteroid
+  // 100 km ahead, 3° off the boresight, lit from 60° aside.
+  const double deg = std::numbers::pi / 180.0;
+  const auto direction = [&](double ra_deg, double dec_deg) {
+    return Eigen::Vector3d(std::cos(dec_deg * deg) * std::cos(ra_deg * deg),
+                           std::cos(dec_deg * deg) * std::sin(ra_deg * deg),
+                           std::sin(dec_deg * deg));
+  };
+  GeometrySample& sample = job.geometry.samples.at(0);
+  const Eigen::Vector3d boresight = direction(84.0, -1.5);
+  sample.camera.position_m = -1e5 * direction(81.0, -1.5);
+  sample.camera.orientation = LookAt(
+      sample.camera.position_m, sample.camera.position_m + boresight, Eigen::Vector3d::UnitZ());
+  sample.sun.direction = direction(81.0 + 120.0, 20.0);
+  job.geometry.source_file = "(embedded star-tracker demo)";
   return job;
 }
 

@@ -13,4 +13,10 @@ namespace celestim {
 
 RenderJob MakeDemoJob();
 
+// The star-tracker demo (`celestim demo --stars`): a 20° field at 1024², stars to V 7 from the
+// Stellarium catalogue (Debian stellarium-data) around Orion's belt at epoch 2027.0, and the demo
+// asteroid 100 km away in the field; a sensor with a flat 400-700 nm band (in-band radiometry,
+// core/spectral.h) and the L1 record listing the stars.
+RenderJob MakeStarTrackerDemoJob();
+
 }  // namespace celestim

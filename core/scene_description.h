@@ -20,6 +20,7 @@
 #include "core/model_config.h"
 #include "core/optics.h"
 #include "core/procedural_body.h"
+#include "core/spectral.h"
 #include "core/surface_detail_desc.h"
 
 namespace celestim {
@@ -127,6 +128,35 @@ struct SensorDesc {
   double quantum_efficiency = 1.0;  // in (0, 1]
   double wavelength_nm = 550.0;     // effective wavelength of the band (photon energy h c / λ)
   double full_well_e = 20000.0;     // electrons mapped to the largest digital number
+  // In-band radiometry (core/spectral.h): none keeps the grey model, all of 1361 W/m² at
+  // wavelength_nm. With a band, wavelength_nm is the detected photons' mean wavelength (for the
+  // Airy PSF) and quantum_efficiency the QE of a band without a QE table.
+  std::optional<BandDesc> band;
+  std::shared_ptr<const BandRadiometry> band_radiometry;  // computed from `band` when read
+  // Electrons per joule of (in-band) energy at the aperture, optics transmission excluded.
+  double ElectronsPerJoule() const {
+    if (band_radiometry) return band_radiometry->electrons_per_joule;
+    return quantum_efficiency * wavelength_nm * 1e-9 / (6.62607015e-34 * 299792458.0);
+  }
+};
+
+// A star background (docs/stars.md) from Stellarium's Hipparcos and Tycho-2 star files.
+struct StarsDesc {
+  std::string catalog_directory = "/usr/share/stellarium/stars/default";  // stellarium-data
+  double magnitude_limit = 7.0;       // V; stars fainter are not read
+  double epoch_julian_year = 2000.0;  // TT, of every sample: proper motion from J2000.0
+  // The Geometry's inertial frame in ICRS axes: identity ("icrs"), or the J2000 ecliptic
+  // ("ecliptic_j2000", obliquity 84381.448″).
+  Eigen::Matrix3d icrs_from_inertial = Eigen::Matrix3d::Identity();
+  std::string inertial_frame = "icrs";
+  // Barycentric position and velocity of the Geometry's origin (ICRS axes); the camera's pose
+  // and velocity add to them. Parallax needs the position, stellar aberration the velocity.
+  Eigen::Vector3d origin_position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d origin_velocity_m_s = Eigen::Vector3d::Zero();
+  bool aberration = true;
+  // A star is a Gaussian of this σ integrated over pixels when the scene has no optical PSF;
+  // with one (or σ = 0) it is split bilinearly and spread by the PSF.
+  double psf_sigma_px = 0.6;
 };
 
 // Exposure timing (docs/config.md, "Exposure timing"): what the detector integrates over time.
@@ -177,16 +207,23 @@ struct SceneDesc {
   std::optional<SensorDesc> sensor;
   OpticsDesc optics;                     // the PSF spreading focal-plane radiance; none by default
   std::optional<ExposureDesc> exposure;  // none: an instant, without smear
+  std::optional<StarsDesc> stars;        // none: a black sky
   OutputsDesc outputs;
   RenderSettings render;
   std::string source_file;
 
-  // Irradiance used for the default full scale: the given one, else 1361 W/m² at distance_au
-  // (1 au when absent).
+  // Solar irradiance at 1 au that the render uses: in the sensor's band when it has one, else
+  // 1361 W/m² (the total).
+  double SolarConstant_W_m2() const {
+    return sensor && sensor->band_radiometry ? sensor->band_radiometry->solar_irradiance_W_m2
+                                             : 1361.0;
+  }
+  // Irradiance used for the default full scale: the given one, else SolarConstant_W_m2() at
+  // distance_au (1 au when absent).
   double NominalIrradiance() const {
     if (sun.irradiance_W_m2) return *sun.irradiance_W_m2;
     const double d_au = sun.distance_au.value_or(1.0);
-    return 1361.0 / (d_au * d_au);
+    return SolarConstant_W_m2() / (d_au * d_au);
   }
   double RadianceFullScale() const {
     return image.radiance_full_scale_W_m2_sr.value_or(NominalIrradiance() / 3.14159265358979323846);

@@ -311,11 +311,13 @@ void BindRender(py::module_& m) {
       "Every label a scene may ask for in outputs.labels (`celestim labels`).");
   m.def(
       "demo_job",
-      [] {
+      [](bool stars) {
         py::gil_scoped_release release;
-        return std::make_shared<RenderJob>(MakeDemoJob());
+        return std::make_shared<RenderJob>(stars ? MakeStarTrackerDemoJob() : MakeDemoJob());
       },
-      "The embedded demo of `celestim demo`: a generated 1 km asteroid, 1024² camera.");
+      py::arg("stars") = false,
+      "The embedded demo of `celestim demo`: a generated 1 km asteroid, 1024² camera; with "
+      "stars=True the star-tracker scene of `celestim demo --stars` (docs/stars.md).");
 
   py::class_<Frame>(m, "Frame", "One rendered sample. Arrays share the frame's memory (no copy).")
       .def_property_readonly("radiance", &Frame::Radiance, "float32 H×W, W m⁻² sr⁻¹.")

@@ -12,6 +12,7 @@ set(render_sources
     radiometry.cpp
     renderer.cpp
     scene_builder.cpp
+    stars.cpp
     surface_detail.cpp
     texture.cpp)
 # The AddressSanitizer build of the concurrency test compiles these sources again.

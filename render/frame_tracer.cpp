@@ -20,6 +20,7 @@
 #include "core/label_catalog.h"
 #include "render/radiometry.h"
 #include "render/render_scene.h"
+#include "render/stars.h"
 
 namespace celestim::render_detail {
 
@@ -141,6 +142,9 @@ RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& 
     DepositPointSource(b, frame.radiance);
     ++frame.stats.point_bodies;
   }
+  nlohmann::json stars_record;
+  if (scene.stars)
+    DepositStars(sample, frame.radiance, wanted.count("l1") ? &stars_record : nullptr);
   // Labels: only the maps asked for, from the pixel-centre rays.
   if (!wanted.empty()) {
     if (!reuse_rays) {
@@ -155,7 +159,10 @@ RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& 
       shadow += label_counts.shadow;
     }
     ComputeLabelMaps(wanted, records, frame);
-    if (wanted.count("l1")) frame.l1 = ComputeL1(sample, frame.radiance, records);
+    if (wanted.count("l1")) {
+      frame.l1 = ComputeL1(sample, frame.radiance, records);
+      if (scene.stars) frame.l1["stars"] = std::move(stars_record);
+    }
   }
   frame.stats.primary_rays = primary;
   frame.stats.shadow_rays = shadow;
@@ -218,7 +225,9 @@ void FrameTracer::PlaceBodies(const SceneDesc& frame_scene, const GeometrySample
                        "Sun position and its unit");
     }
     p.sun_dir = camera_from_inertial * sample.sun.DirectionFrom(sample.bodies[b].position_m);
-    p.irradiance_W_m2 = frame_scene.sun.irradiance_W_m2.value_or(SolarIrradianceAt(sun_distance_m));
+    const double sun_distance_au = sun_distance_m / kAstronomicalUnit_m;
+    p.irradiance_W_m2 = frame_scene.sun.irradiance_W_m2.value_or(
+        frame_scene.SolarConstant_W_m2() / (sun_distance_au * sun_distance_au));
     p.sun_angular_radius = frame_scene.sun.extended_disk ? SolarAngularRadius(sun_distance_m) : 0.0;
     const double range_m = p.camera_from_body.translation.norm();
     p.offset_scale_m = range_m + mesh.bounding_radius_m;
@@ -933,6 +942,29 @@ void FrameTracer::DepositPointSource(std::size_t b, cv::Mat& radiance) {
           static_cast<float>(weight * irradiance_at_camera / solid_angle);
     }
   }
+}
+
+void FrameTracer::DepositStars(const GeometrySample& sample,
+                               cv::Mat& radiance,
+                               nlohmann::json* l1) {
+  const StarsDesc& desc = *scene->stars;
+  const std::shared_ptr<const StarCatalog> catalog =
+      StarCatalog::Shared({desc.catalog_directory, desc.magnitude_limit});
+  const auto occluded = [&](const Eigen::Vector3d& direction_in_camera) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    SurfaceHit blocker;
+    return Intersect(Eigen::Vector3d::Zero(), direction_in_camera.normalized(), context, blocker);
+  };
+  const StarField field = StarsInField(*catalog, *scene, sample, occluded);
+  // With an optical PSF the deposit is a point (split bilinearly) that the PSF then spreads.
+  const double sigma_px = scene->optics.HasPsf() ? 0.0 : desc.psf_sigma_px;
+  for (const StarImage& star : field.stars) {
+    if (!star.occluded)
+      DepositStar(scene->camera, star.pixel, star.irradiance_W_m2, sigma_px, radiance);
+  }
+  for (const std::string& warning : field.warnings) WarnOnce(warning);
+  if (l1) *l1 = StarsRecord(field, *scene);
 }
 
 }  // namespace celestim::render_detail

@@ -31,9 +31,8 @@ cv::Mat ElectronsFromRadiance(const cv::Mat& radiance,
   CV_Assert(radiance.type() == CV_32FC1);
   const double aperture_area_m2 =
       std::numbers::pi * 0.25 * sensor.aperture_diameter_m * sensor.aperture_diameter_m;
-  const double photon_energy_J = kPlanck_J_s * kSpeedOfLight_m_s / (sensor.wavelength_nm * 1e-9);
   const double electrons_per_joule =
-      sensor.exposure_s * sensor.transmission * sensor.quantum_efficiency / photon_energy_J;
+      sensor.exposure_s * sensor.transmission * sensor.ElectronsPerJoule();
   cv::Mat electrons(radiance.size(), CV_32FC1);
   for (int row = 0; row < radiance.rows; ++row) {
     const float* in = radiance.ptr<float>(row);

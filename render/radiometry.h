@@ -29,7 +29,8 @@ double PixelSolidAngle(const CameraModel& camera, const Eigen::Vector2d& pixel);
 
 // Electrons per pixel from radiance (CV_32FC1, W m⁻² sr⁻¹): power through the aperture
 // L · (π D²/4) · Ω_pixel · cos θ, times exposure, transmission and quantum efficiency, divided by
-// the energy h c / λ of a photon at the effective wavelength (one band, no spectrum).
+// the energy of a photon: h c / λ at the effective wavelength, or with a band the photons per
+// joule of in-band sunlight (core/spectral.h).
 cv::Mat ElectronsFromRadiance(const cv::Mat& radiance,
                               const CameraModel& camera,
                               const SensorDesc& sensor);

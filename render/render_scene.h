@@ -356,6 +356,9 @@ class FrameTracer {
                             const Eigen::Vector3d& origin,
                             const Eigen::Vector3d& sun) const;
   void DepositPointSource(std::size_t b, cv::Mat& radiance);
+  // The scene's stars on the image, hidden where a resolved body is in front; their L1 record
+  // when `l1` is not null.
+  void DepositStars(const GeometrySample& sample, cv::Mat& radiance, nlohmann::json* l1);
 
   const SceneData& data_;
   FrameContext& context_;

@@ -24,7 +24,8 @@ TEST(RunRenderJob, SensorWritesElectronsAndScalesThePngByTheFullWell) {
   RenderJob job;
   job.scene.camera = CameraModel(48, 48, 200, 200, 24, 24);
   job.scene.sun.irradiance_W_m2 = 1000.0;
-  job.scene.sensor = SensorDesc{0.02, 1e-6, 0.9, 0.6, 550.0, 2e6};  // ~1.1e6 e⁻ at the peak
+  job.scene.sensor =
+      SensorDesc{0.02, 1e-6, 0.9, 0.6, 550.0, 2e6, {}, nullptr};  // ~1.1e6 e⁻ at the peak
   job.scene.outputs.radiance_tiff = true;
   job.scene.outputs.electrons_tiff = true;
   BodyDesc body;
