@@ -219,6 +219,33 @@ SensorDesc ReadSensor(const JsonReader& sensor, const std::string& scene_file) {
   return out;
 }
 
+// The normal quantile z with P(|X| < z) = confidence (bisection on erf; z in [0, 10]).
+double TwoSidedNormalQuantile(double confidence) {
+  double low = 0, high = 10;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (low + high);
+    (std::erf(mid / std::numbers::sqrt2) < confidence ? low : high) = mid;
+  }
+  return 0.5 * (low + high);
+}
+
+ErrorTargetDesc ReadErrorTarget(const JsonReader& node) {
+  ErrorTargetDesc target;
+  target.relative = NumberInRange(node, "relative", target.relative, 1e-5, 1.0);
+  target.confidence = NumberInRange(node, "confidence", target.confidence, 0.5, 0.999999);
+  target.floor = NumberInRange(node, "floor", target.floor, 1e-6, 1.0);
+  target.max_samples_per_pixel = node.IntOr("max_samples_per_pixel", target.max_samples_per_pixel);
+  int levels = 16;
+  while (levels < target.max_samples_per_pixel) levels *= 4;
+  if (levels != target.max_samples_per_pixel || levels > 65536) {
+    node.FailMember("max_samples_per_pixel",
+                    "must be 16 · 4^k: 16, 64, 256, 1024, 4096, 16384 or 65536");
+  }
+  target.z = TwoSidedNormalQuantile(target.confidence);
+  node.CheckAllKeysRead();
+  return target;
+}
+
 void ReadRenderSettings(const JsonReader& render, RenderSettings& out) {
   out.shadows = render.BoolOr("shadows", out.shadows);
   out.samples_per_pixel = render.IntOr("samples_per_pixel", out.samples_per_pixel);
@@ -244,6 +271,13 @@ void ReadRenderSettings(const JsonReader& render, RenderSettings& out) {
   }
   out.min_resolved_diameter_px =
       NumberInRange(render, "min_resolved_diameter_px", out.min_resolved_diameter_px, 0.0, 1e6);
+  if (auto target = render.OptionalChild("error_target")) {
+    if (render.Has("samples_per_pixel")) {
+      render.FailMember("samples_per_pixel",
+                        "and error_target both given: adaptive sampling chooses the samples");
+    }
+    out.error_target = ReadErrorTarget(*target);
+  }
   render.CheckAllKeysRead();
 }
 
@@ -928,6 +962,14 @@ nlohmann::json SceneToJson(const SceneDesc& scene) {
                            {"bounces", r.bounces},
                            {"seed", r.seed},
                            {"min_resolved_diameter_px", r.min_resolved_diameter_px}}}};
+  if (r.error_target) {
+    json["render"].erase("samples_per_pixel");
+    json["render"]["error_target"] = {
+        {"relative", r.error_target->relative},
+        {"confidence", r.error_target->confidence},
+        {"floor", r.error_target->floor},
+        {"max_samples_per_pixel", r.error_target->max_samples_per_pixel}};
+  }
   if (scene.sensor) {
     const SensorDesc& sensor = *scene.sensor;
     json["sensor"] = {{"aperture_diameter_m", sensor.aperture_diameter_m},

@@ -185,6 +185,19 @@ struct OutputsDesc {
   bool electrons_tiff = false;   // electrons/NNNNNN.tiff, float32 e⁻ (needs a sensor)
 };
 
+// Adaptive sampling to an error target (docs/config.md, "Adaptive sampling"): a pass of one
+// pixel-centre sample, then, where a pixel's 3×3 neighbourhood disagrees (another body or the
+// background, lit against shadowed, or a second difference above the target), stratified levels
+// of 16, 64, 256, ... samples until the error estimate from four interleaved sub-grids is within
+// the target at the confidence, or max_samples_per_pixel is reached.
+struct ErrorTargetDesc {
+  double relative = 0.05;           // error / max(radiance, floor · full scale)
+  double confidence = 0.95;         // two-sided normal quantile of the estimate
+  double floor = 0.02;              // of the image's full-scale radiance: dark pixels' error scale
+  int max_samples_per_pixel = 256;  // 16 · 4^k
+  double z = 1.959963984540054;     // the confidence's normal quantile (set when read)
+};
+
 struct RenderSettings {
   bool shadows = true;           // trace shadow rays towards the Sun
   int samples_per_pixel = 1;     // k² stratified samples per pixel; 1 = the pixel centre
@@ -195,6 +208,8 @@ struct RenderSettings {
   // A body whose projected diameter is below this is not ray traced: its disk-integrated flux
   // is deposited as a point source at its sub-pixel position.
   double min_resolved_diameter_px = 2.0;
+  // Instead of samples_per_pixel: samples where the image needs them (none: uniform sampling).
+  std::optional<ErrorTargetDesc> error_target;
 };
 
 struct SceneDesc {

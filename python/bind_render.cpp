@@ -100,6 +100,8 @@ class Frame {
     stats["bounce_rays"] = s.bounce_rays;
     stats["hit_pixels"] = s.hit_pixels;
     stats["point_bodies"] = s.point_bodies;
+    stats["refined_pixels"] = s.refined_pixels;
+    stats["unconverged_pixels"] = s.unconverged_pixels;
     stats["amplified_triangles"] = s.amplified_triangles;
     stats["amplify_seconds"] = s.amplify_seconds;
     return stats;

@@ -1,4 +1,5 @@
 set(render_sources
+    adaptive_sampling.cpp
     exposure.cpp
     film.cpp
     frame_tracer.cpp

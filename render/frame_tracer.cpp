@@ -74,68 +74,75 @@ RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& 
   const std::set<std::string>& wanted = scene.outputs.labels;
   bool point_sun = true;
   for (const BodyInCamera& p : placed) point_sun &= p.sun_angular_radius == 0;
-  const bool reuse_rays = !wanted.empty() && centre_only && point_sun && settings.shadows;
+  const bool adaptive = settings.error_target.has_value();
+  const bool reuse_rays =
+      !wanted.empty() && centre_only && point_sun && settings.shadows && !adaptive;
   std::vector<PixelRecord>& records = record_buffer;
   if (!wanted.empty()) SizeRecords(static_cast<std::size_t>(camera.width()) * camera.height());
 
-  arena.execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range2d<int>(0, camera.height(), kTilePx, 0, camera.width(), kTilePx),
-        [&](const tbb::blocked_range2d<int>& tile) {
-          if (reuse_rays) ResetRecords(tile, camera.width(), records);
-          if (!TileMayHit(tile.cols().begin(),
-                          tile.rows().begin(),
-                          tile.cols().end(),
-                          tile.rows().end(),
-                          sample_reach_px)) {
-            return;
-          }
-          RTCIntersectContext primary_context, context;
-          rtcInitIntersectContext(&primary_context);
-          primary_context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-          rtcInitIntersectContext(&context);
-          RayCounts counts;
-          std::size_t tile_hits = 0;
-          for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
-            float* out = frame.radiance.ptr<float>(row);
-            for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
-              const std::uint64_t pixel_index =
-                  static_cast<std::uint64_t>(row) * camera.width() + col;
-              double sum = 0, weight_sum = 0;
-              bool hit_any = false;
-              for (int s = 0; s < side * side; ++s) {
-                SampleStream stream(settings.seed, pixel_index, s);
-                // Stratum (s mod k, s div k), jittered; one sample is the pixel centre.
-                double ox = 0.5, oy = 0.5;
-                if (!centre_only) {
-                  ox = ((s % side) + stream.Next()) / side;
-                  oy = ((s / side) + stream.Next()) / side;
-                }
-                const double dx = (ox - 0.5) * footprint_px, dy = (oy - 0.5) * footprint_px;
-                const double weight = settings.gaussian_filter
-                                          ? std::exp(-(dx * dx + dy * dy) * inv_two_sigma2)
-                                          : 1.0;
-                const Eigen::Vector3d dir = camera.Unproject({col + 0.5 + dx, row + 0.5 + dy});
-                sum += weight * TraceCameraRay(dir,
-                                               SampleIndex{s, side},
-                                               stream,
-                                               primary_context,
-                                               context,
-                                               counts,
-                                               hit_any,
-                                               reuse_rays ? &records[pixel_index] : nullptr);
-                weight_sum += weight;
-              }
-              out[col] = static_cast<float>(sum / weight_sum);
-              tile_hits += hit_any;
+  if (adaptive) {
+    RayCounts counts;
+    AdaptiveCounts adaptive_counts;
+    TraceAdaptive(frame.radiance, counts, adaptive_counts);
+    primary += counts.primary;
+    shadow += counts.shadow;
+    bounce += counts.bounce;
+    hit_pixels += adaptive_counts.hit_pixels;
+    frame.stats.refined_pixels = adaptive_counts.refined_pixels;
+    frame.stats.unconverged_pixels = adaptive_counts.not_converged;
+  } else {
+    arena.execute([&] {
+      tbb::parallel_for(
+          tbb::blocked_range2d<int>(0, camera.height(), kTilePx, 0, camera.width(), kTilePx),
+          [&](const tbb::blocked_range2d<int>& tile) {
+            if (reuse_rays) ResetRecords(tile, camera.width(), records);
+            if (!TileMayHit(tile, sample_reach_px)) {
+              return;
             }
-          }
-          primary += counts.primary;
-          shadow += counts.shadow;
-          bounce += counts.bounce;
-          hit_pixels += tile_hits;
-        });
-  });
+            TileContexts contexts;
+            RayCounts counts;
+            std::size_t tile_hits = 0;
+            for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
+              float* out = frame.radiance.ptr<float>(row);
+              for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
+                const std::uint64_t pixel_index =
+                    static_cast<std::uint64_t>(row) * camera.width() + col;
+                double sum = 0, weight_sum = 0;
+                bool hit_any = false;
+                for (int s = 0; s < side * side; ++s) {
+                  SampleStream stream(settings.seed, pixel_index, s);
+                  // Stratum (s mod k, s div k), jittered; one sample is the pixel centre.
+                  double ox = 0.5, oy = 0.5;
+                  if (!centre_only) {
+                    ox = ((s % side) + stream.Next()) / side;
+                    oy = ((s / side) + stream.Next()) / side;
+                  }
+                  const double dx = (ox - 0.5) * footprint_px, dy = (oy - 0.5) * footprint_px;
+                  const double weight = settings.gaussian_filter
+                                            ? std::exp(-(dx * dx + dy * dy) * inv_two_sigma2)
+                                            : 1.0;
+                  const Eigen::Vector3d dir = camera.Unproject({col + 0.5 + dx, row + 0.5 + dy});
+                  sum += weight * TraceCameraRay(dir,
+                                                 SampleIndex{s, side},
+                                                 stream,
+                                                 contexts.primary,
+                                                 contexts.secondary,
+                                                 counts,
+                                                 hit_any,
+                                                 reuse_rays ? &records[pixel_index] : nullptr);
+                  weight_sum += weight;
+                }
+                out[col] = static_cast<float>(sum / weight_sum);
+                tile_hits += hit_any;
+              }
+            }
+            primary += counts.primary;
+            shadow += counts.shadow;
+            bounce += counts.bounce;
+            hit_pixels += tile_hits;
+          });
+    });
+  }
 
   for (std::size_t b = 0; b < bodies.size(); ++b) {
     if (placed[b].resolved) continue;

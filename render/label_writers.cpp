@@ -57,11 +57,7 @@ void FrameTracer::TraceLabelRays(bool need_lit,
         tbb::blocked_range2d<int>(0, camera.height(), kTilePx, 0, camera.width(), kTilePx),
         [&](const tbb::blocked_range2d<int>& tile) {
           ResetRecords(tile, camera.width(), records);
-          if (!TileMayHit(tile.cols().begin(),
-                          tile.rows().begin(),
-                          tile.cols().end(),
-                          tile.rows().end(),
-                          0.0)) {
+          if (!TileMayHit(tile, 0.0)) {
             return;
           }
           RTCIntersectContext context;

@@ -17,6 +17,7 @@
 #include <tbb/blocked_range2d.h>
 #include <tbb/task_arena.h>
 
+#include <array>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -168,6 +169,24 @@ struct RayCounts {
   std::size_t primary = 0, shadow = 0, bounce = 0;
 };
 
+// The intersect contexts of one image tile: coherent for its primary rays, plain for the rest.
+struct TileContexts {
+  TileContexts() {
+    rtcInitIntersectContext(&primary);
+    primary.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcInitIntersectContext(&secondary);
+  }
+  RTCIntersectContext primary, secondary;
+};
+
+// What adaptive sampling did in a frame (render/adaptive_sampling.cpp).
+struct AdaptiveCounts {
+  std::size_t hit_pixels = 0;
+  std::size_t refined_pixels = 0;  // sampled beyond the pixel centre
+  std::size_t not_converged = 0;   // stopped at max_samples_per_pixel above the target
+  std::array<std::size_t, 16> pixels_stopping_at_level{};  // level L: (4 · 2^L)² samples
+};
+
 RTCRayHit MakeRayHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir);
 
 // What AddBody / AddSurfaceFeatures build; read-only while rendering.
@@ -222,6 +241,10 @@ class FrameTracer {
   // Whether the rays of pixels [col0, col1) × [row0, row1), with samples reaching `reach_px`
   // beyond the pixel, may meet a body.
   bool TileMayHit(int col0, int row0, int col1, int row1, double reach_px) const;
+  bool TileMayHit(const tbb::blocked_range2d<int>& tile, double reach_px) const {
+    return TileMayHit(
+        tile.cols().begin(), tile.rows().begin(), tile.cols().end(), tile.rows().end(), reach_px);
+  }
 
   // ---- Empty tiles ---------------------------------------------------------------------------
   // Most pixels of a far body's image see only sky; a tile whose rays cannot meet any body's
@@ -356,6 +379,13 @@ class FrameTracer {
                             const Eigen::Vector3d& origin,
                             const Eigen::Vector3d& sun) const;
   void DepositPointSource(std::size_t b, cv::Mat& radiance);
+  // Adaptive sampling (RenderSettings::error_target) of the whole image into `radiance`.
+  void TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCounts& adaptive);
+  bool NeedsRefinement(const cv::Mat& centre,
+                       const std::vector<int>& keys,
+                       int col,
+                       int row,
+                       double threshold_scale) const;
   // The scene's stars on the image, hidden where a resolved body is in front; their L1 record
   // when `l1` is not null.
   void DepositStars(const GeometrySample& sample, cv::Mat& radiance, nlohmann::json* l1);

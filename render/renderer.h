@@ -43,6 +43,10 @@ struct RenderStats {
   std::size_t bounce_rays = 0;
   std::size_t hit_pixels = 0;    // pixels where at least one primary sample hit a body
   std::size_t point_bodies = 0;  // unresolved bodies deposited as point sources
+  // Adaptive sampling (RenderSettings::error_target): pixels sampled beyond their centre, and
+  // those that reached max_samples_per_pixel above the target.
+  std::size_t refined_pixels = 0;
+  std::size_t unconverged_pixels = 0;
   // Sub-facet detail: triangles of this frame's amplified surfaces, and the time building them
   // (tessellation, heights and BVH; part of `seconds`).
   std::size_t amplified_triangles = 0;
