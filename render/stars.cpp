@@ -66,6 +66,9 @@ StarField StarsInField(const StarCatalog& catalog,
   const StarsDesc& desc = *scene.stars;
   const CameraModel& camera = scene.camera;
   StarField field;
+  field.catalog_stars = catalog.stars().size();
+  field.catalog_complete_to_v = catalog.faintest_magnitude();
+  field.catalog_without_proper_motion = catalog.num_without_proper_motion();
   if (desc.magnitude_limit > catalog.faintest_magnitude()) {
     char text[200];
     std::snprintf(text,
@@ -223,6 +226,10 @@ nlohmann::json StarsRecord(const StarField& field, const SceneDesc& scene) {
           {"sun_in_field", field.sun_in_field},
           {"warnings", field.warnings},
           {"light_deflection", "ignored"},
+          {"catalog",
+           {{"stars", field.catalog_stars},
+            {"complete_to_v", field.catalog_complete_to_v},
+            {"without_proper_motion", field.catalog_without_proper_motion}}},
           {"stars", stars}};
 }
 

@@ -49,6 +49,11 @@ struct StarField {
   std::vector<StarImage> stars;  // every catalogue star whose light lands on the image
   std::vector<std::string> warnings;
   bool sun_in_field = false;
+  // The catalogue read: its stars, the magnitude its files are complete to, and how many of its
+  // stars (Tycho-2 without a Hipparcos number) stay at their J2000 position.
+  std::size_t catalog_stars = 0;
+  double catalog_complete_to_v = 0;
+  std::size_t catalog_without_proper_motion = 0;
 };
 
 // The stars of `catalog` on the image of `sample` (the scene must have a "stars" block);

@@ -147,6 +147,8 @@ TEST(Stars, CentroidsMatchTheCatalogueProjectedThroughADistortedCamera) {
     }
     EXPECT_LT(worst, 0.01) << "with_psf " << with_psf << ", " << stars.size() << " stars";
     EXPECT_GT(frame.l1["stars"]["visible"].get<int>(), static_cast<int>(stars.size()));
+    EXPECT_DOUBLE_EQ(frame.l1["stars"]["catalog"]["complete_to_v"].get<double>(), 10.5);
+    EXPECT_GT(frame.l1["stars"]["catalog"]["stars"].get<int>(), 5000);  // 9414 to V 6.5
   }
 }
 
