@@ -56,9 +56,9 @@ struct BandDesc {
 
 // What the renderer and sensor need of a band, computed once when the scene is read.
 struct BandRadiometry {
-  double solar_irradiance_W_m2 = 0;  // ∫ E☉ F dλ at 1 au
-  double electrons_per_joule = 0;    // electrons per joule of that in-band energy (QE included)
-  double solar_v_magnitude = 0;      // the Sun's V through the model (a check of the spectrum)
+  double solar_irradiance_W_m2 = 0;    // ∫ E☉ F dλ at 1 au
+  double electrons_per_joule = 0;      // electrons per joule of that in-band energy (QE included)
+  double solar_v_magnitude = 0;        // the Sun's V through the model (a check of the spectrum)
   double effective_wavelength_nm = 0;  // mean wavelength of the detected solar photons
   // Solar in-band irradiance that gives the electrons of a V = 0 star, per B−V step of
   // kColourStep from kColourMin (interpolated linearly).
