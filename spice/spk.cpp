@@ -19,22 +19,24 @@ namespace {
                    ", type " + std::to_string(s.type) + "): " + problem);
 }
 
-// Σ c_k T_k(x) and its derivative in x, by Clenshaw's recurrence.
+// Σ c_k T_k(x) and its derivative in x, by Clenshaw's recurrence, making its additions in the
+// order SPICE's CHBINT makes them. Bodies 1.5e8 km from the barycentre round at 3e-8 km, and a
+// spacecraft's state is a difference of such states: evaluated in SPICE's order, the ISDs'
+// positions agree within 1e-15 (Dawn, OSIRIS-REx) to 1e-12 (Kaguya, CTX) relative; a forward sum
+// of c_k T_k(x) left 3e-11 to 3e-9.
 void Chebyshev(const double* c, int n, double x, double& value, double& derivative) {
-  // T and dT/dx by the three-term recurrence (n is small: ≤ a few dozen).
-  double t0 = 1, t1 = x, d0 = 0, d1 = 1;
-  value = c[0] + (n > 1 ? c[1] * x : 0);
-  derivative = n > 1 ? c[1] : 0;
-  for (int k = 2; k < n; ++k) {
-    const double t2 = 2 * x * t1 - t0;
-    const double d2 = 2 * t1 + 2 * x * d1 - d0;
-    value += c[k] * t2;
-    derivative += c[k] * d2;
-    t0 = t1;
-    t1 = t2;
-    d0 = d1;
-    d1 = d2;
+  const double x2 = 2.0 * x;
+  double w0 = 0, w1 = 0, dw0 = 0, dw1 = 0;
+  for (int j = n - 1; j > 0; --j) {
+    const double w2 = w1;
+    w1 = w0;
+    w0 = c[j] + (x2 * w1 - w2);
+    const double dw2 = dw1;
+    dw1 = dw0;
+    dw0 = w1 * 2.0 + dw1 * x2 - dw2;
   }
+  value = n > 0 ? c[0] + (x * w0 - w1) : 0.0;
+  derivative = w0 + x * dw0 - dw1;
 }
 
 // Types 2 and 3: fixed-length records [MID, RADIUS, coefficients], trailer INIT, INTLEN, RSIZE, N.

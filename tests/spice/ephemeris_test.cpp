@@ -45,6 +45,9 @@ struct IsdCase {
   bool observer_is_spacecraft;  // the ISD holds −(body seen from the spacecraft)
   double position_tolerance;    // relative
   double velocity_tolerance;    // relative
+  // The body-fixed frame ALE asked SPICE for the state in before turning it to J2000 at the
+  // image's epoch (testing::StateAsAleWritesIt), or nullptr where it asked for J2000.
+  const char* isd_body_frame;
 };
 
 // The rule each ISD was written with (its instrument kernel's LIGHTTIME_CORRECTION and
@@ -57,7 +60,8 @@ const IsdCase kCases[] = {
      Aberration::kLtS,
      false,
      1e-9,
-     1e-9},
+     1e-9,
+     nullptr},
     {"dawn_fc2_ceres_FC21A0038582",
      "dawnfc_isis_isd.json",
      -203,
@@ -65,7 +69,8 @@ const IsdCase kCases[] = {
      Aberration::kLtS,
      false,
      1e-9,
-     1e-9},
+     1e-9,
+     nullptr},
     {"hayabusa_amica_itokawa_st_2458542208",
      "hayabusaamica_isd.json",
      -130,
@@ -73,7 +78,8 @@ const IsdCase kCases[] = {
      Aberration::kNone,
      false,
      1e-9,
-     1e-9},
+     1e-9,
+     nullptr},
     {"kaguya_mi_MNA_2B2_01_04192S136E3573",
      "kaguyami_isis_isd.json",
      -131,
@@ -81,19 +87,39 @@ const IsdCase kCases[] = {
      Aberration::kLtS,
      false,
      1e-9,
-     1e-9},
-    {"lro_nac_M103595705LE", "lrolroc_isd.json", -85, 301, Aberration::kNone, false, 1e-9, 1e-9},
-    {"mro_ctx_B10_013341_1010", "ctx_isd.json", -74, 499, Aberration::kLtS, false, 1e-9, 1e-9},
-    // 6 km from Bennu, whose barycentric position is 1.5e8 km: rounding in the barycentric
-    // sums (SPICE's and ours) is 4e-8 km, 7e-9 of the range.
+     1e-9,
+     nullptr},
+    {"lro_nac_M103595705LE",
+     "lrolroc_isd.json",
+     -85,
+     301,
+     Aberration::kNone,
+     false,
+     1e-9,
+     1e-9,
+     nullptr},
+    {"mro_ctx_B10_013341_1010",
+     "ctx_isd.json",
+     -74,
+     499,
+     Aberration::kLtS,
+     false,
+     1e-9,
+     1e-9,
+     nullptr},
+    // 6 km from Bennu, whose ISD holds the state ALE asked for in IAU_BENNU: the J2000 vector
+    // turned by Bennu's spin over the light time, 8.6e-9 of the range. The velocity, 2.8 cm/s,
+    // agrees within 1e-13 km/s: the rounding of the barycentric velocities (30 km/s) it is the
+    // difference of, and of the stellar aberration's rate.
     {"orex_mapcam_20190303T100344",
      "osirisrex_isd.json",
      -64,
      2101955,
      Aberration::kLtS,
      true,
-     2e-8,
-     1e-7},
+     1e-9,
+     1e-8,
+     "IAU_BENNU"},
 };
 
 TEST(Ephemeris, ReproducesEveryIsdsSpacecraftAndSunVectors) {
@@ -110,12 +136,17 @@ TEST(Ephemeris, ReproducesEveryIsdsSpacecraftAndSunVectors) {
     for (std::size_t i = 0; i < position["ephemeris_times"].size(); ++i) {
       const double et = position["ephemeris_times"][i];
       if (i > 1 && std::string(c.isd) == "lro_isis_isd.json") break;
-      StateVector state = c.observer_is_spacecraft
-                              ? ephemeris.State(c.body, c.spacecraft, et, c.correction)
-                              : ephemeris.State(c.spacecraft, c.body, et, c.correction);
+      double light_time_s = 0;
+      StateVector state =
+          c.observer_is_spacecraft
+              ? ephemeris.State(c.body, c.spacecraft, et, c.correction, &light_time_s)
+              : ephemeris.State(c.spacecraft, c.body, et, c.correction, &light_time_s);
       if (c.observer_is_spacecraft) {
         state.position_km = -state.position_km;
         state.velocity_km_s = -state.velocity_km_s;
+      }
+      if (c.isd_body_frame) {
+        state = testing::StateAsAleWritesIt(dir, c.isd_body_frame, et, light_time_s, state);
       }
       const Eigen::Vector3d p = Vector(position["positions"][i]),
                             v = Vector(position["velocities"][i]);

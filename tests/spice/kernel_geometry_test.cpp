@@ -31,21 +31,7 @@ nlohmann::json ReadIsd(const std::string& path) {
 }
 
 // Every kernel of a set's folder (the generic PCK first), as a list for the geometry file.
-nlohmann::json KernelList(const std::string& dir) {
-  std::vector<std::string> generic, files;
-  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-    const std::string ext = entry.path().extension().string();
-    if (ext == ".xsp" || ext == ".xc" || ext == ".tls" || ext == ".tsc" || ext == ".tf" ||
-        ext == ".ti" || ext == ".tpc") {
-      (entry.path().filename().string().rfind("pck0", 0) == 0 ? generic : files)
-          .push_back(entry.path().string());
-    }
-  }
-  std::sort(generic.begin(), generic.end());
-  std::sort(files.begin(), files.end());
-  generic.insert(generic.end(), files.begin(), files.end());
-  return generic;
-}
+nlohmann::json KernelList(const std::string& dir) { return testing::KernelFiles(dir); }
 
 TEST(KernelGeometry, DawnAndOsirisRexFramesMatchTheirIsds) {
   struct Case {
@@ -56,6 +42,7 @@ TEST(KernelGeometry, DawnAndOsirisRexFramesMatchTheirIsds) {
     const char* body;
     const char* body_frame;
     double position_tolerance;  // relative to the range
+    bool isd_in_body_frame;     // ALE asked SPICE for the state in body_frame
   };
   // The ISD of OSIRIS-REx holds −(Bennu seen from the spacecraft), as the scene does. Dawn's holds
   // the spacecraft seen from Ceres: swapping observer and target turns the stellar aberration
@@ -66,14 +53,16 @@ TEST(KernelGeometry, DawnAndOsirisRexFramesMatchTheirIsds) {
                          "DAWN_FC2",
                          "CERES",
                          "CERES_FIXED",
-                         1.2e-4},
+                         1.2e-4,
+                         false},
                         {"orex_mapcam_20190303T100344",
                          "osirisrex_isd.json",
                          "OSIRIS-REX",
                          "ORX_OCAMS_MAPCAM",
                          "BENNU",
                          "IAU_BENNU",
-                         2e-8}};
+                         1e-9,
+                         true}};
   for (const Case& c : cases) {
     const std::string dir = KernelSet(c.set);
     if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " not found (shared data absent)";
@@ -93,7 +82,14 @@ TEST(KernelGeometry, DawnAndOsirisRexFramesMatchTheirIsds) {
     EXPECT_EQ(s.bodies[0].position_m, Eigen::Vector3d::Zero());
     // The camera relative to the body: the ISD's instrument position (km).
     const Eigen::Vector3d truth = 1000.0 * Vector(isd["instrument_position"]["positions"][0]);
-    const Eigen::Vector3d camera = s.camera.position_m - s.bodies[0].position_m;
+    Eigen::Vector3d camera = s.camera.position_m - s.bodies[0].position_m;
+    if (c.isd_in_body_frame) {
+      StateVector state;
+      state.position_km = camera / 1000.0;
+      const double light_time_s = state.position_km.norm() / kSpeedOfLight_km_s;
+      camera = 1000.0 *
+               testing::StateAsAleWritesIt(dir, c.body_frame, et, light_time_s, state).position_km;
+    }
     EXPECT_LT((camera - truth).norm() / truth.norm(), c.position_tolerance);
     // Camera axes: the ISD's pointing of the camera frame (frame → J2000 in the scene).
     std::vector<double> q = isd["instrument_pointing"]["quaternions"][0];

@@ -5,10 +5,16 @@
 // and scratch files.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
+
+#include "spice/ephemeris.h"
+#include "spice/kernel_set.h"
 
 #ifndef CELESTIM_SHARED_DIR
 #define CELESTIM_SHARED_DIR ""
@@ -18,6 +24,54 @@ namespace celestim::spice::testing {
 
 inline std::string KernelSet(const std::string& name) {
   return std::string(CELESTIM_SHARED_DIR) + "/data/spice/" + name;
+}
+
+// Every kernel file of a set's folder, sorted by name, the generic PCKs (pck0…) first.
+inline std::vector<std::string> KernelFiles(const std::string& dir) {
+  std::vector<std::string> generic, files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext == ".xsp" || ext == ".xc" || ext == ".tls" || ext == ".tsc" || ext == ".tf" ||
+        ext == ".ti" || ext == ".tpc") {
+      (entry.path().filename().string().rfind("pck0", 0) == 0 ? generic : files)
+          .push_back(entry.path().string());
+    }
+  }
+  std::sort(generic.begin(), generic.end());
+  std::sort(files.begin(), files.end());
+  generic.insert(generic.end(), files.begin(), files.end());
+  return generic;
+}
+
+// The instrument state as ALE writes it into an ISD when its driver's reference frame is the
+// body-fixed one: ALE asks SPICE for the light-time-corrected state in that frame, which SPICE
+// turns with the body's orientation at the light-time epoch et − lt, and turns it back to J2000
+// with the body's orientation at et. The written J2000 vector is thus the true one turned by the
+// body's spin over the light time (8.5e-9 rad for Bennu seen from 6 km). `j2000` is the true
+// state; the result is the ISD's.
+inline StateVector StateAsAleWritesIt(const std::string& dir,
+                                      const std::string& body_frame,
+                                      double et,
+                                      double light_time_s,
+                                      const StateVector& j2000) {
+  celestim::spice::KernelSet kernels;
+  for (const std::string& file : KernelFiles(dir)) kernels.Load(file);
+  const int frame = kernels.FrameId(body_frame, "test");
+  const auto body_from_j2000 = [&](double t) { return kernels.FrameFromJ2000(frame, t); };
+  // The rotation's rate by central differences over ±1 s (the spin is 4e-4 rad/s: the
+  // difference's error is ~1e-14 of the rate).
+  const auto rate = [&](double t) {
+    return Eigen::Matrix3d((body_from_j2000(t + 1.0) - body_from_j2000(t - 1.0)) / 2.0);
+  };
+  const double emitted = et - light_time_s;
+  const Eigen::Vector3d position_fixed = body_from_j2000(emitted) * j2000.position_km;
+  const Eigen::Vector3d velocity_fixed =
+      body_from_j2000(emitted) * j2000.velocity_km_s + rate(emitted) * j2000.position_km;
+  StateVector written;
+  written.position_km = body_from_j2000(et).transpose() * position_fixed;
+  written.velocity_km_s =
+      body_from_j2000(et).transpose() * velocity_fixed + rate(et).transpose() * position_fixed;
+  return written;
 }
 
 #define SKIP_WITHOUT_KERNEL_SET(dir) \
