@@ -319,6 +319,11 @@ const FittedParameter& FitResult::Parameter(const std::string& name) const {
 }
 
 FitResult FitPhotometry(const RenderJob& job, const cv::Mat& real, const FitOptions& options) {
+  if (job.scene.line_scan) {
+    throw InputError(
+        "fit: line-scan (push-broom) frames are not supported; mission reproduce and realism "
+        "render them");
+  }
   const CameraModel& camera = job.scene.camera;
   if (real.cols != camera.width() || real.rows != camera.height()) {
     throw InputError("fit: the frame is " + std::to_string(real.cols) + " × " +

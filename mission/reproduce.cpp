@@ -16,6 +16,7 @@
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/progress.h"
+#include "render/line_scan.h"
 #include "render/psf.h"
 #include "render/renderer.h"
 #include "render/scene_builder.h"
@@ -46,6 +47,7 @@ cv::Mat Render(Renderer& renderer, const RenderJob& job, double irradiance) {
   SceneDesc scene = job.scene;
   scene.sun.irradiance_W_m2 = irradiance;
   scene.outputs.labels.clear();
+  if (scene.line_scan) return RenderLineScan(renderer, scene, job.geometry.samples).radiance;
   return renderer.Render(scene, job.geometry.samples[0]).radiance;
 }
 

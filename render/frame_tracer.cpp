@@ -354,7 +354,7 @@ void FrameTracer::SetInstance(std::size_t b, const BodyInCamera& p) {
 }
 
 const MeshEntry& FrameTracer::SurfaceOf(std::size_t b) const {
-  const std::optional<MeshEntry>& amplified = context_.amplified[b];
+  const std::shared_ptr<const MeshEntry>& amplified = context_.amplified[b];
   return amplified ? *amplified : meshes[bodies[b].mesh_index];
 }
 
@@ -391,10 +391,20 @@ DetailView FrameTracer::DetailViewOf(const CameraModel& camera,
 }
 
 void FrameTracer::AmplifyBody(std::size_t b, BodyInCamera& p) {
-  std::optional<MeshEntry>& amplified = context_.amplified[b];
+  std::shared_ptr<const MeshEntry>& amplified = context_.amplified[b];
   amplified.reset();
+  context_.amplified_features[b].reset();
   const BodyEntry& body = bodies[b];
   if (!body.detail || !p.resolved) return;
+  if (data_.holding_detail) {
+    // A line-scan frame's rows share the surface built once for the frame's view.
+    amplified = data_.held_detail[b];
+    if (!amplified) return;
+    context_.amplified_features[b] = data_.held_detail_features[b];
+    p.extent_radius_m = std::max(p.extent_radius_m, amplified->bounding_radius_m);
+    p.smooth_normals = true;
+    return;
+  }
   const CameraModel& camera = scene->camera;
   const MeshEntry& model = meshes[body.mesh_index];
   const RigidTransform body_from_camera = p.camera_from_body.Inverse();
@@ -427,8 +437,9 @@ void FrameTracer::AmplifyBody(std::size_t b, BodyInCamera& p) {
                   surface.origin_m};
   p.extent_radius_m = std::max(p.extent_radius_m, surface.bounding_radius_m);
   p.smooth_normals = true;  // the amplified facets are a pixel or two: shade them smoothly
-  amplified = std::move(entry);
-  context_.amplified_features[b] = std::move(surface.vertex_features);
+  amplified = std::make_shared<const MeshEntry>(std::move(entry));
+  context_.amplified_features[b] =
+      std::make_shared<const std::vector<DetailFeature>>(std::move(surface.vertex_features));
   amplified_triangles += amplified->mesh->NumFaces();
   amplify_seconds +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -577,7 +588,7 @@ double FrameTracer::DetailAlbedoFactor(const SurfaceHit& hit) const {
   const double w0 = 1.0 - hit.bu - hit.bv;
   const int corner = w0 >= hit.bu && w0 >= hit.bv ? f[0] : (hit.bu >= hit.bv ? f[1] : f[2]);
   const DetailFeature& feature =
-      context_.amplified_features[hit.body][static_cast<std::size_t>(corner)];
+      (*context_.amplified_features[hit.body])[static_cast<std::size_t>(corner)];
   const double footprint_m = hit.point.norm() / std::max(scene->camera.fx(), scene->camera.fy());
   return body.detail->AlbedoFactor(PointInBody(hit), footprint_m, &feature);
 }

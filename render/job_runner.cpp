@@ -160,7 +160,7 @@ void CheckOrRecordJob(const RenderJob& job, const JobRunOptions& options) {
 
 // A line-scan job is one frame: every sample is a row of it, written as sample 0.
 JobRunResult RunLineScanJob(const RenderJob& job,
-                            const Renderer& renderer,
+                            Renderer& renderer,
                             const JobRunOptions& options,
                             JobRunResult result) {
   SampleResult sample;

@@ -30,7 +30,7 @@ const DetailFeature* FrameTracer::AmplifiedFeature(const PixelRecord& r) const {
   const Eigen::Vector3i& f = context_.amplified[b]->mesh->faces[r.face];
   const float w0 = 1.0f - r.bu - r.bv;
   const int corner = w0 >= r.bu && w0 >= r.bv ? f[0] : (r.bu >= r.bv ? f[1] : f[2]);
-  return &context_.amplified_features[b][static_cast<std::size_t>(corner)];
+  return &(*context_.amplified_features[b])[static_cast<std::size_t>(corner)];
 }
 
 SurfaceHit FrameTracer::HitFromRecord(const PixelRecord& r, const Eigen::Vector3d& dir) const {

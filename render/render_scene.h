@@ -205,6 +205,12 @@ struct SceneData {
   std::vector<InstanceRef> instances;  // by instance id, the same in every frame context
   mutable tbb::task_arena arena;       // Render's parallel loops; shared by concurrent calls
   bool skip_empty_tiles = true;
+  // Sub-facet detail held for a line-scan frame (Renderer::HoldDetail): per body, the surface
+  // built once for the whole frame (null: none) and its vertices' features, which every Render
+  // uses instead of building its own while `holding_detail`.
+  bool holding_detail = false;
+  std::vector<std::shared_ptr<const MeshEntry>> held_detail;
+  std::vector<std::shared_ptr<const std::vector<DetailFeature>>> held_detail_features;
 };
 
 // What one Render call writes: a top-level scene with one instance per InstanceRef (ids as in
@@ -219,9 +225,10 @@ struct FrameContext {
   // built once with the context.
   std::vector<EmbreeScene> boulder_scenes;
   std::vector<EmbreeGeometry> boulder_scene_instances;
-  // Per body: its amplified surface in this frame (sub-facet detail), or none.
-  std::vector<std::optional<MeshEntry>> amplified;
-  std::vector<std::vector<DetailFeature>> amplified_features;  // per vertex of each
+  // Per body: its amplified surface in this frame (sub-facet detail), or none; shared with
+  // SceneData::held_detail while a line-scan frame holds one.
+  std::vector<std::shared_ptr<const MeshEntry>> amplified;
+  std::vector<std::shared_ptr<const std::vector<DetailFeature>>> amplified_features;  // per vertex
 };
 
 // A BVH of `mesh`'s triangles on `data`'s device (robust traversal, context filters allowed).
@@ -234,6 +241,13 @@ class FrameTracer {
  public:
   FrameTracer(const SceneData& data, FrameContext& context);
   RenderedFrame Render(const SceneDesc& scene, const GeometrySample& sample);
+  // Places the bodies for `sample` as Render does (building their sub-facet detail for the view
+  // of `scene`'s camera) without tracing: the context's amplified surfaces are then that view's.
+  // Returns the amplified triangles and the seconds building them.
+  std::pair<std::size_t, double> Place(const SceneDesc& scene, const GeometrySample& sample) {
+    PlaceBodies(scene, sample);
+    return {amplified_triangles, amplify_seconds};
+  }
 
  private:
   // ---- Frame set-up --------------------------------------------------------------------------

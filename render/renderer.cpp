@@ -208,6 +208,9 @@ struct Renderer::Impl {
   SceneData& Changing() {
     std::lock_guard lock(pool_mutex);
     pool.clear();
+    data.holding_detail = false;
+    data.held_detail.clear();
+    data.held_detail_features.clear();
     return data;
   }
 
@@ -254,6 +257,15 @@ Renderer::Renderer(int num_threads) : impl_(std::make_unique<Impl>(num_threads))
 Renderer::~Renderer() = default;
 
 int Renderer::NumBodies() const { return static_cast<int>(impl_->data.bodies.size()); }
+
+double Renderer::BodyEquivalentRadiusM(int body) const {
+  const SceneData& data = impl_->data;
+  return data.meshes[data.bodies.at(static_cast<std::size_t>(body)).mesh_index].equivalent_radius_m;
+}
+
+double Renderer::BodyExtentRadiusM(int body) const {
+  return impl_->data.bodies.at(static_cast<std::size_t>(body)).extent_radius_m;
+}
 int Renderer::NumMeshes() const { return static_cast<int>(impl_->data.meshes.size()); }
 void Renderer::SetSkipEmptyTiles(bool skip) { impl_->data.skip_empty_tiles = skip; }
 
@@ -414,6 +426,35 @@ RenderedFrame Renderer::Render(const SceneDesc& scene, const GeometrySample& sam
   // Readout after the optics: the smear of the image the focal plane holds.
   if (scene.exposure) AddFrameTransferSmear(*scene.exposure, frame.radiance);
   return frame;
+}
+
+bool Renderer::HasDetail() const {
+  for (const BodyEntry& body : impl_->data.bodies)
+    if (body.detail) return true;
+  return false;
+}
+
+RenderStats Renderer::HoldDetail(const SceneDesc& frame_scene, const GeometrySample& frame_sample) {
+  ReleaseHeldDetail();
+  std::unique_ptr<FrameContext> context = impl_->Acquire();
+  const auto [triangles, seconds] =
+      FrameTracer(impl_->data, *context).Place(frame_scene, frame_sample);
+  SceneData& data = impl_->data;
+  data.held_detail = context->amplified;
+  data.held_detail_features = context->amplified_features;
+  data.holding_detail = true;
+  impl_->Release(std::move(context));
+  RenderStats stats;
+  stats.amplified_triangles = triangles;
+  stats.amplify_seconds = seconds;
+  return stats;
+}
+
+void Renderer::ReleaseHeldDetail() {
+  SceneData& data = impl_->data;
+  data.holding_detail = false;
+  data.held_detail.clear();
+  data.held_detail_features.clear();
 }
 
 }  // namespace celestim

@@ -95,6 +95,10 @@ class Renderer {
                           const std::vector<Crater>& craters);
   int NumBoulders(int body) const;
   int NumBodies() const;
+  // Radius of the sphere of the same volume as body `body`'s mesh, and of the sphere about its
+  // origin that holds its surface and boulders.
+  double BodyEquivalentRadiusM(int body) const;
+  double BodyExtentRadiusM(int body) const;
   // Number of distinct BVHs (meshes shared by several bodies count once).
   int NumMeshes() const;
 
@@ -106,6 +110,17 @@ class Renderer {
   // Renders one sample. Throws InputError when the sample has the wrong number of body poses or
   // the camera is inside a body.
   RenderedFrame Render(const SceneDesc& scene, const GeometrySample& sample) const;
+
+  // Whether some body has sub-facet detail (BodyDesc::detail).
+  bool HasDetail() const;
+  // Builds every body's sub-facet detail once, for the view of `frame_scene`'s camera at
+  // `frame_sample`, and makes each Render use it (instead of building its own for its view)
+  // until ReleaseHeldDetail. Line-scan frames use it: their rows, each a one-pixel-high view,
+  // share one surface built for the whole frame (RenderLineScan). Not to be called while
+  // Render runs on another thread. Returns the triangles built and the seconds it took
+  // (RenderStats::amplified_triangles, amplify_seconds; the rest zero).
+  RenderStats HoldDetail(const SceneDesc& frame_scene, const GeometrySample& frame_sample);
+  void ReleaseHeldDetail();
 
  private:
   struct Impl;

@@ -91,13 +91,14 @@ TEST(StarCatalog, MagnitudeLimitsAndTheCataloguesReach) {
   for (const CatalogStar& star : seven.stars()) ASSERT_LE(star.v_mag, 7.0 + 1e-6);
   const StarCatalog four = StarCatalog::Read({StarCatalogOptions{}.directory, 4.0});
   EXPECT_LT(four.stars().size(), seven.stars().size() / 5);
-  EXPECT_LT(seven.read_seconds(), 1.0);
+  // Read times are measured in bench/ (BM_StarCatalogRead), not here: a loaded machine would
+  // fail a bound on them.
+  EXPECT_GT(seven.read_seconds(), 0.0);
   // Beyond 10.5 the files hold only stragglers: a limit of 12 adds under 2 %.
   const auto faint = StarCatalog::Shared({StarCatalogOptions{}.directory, 12.0});
   const auto complete = StarCatalog::Shared({StarCatalogOptions{}.directory, 10.5});
   EXPECT_LT(faint->stars().size(), 1.02 * complete->stars().size());
   EXPECT_GT(complete->stars().size(), 580000u);
-  EXPECT_LT(faint->read_seconds(), 1.0);
 }
 
 TEST(StarCatalog, TheSkyIndexFindsEveryStarOfACone) {

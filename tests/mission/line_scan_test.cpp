@@ -9,12 +9,17 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
+#include "core/mesh_io.h"
 #include "core/procedural_body.h"
+#include "mission/fit.h"
 #include "mission/isis_cube.h"
 #include "mission/kernel_observation.h"
 #include "mission/observation.h"
+#include "mission/reproduce.h"
 #include "render/line_scan.h"
+#include "render/psf.h"
 #include "spice/kernel_set.h"
 #include "test_support.h"
 
@@ -22,6 +27,7 @@ namespace celestim {
 namespace {
 
 namespace fs = std::filesystem;
+using testing_support::ScratchDir;
 using testing_support::SharedData;
 
 const std::string kCrop = SharedData("moon/lro-nac/M143947267L.cal.echo.crop.cub");
@@ -251,6 +257,50 @@ TEST(LineScan, LroNacCubeTablesFromItsKernels) {
   EXPECT_NEAR(first_line_edge, table_start, 0.01 * line_s);
 }
 
+// The LRO NAC crop reproduced as a push-broom frame: every template is the stacked rows (the
+// crop's 400 × 400, not one detector line), with sub-facet detail built once per frame; the fit
+// refuses line-scan frames by name.
+TEST(LineScan, LroNacCropReproducesAsAPushBroomFrame) {
+  if (!fs::exists(kCrop) || !fs::exists(kLroKernels)) GTEST_SKIP() << "shared data absent";
+  ScratchDir dir;
+  const std::string shape = dir.File("moon.ply");
+  SavePly(MakeGeodesicSphere(48, 1737.4e3), shape);
+  ReproduceOptions options;
+  options.geometry.kernels.kernels = {kLroKernels + "/naif0012.tls",
+                                      kLroKernels + "/lro_clkcor_2019283_v00.tsc"};
+  options.import.shape_file = shape;
+  options.import.shape_scale_to_m = 1.0;
+  SurfaceDetailDesc detail;
+  detail.seed = 1;
+  detail.relief.rms_height_m = 0.1;
+  detail.relief.wavelength_m = 2.0;
+  detail.relief.max_wavelength_m = 32.0;
+  options.import.detail = detail;
+  options.models = {{"lambert", {{"albedo", 1.0}}}};
+  options.albedos = {0.05, 0.1};
+  options.num_intensities = 3;
+  options.bin_factor = 4;
+  options.progress = false;
+  options.num_threads = 2;
+  const ReproduceResult result = Reproduce(kCrop, options, dir.File("out"));
+  EXPECT_EQ(result.num_renders, 1u);
+  EXPECT_GT(result.best.ssim, 0.1);
+  EXPECT_LT(result.best.ssim, 1.0);
+  EXPECT_TRUE(std::isfinite(result.realism.psd_slope_synthetic));
+  const cv::Mat synthetic = cv::imread(dir.File("out/synthetic.png"), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(synthetic.rows, 400);
+  EXPECT_EQ(synthetic.cols, 400);
+
+  const RenderJob& job = result.scene.job;
+  ASSERT_TRUE(job.scene.line_scan);
+  try {
+    FitPhotometry(job, cv::Mat::zeros(400, 400, CV_64F), FitOptions{});
+    ADD_FAILURE() << "a line-scan frame was fitted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("line-scan"), std::string::npos) << e.what();
+  }
+}
+
 // A line-scan render is its rows stacked in order: each row equals a one-row render at that
 // row's pose, and a camera sweeping across a sphere sees the disc appear and leave.
 TEST(LineScan, RowsAreStackedInOrder) {
@@ -282,6 +332,22 @@ TEST(LineScan, RowsAreStackedInOrder) {
   EXPECT_EQ(cv::countNonZero(frame.radiance.row(10)), 0);
   EXPECT_GT(cv::countNonZero(frame.radiance.row(24)), 10);
   EXPECT_EQ(cv::countNonZero(frame.radiance.row(40)), 0);
+  // An optical PSF spreads the stacked frame (along track too), not each one-row render: the
+  // frame is the sharp frame spread, and it keeps its energy.
+  scene.outputs.labels.clear();
+  scene.optics = GaussianOptics(1.5);
+  const RenderedFrame spread = RenderLineScan(renderer, scene, rows);
+  const cv::Mat expected =
+      PsfOperator(scene.optics, CameraModel(64, 48, 64.0, 64.0, 32.0, 24.0)).Apply(frame.radiance);
+  EXPECT_LT(cv::norm(spread.radiance, expected, cv::NORM_INF),
+            1e-6 * cv::norm(expected, cv::NORM_INF));
+  EXPECT_NEAR(
+      cv::sum(spread.radiance)[0], cv::sum(frame.radiance)[0], 1e-5 * cv::sum(frame.radiance)[0]);
+  EXPECT_GT(cv::countNonZero(spread.radiance.row(13)), 0);  // spread along track, into row 13
+  EXPECT_EQ(cv::countNonZero(frame.radiance.row(13)), 0);
+  scene.optics.psf.push_back(FieldPsf(1.0, scene.optics.psf[0].psf));
+  EXPECT_THROW(RenderLineScan(renderer, scene, rows), InputError);
+  scene.optics.psf.clear();
   scene.camera = CameraModel(64, 2, 64.0, 64.0, 32.0, 1.0);
   EXPECT_THROW(RenderLineScan(renderer, scene, rows), InputError);
 }

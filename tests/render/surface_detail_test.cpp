@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <numbers>
 #include <random>
@@ -20,6 +21,7 @@
 #include "core/errors.h"
 #include "core/frames.h"
 #include "core/procedural_body.h"
+#include "render/line_scan.h"
 #include "render/renderer.h"
 #include "render/scene_builder.h"
 #include "render/surface_detail.h"
@@ -293,6 +295,66 @@ TEST(SurfaceDetail, CloseUpRenderHasNoHoleInsideTheSilhouette) {
   EXPECT_GT(cv::norm(frame.radiance, smooth.radiance, cv::NORM_L1) /
                 cv::norm(smooth.radiance, cv::NORM_L1),
             0.05);
+}
+
+// A line-scan frame over an amplified sphere: its rows share one surface built for the frame's
+// view, whose extended camera holds every row's ground line; the frame has no hole and differs
+// from rows that each build their own surface only by the level-of-detail differences between
+// the two views (under 2 % mean).
+TEST(SurfaceDetail, LineScanRowsShareOneSurfaceBuiltForTheFrame) {
+  const double radius_m = 100.0;
+  const BodyDesc body = DetailedBall(radius_m);
+  Renderer renderer(2);
+  BodyGeometryCache cache;
+  AddBody(renderer, cache.Get(body), body);
+  ASSERT_TRUE(renderer.HasDetail());
+  SceneDesc scene;
+  scene.camera = CameraModel(128, 1, 256.0, 256.0, 64.0, 0.5);  // 0.23 m pixels at 60 m
+  scene.line_scan = true;
+  scene.outputs.labels = {"mask_silhouette"};
+  std::vector<GeometrySample> rows(64);
+  for (int r = 0; r < 64; ++r) {
+    rows[r].bodies = {Pose{}};
+    rows[r].camera.position_m = {0, -10.0 + 0.3 * r, -(radius_m + 60.0)};
+    rows[r].sun.direction = Eigen::Vector3d(0.5, -0.3, -1.0).normalized();
+  }
+  const std::optional<LineScanFrameView> view = FrameViewOfLineScan(renderer, scene, rows);
+  ASSERT_TRUE(view);
+  const CameraModel& frame_camera = view->scene.camera;
+  EXPECT_GT(frame_camera.height(), 64 * 1.2);  // 0.3 m a row at 0.23 m a pixel, plus margins
+  EXPECT_LT(frame_camera.height(), 64 * 1.3 + 40);
+  for (const GeometrySample& row : rows) {
+    // The row's middle ray meets the ball; that point lies inside the frame view's image.
+    const Eigen::Vector3d o = row.camera.position_m, d(0, 0, 1);
+    const double t = -o.dot(d) - std::sqrt(std::pow(o.dot(d), 2) - o.squaredNorm() + 1e4);
+    const std::optional<Eigen::Vector2d> px = frame_camera.Project(
+        view->sample.camera.orientation.conjugate() * (o + t * d - view->sample.camera.position_m));
+    ASSERT_TRUE(px);
+    EXPECT_GT(px->y(), 8.0);
+    EXPECT_LT(px->y(), frame_camera.height() - 8.0);
+  }
+
+  const RenderedFrame frame = RenderLineScan(renderer, scene, rows);
+  EXPECT_GT(frame.stats.amplified_triangles, 1000u);
+  ASSERT_TRUE(cv::checkRange(frame.radiance));
+  EXPECT_EQ(cv::countNonZero(frame.labels.at("mask_silhouette/ball")), 64 * 128);
+  cv::Mat per_row(64, 128, CV_32FC1);
+  for (int r = 0; r < 64; ++r) renderer.Render(scene, rows[r]).radiance.copyTo(per_row.row(r));
+  const double difference =
+      cv::norm(frame.radiance, per_row, cv::NORM_L1) / cv::norm(per_row, cv::NORM_L1);
+  EXPECT_LT(difference, 0.02);
+  // The same surface, not a flat one: without detail the frame differs by far more.
+  BodyDesc plain = body;
+  plain.detail.reset();
+  Renderer flat(2);
+  AddBody(flat, cache.Get(plain), plain);
+  const RenderedFrame smooth = RenderLineScan(flat, scene, rows);
+  const double detail_shows = cv::norm(frame.radiance, smooth.radiance, cv::NORM_L1) /
+                              cv::norm(smooth.radiance, cv::NORM_L1);
+  std::printf("line scan: frame surface vs per-row surfaces %.4f, vs no detail %.4f (mean)\n",
+              difference,
+              detail_shows);
+  EXPECT_GT(detail_shows, 5 * difference);
 }
 
 // Labels on an amplified sphere describe the amplified surface: the body point of each pixel
