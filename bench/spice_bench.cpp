@@ -6,8 +6,6 @@
 //   celestim_spice_bench [--benchmark_filter=...]      (needs the shared data directory)
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
-#include <cctype>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -36,20 +34,7 @@ const Set kSets[] = {
 KernelSet Load(const Set& set) {
   KernelSet kernels;
   const std::string root = std::string(CELESTIM_SHARED_DIR) + "/data/spice/";
-  std::vector<std::string> generic, files;
-  for (const auto& entry : std::filesystem::directory_iterator(root + set.folder)) {
-    std::string ext = entry.path().extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (ext == ".xsp" || ext == ".xc" || ext == ".tls" || ext == ".tsc" || ext == ".tf" ||
-        ext == ".tpc" || ext == ".bpc") {
-      (entry.path().filename().string().rfind("pck0", 0) == 0 ? generic : files)
-          .push_back(entry.path().string());
-    }
-  }
-  std::sort(generic.begin(), generic.end());
-  std::sort(files.begin(), files.end());
-  for (const std::string& f : generic) kernels.Load(f);
-  for (const std::string& f : files) kernels.Load(f);
+  for (const std::string& f : KernelFilesIn(root + set.folder)) kernels.Load(f);
   if (std::string(set.folder).rfind("lro", 0) == 0) {
     kernels.Load(root + "kaguya_mi_MNA_2B2_01_04192S136E3573/moon_pa_de421_1900-2050.bpc");
   }

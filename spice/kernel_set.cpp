@@ -277,4 +277,21 @@ double KernelSet::EtFromText(const std::string& text, const std::string& source)
   return leap_seconds().EtFromUtc(text, source);
 }
 
+std::vector<std::string> KernelFilesIn(const std::string& directory) {
+  static const std::set<std::string> kExtensions = {
+      ".bsp", ".xsp", ".bc", ".xc", ".bpc", ".xpc", ".tls", ".tsc", ".tf", ".ti", ".tpc"};
+  std::vector<std::string> generic, files;
+  for (const auto& entry : std::filesystem::directory_iterator(directory)) {
+    std::string ext = entry.path().extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (!kExtensions.count(ext)) continue;
+    (entry.path().filename().string().rfind("pck0", 0) == 0 ? generic : files)
+        .push_back(entry.path().string());
+  }
+  std::sort(generic.begin(), generic.end());
+  std::sort(files.begin(), files.end());
+  generic.insert(generic.end(), files.begin(), files.end());
+  return generic;
+}
+
 }  // namespace celestim::spice

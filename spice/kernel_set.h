@@ -103,4 +103,10 @@ class KernelSet {
   std::vector<std::string> notes_;
 };
 
+// The kernel files of `directory` (binary or transfer SPK, CK, PCK; text LSK, SCLK, FK, IK, PCK:
+// .bsp .xsp .bc .xc .bpc .xpc .tls .tsc .tf .ti .tpc, in any case), in the order a meta-kernel
+// lists them: the generic planetary PCKs (pck0…) first, then the rest by name, since later
+// kernels take priority.
+std::vector<std::string> KernelFilesIn(const std::string& directory);
+
 }  // namespace celestim::spice

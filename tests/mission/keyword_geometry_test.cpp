@@ -20,6 +20,7 @@
 #include "mission/mission_image.h"
 #include "mission/observation.h"
 #include "mission/reproduce.h"
+#include "spice/kernel_set.h"
 #include "test_support.h"
 
 namespace celestim {
@@ -286,20 +287,7 @@ TEST(KeywordGeometry, Pds4GeometryClassesGivePositions) {
 
 // ---- Kernels: the Dawn FC label against its ISD --------------------------------------------
 
-std::vector<std::string> DawnKernels(const std::string& dir) {
-  std::vector<std::string> generic, files;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    const std::string ext = entry.path().extension().string();
-    if (ext == ".xsp" || ext == ".xc" || ext == ".tls" || ext == ".tsc" || ext == ".tf" ||
-        ext == ".ti" || ext == ".tpc")
-      (entry.path().filename().string().rfind("pck0", 0) == 0 ? generic : files)
-          .push_back(entry.path().string());
-  }
-  std::sort(generic.begin(), generic.end());
-  std::sort(files.begin(), files.end());
-  generic.insert(generic.end(), files.begin(), files.end());
-  return generic;
-}
+std::vector<std::string> DawnKernels(const std::string& dir) { return spice::KernelFilesIn(dir); }
 
 TEST(KernelGeometry, DawnFcLabelPlusKernelsMatchesTheIsd) {
   const std::string dir = SharedData("spice/dawn_fc2_ceres_FC21A0038582");

@@ -31,7 +31,7 @@ nlohmann::json ReadIsd(const std::string& path) {
 }
 
 // Every kernel of a set's folder (the generic PCK first), as a list for the geometry file.
-nlohmann::json KernelList(const std::string& dir) { return testing::KernelFiles(dir); }
+nlohmann::json KernelList(const std::string& dir) { return KernelFilesIn(dir); }
 
 TEST(KernelGeometry, DawnAndOsirisRexFramesMatchTheirIsds) {
   struct Case {

@@ -23,21 +23,8 @@ using testing::KernelSet;
 // Every kernel of a set, the generic planetary PCK (pck000NN.tpc) before the mission's own, as a
 // meta-kernel lists them: later kernels take priority.
 spice::KernelSet LoadSet(const std::string& dir) {
-  std::vector<std::string> generic, files;
-  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-    std::string ext = entry.path().extension().string();
-    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    if (ext == ".xsp" || ext == ".xc" || ext == ".tls" || ext == ".tsc" || ext == ".tf" ||
-        ext == ".ti" || ext == ".tpc" || ext == ".bpc") {
-      const std::string name = entry.path().filename().string();
-      (name.rfind("pck0", 0) == 0 ? generic : files).push_back(entry.path().string());
-    }
-  }
-  std::sort(generic.begin(), generic.end());
-  std::sort(files.begin(), files.end());
   spice::KernelSet kernels;
-  for (const std::string& file : generic) kernels.Load(file);
-  for (const std::string& file : files) kernels.Load(file);
+  for (const std::string& file : spice::KernelFilesIn(dir)) kernels.Load(file);
   return kernels;
 }
 

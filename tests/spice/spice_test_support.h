@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
-#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -26,23 +25,6 @@ inline std::string KernelSet(const std::string& name) {
   return std::string(CELESTIM_SHARED_DIR) + "/data/spice/" + name;
 }
 
-// Every kernel file of a set's folder, sorted by name, the generic PCKs (pck0…) first.
-inline std::vector<std::string> KernelFiles(const std::string& dir) {
-  std::vector<std::string> generic, files;
-  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-    const std::string ext = entry.path().extension().string();
-    if (ext == ".xsp" || ext == ".xc" || ext == ".tls" || ext == ".tsc" || ext == ".tf" ||
-        ext == ".ti" || ext == ".tpc") {
-      (entry.path().filename().string().rfind("pck0", 0) == 0 ? generic : files)
-          .push_back(entry.path().string());
-    }
-  }
-  std::sort(generic.begin(), generic.end());
-  std::sort(files.begin(), files.end());
-  generic.insert(generic.end(), files.begin(), files.end());
-  return generic;
-}
-
 // The instrument state as ALE writes it into an ISD when its driver's reference frame is the
 // body-fixed one: ALE asks SPICE for the light-time-corrected state in that frame, which SPICE
 // turns with the body's orientation at the light-time epoch et − lt, and turns it back to J2000
@@ -55,7 +37,7 @@ inline StateVector StateAsAleWritesIt(const std::string& dir,
                                       double light_time_s,
                                       const StateVector& j2000) {
   celestim::spice::KernelSet kernels;
-  for (const std::string& file : KernelFiles(dir)) kernels.Load(file);
+  for (const std::string& file : KernelFilesIn(dir)) kernels.Load(file);
   const int frame = kernels.FrameId(body_frame, "test");
   const auto body_from_j2000 = [&](double t) { return kernels.FrameFromJ2000(frame, t); };
   // The rotation's rate by central differences over ±1 s (the spin is 4e-4 rad/s: the
