@@ -3,6 +3,7 @@
 // `celestim mission import|reproduce`: flown-mission images to celestim scenes, and their
 // reproduction against the real frame (docs/mission.md).
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -76,6 +77,12 @@ struct MissionArgs {
   std::string normals = "auto";  // auto, smooth, flat
   std::string from_fit;          // a `mission fit` folder: its model and PSF replace the sweep's
   std::string detail_file;       // a sub-facet detail block for the shape model
+  std::vector<double> albedos;   // empty: ReproduceOptions' default
+  int num_intensities = 10;
+  int pose_jitter = 0;  // poses besides the imported one
+  double jitter_attitude_deg = 0.5;
+  double jitter_range_fraction = 0.01;
+  std::uint64_t jitter_seed = 1;
 };
 
 std::optional<SurfaceDetailDesc> DetailOf(const std::string& file) {
@@ -153,6 +160,12 @@ int RunReproduce(const MissionArgs& args, const CommonOptions& common) {
   options.validation.top_l = args.top_l;
   options.bin_factor = args.bin_factor;
   options.margin_fraction = args.margin_fraction;
+  if (!args.albedos.empty()) options.albedos = args.albedos;
+  options.num_intensities = args.num_intensities;
+  options.pose_jitter.count = args.pose_jitter;
+  options.pose_jitter.attitude_rad = args.jitter_attitude_deg * 3.14159265358979323846 / 180.0;
+  options.pose_jitter.range_fraction = args.jitter_range_fraction;
+  options.pose_jitter.seed = args.jitter_seed;
   if (args.normals != "auto" && args.normals != "smooth" && args.normals != "flat") {
     throw InputError("--normals: '" + args.normals + "' (expected auto, smooth or flat)");
   }
@@ -176,12 +189,15 @@ int RunReproduce(const MissionArgs& args, const CommonOptions& common) {
   if (!common.quiet) {
     PrintDerived(result.scene.derived);
     std::printf(
-        "%zu templates from %zu renders; import %.2f s, renders %.2f s, validation %.2f s\n",
+        "%zu templates from %zu renders; import %.2f s, renders %.2f s, validation %.2f s "
+        "(NCC + NRMSE %.2f s, noise grid + SSIM %.2f s)\n",
         result.num_templates,
         result.num_renders,
         result.import_seconds,
         result.render_seconds,
-        result.validate_seconds);
+        result.validate_seconds,
+        result.report.templates_seconds,
+        result.report.noise_grid_seconds);
     std::printf("%s%s", PaperRow::MarkdownHeader().c_str(), result.best.Markdown().c_str());
     const RealismComparison& r = result.realism;
     std::printf(
@@ -320,6 +336,34 @@ void AddMissionCommands(CLI::App& app, const CommonOptions& common, CommandTable
                    "Gaussian PSF of the optics applied to every template, σ in frame pixels "
                    "(default: none)")
       ->check(CLI::Range(0.0, 50.0));
+  reproduce->add_option("--albedos", reproduce_args->albedos, "Albedos of the sweep")
+      ->check(CLI::Range(0.0, 1.0));
+  reproduce
+      ->add_option("--intensities",
+                   reproduce_args->num_intensities,
+                   "Sun intensities of the sweep (spread over 4× around the matched one)")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  reproduce
+      ->add_option("--pose-jitter",
+                   reproduce_args->pose_jitter,
+                   "Jittered poses rendered besides the imported one (each once per model)")
+      ->check(CLI::Range(0, 10000))
+      ->capture_default_str();
+  reproduce
+      ->add_option("--jitter-attitude",
+                   reproduce_args->jitter_attitude_deg,
+                   "Largest turn of the body about its centre in a jittered pose, degrees")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  reproduce
+      ->add_option("--jitter-range",
+                   reproduce_args->jitter_range_fraction,
+                   "Largest relative change of the range in a jittered pose")
+      ->check(CLI::Range(0.0, 0.99))
+      ->capture_default_str();
+  reproduce->add_option("--jitter-seed", reproduce_args->jitter_seed, "Seed of the jittered poses")
+      ->capture_default_str();
   reproduce->add_option("--normals",
                         reproduce_args->normals,
                         "Shading normals of the shape model: auto (flat facets up to 8 px per "

@@ -71,7 +71,10 @@ int RunValidate(const ValidateArgs& args, const CommonOptions& common) {
   const ValidationReport report = RunValidation(real, templates, options);
   WriteValidationReport(report, real, templates, options, args.report_dir);
   if (!common.quiet) {
-    std::printf("celestim: validation report in %s\n", args.report_dir.c_str());
+    std::printf("celestim: validation report in %s (templates %.2f s, noise grid %.2f s)\n",
+                args.report_dir.c_str(),
+                report.templates_seconds,
+                report.noise_grid_seconds);
     for (std::size_t r = 0; r < report.best.size(); ++r) {
       const CandidateScore& c = report.best[r];
       std::printf("  %zu. %s  mean %g var %g blur %g brightness %g  SSIM %.4f  NRMSE %.3e\n",

@@ -5,7 +5,9 @@ add_executable(celestim_sampling_table sampling_table.cpp)
 target_link_libraries(celestim_sampling_table PRIVATE celestim::render celestim_flags)
 
 add_executable(celestim_validation_bench validation_bench.cpp)
-target_link_libraries(celestim_validation_bench PRIVATE celestim::validation celestim::render celestim_flags)
+target_link_libraries(celestim_validation_bench PRIVATE celestim::mission celestim::validation celestim::render
+                                                       celestim_flags)
+target_compile_definitions(celestim_validation_bench PRIVATE CELESTIM_SHARED_DIR="${CELESTIM_SHARED_DIR}")
 
 add_executable(celestim_noise_bench noise_bench.cpp)
 target_link_libraries(celestim_noise_bench PRIVATE celestim::noise benchmark::benchmark TBB::tbb celestim_flags)

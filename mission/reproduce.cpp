@@ -28,29 +28,6 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// Radiance scales linearly with this parameter (no inter-reflections): the template of any
-// albedo is the albedo-1 render scaled.
-bool IsLinearInAlbedo(const ReflectanceDesc& model) {
-  return model.model != "hapke" && model.model != "rolo" && model.parameters.count("albedo");
-}
-
-ReflectanceDesc WithAlbedo(ReflectanceDesc model, double albedo) {
-  if (model.model == "hapke") {
-    model.parameters["w"] = albedo;
-  } else if (model.model != "rolo") {
-    model.parameters["albedo"] = albedo;
-  }
-  return model;
-}
-
-cv::Mat Render(Renderer& renderer, const RenderJob& job, double irradiance) {
-  SceneDesc scene = job.scene;
-  scene.sun.irradiance_W_m2 = irradiance;
-  scene.outputs.labels.clear();
-  if (scene.line_scan) return RenderLineScan(renderer, scene, job.geometry.samples).radiance;
-  return renderer.Render(scene, job.geometry.samples[0]).radiance;
-}
-
 cv::Mat Clip01(const cv::Mat& image) { return cv::min(cv::max(image, 0.0), 1.0); }
 
 // The irradiance that makes `radiance_unit` (rendered at `irradiance`) match the real frame's
@@ -192,59 +169,44 @@ SweepTemplates RenderSweep(const RenderJob& job,
     throw InputError("reproduce: the scene needs exactly one body (--shape)");
   if (options.models.empty() || options.albedos.empty() || options.num_intensities < 1)
     throw InputError("reproduce: the sweep needs at least one model, albedo and intensity");
-  CheckRenderJob(job);
-  const BodyGeometry geometry = BodyGeometryCache().Get(job.bodies[0]);
-  const double full_scale = job.scene.RadianceFullScale();
   const double nominal_irradiance = job.scene.NominalIrradiance();
+  // One render per model and pose (per albedo too for models not linear in it), at the nominal
+  // irradiance; every template is one of them scaled.
+  const auto renders = std::make_shared<const SweepRenders>(
+      job, options.models, options.pose_jitter, options.num_threads);
   SweepTemplates sweep;
-
-  // One render per model (per albedo for models not linear in it), at the nominal irradiance.
-  std::map<std::pair<std::size_t, double>, cv::Mat> unit_renders;  // (model, albedo or -1)
-  auto unit_render = [&](std::size_t m, double albedo) {
-    const bool linear = IsLinearInAlbedo(options.models[m]);
-    const std::pair<std::size_t, double> key(m, linear ? -1.0 : albedo);
-    auto it = unit_renders.find(key);
-    if (it == unit_renders.end()) {
-      Renderer one(options.num_threads);
-      BodyDesc body = job.bodies[0];
-      body.material = WithAlbedo(options.models[m], linear ? 1.0 : albedo);
-      AddBody(one, geometry, body);
-      cv::Mat unit = Render(one, job, nominal_irradiance) / full_scale;
-      it = unit_renders.emplace(key, unit).first;
-      ++sweep.renders;
-    }
-    return it->second;
-  };
   const double middle_albedo = options.albedos[options.albedos.size() / 2];
-  const cv::Mat first =
-      unit_render(0, middle_albedo) * (IsLinearInAlbedo(options.models[0]) ? middle_albedo : 1.0);
-  const double matched = MatchingIrradiance(first, reference_unit, nominal_irradiance);
+  const double matched = MatchingIrradiance(
+      renders->Unit(0, middle_albedo, 0, nominal_irradiance), reference_unit, nominal_irradiance);
   std::vector<double> intensities;
   for (int i = 0; i < options.num_intensities; ++i) {
     const double t = options.num_intensities == 1 ? 0.5 : double(i) / (options.num_intensities - 1);
     intensities.push_back(matched * std::pow(options.intensity_span, t - 0.5));
   }
-  ProgressBar progress("renders", options.models.size(), options.progress);
+  renders->RenderAll(options.albedos, options.progress);
+  sweep.renders = renders->NumRenders(options.albedos);
+  const bool jittered = options.pose_jitter.count > 0;
   for (std::size_t m = 0; m < options.models.size(); ++m) {
-    for (double albedo : options.albedos) {
-      const cv::Mat base = unit_render(m, albedo);
-      const double albedo_factor = IsLinearInAlbedo(options.models[m]) ? albedo : 1.0;
-      for (double intensity : intensities) {
-        const double factor = albedo_factor * intensity / nominal_irradiance;
-        const double margin = options.margin_fraction;
-        const int bin = options.bin_factor;
-        sweep.sources.push_back(
-            {TemplateId(options.models[m].model, albedo, intensity), [base, factor, margin, bin] {
-               return CentralWindow(Binned(Clip01(base * factor), bin), margin);
-             }});
-        sweep.models.push_back(options.models[m].model);
-        sweep.albedos.push_back(albedo);
-        sweep.intensities_W_m2.push_back(intensity);
+    for (int pose = 0; pose < options.pose_jitter.NumPoses(); ++pose) {
+      for (double albedo : options.albedos) {
+        for (double intensity : intensities) {
+          const double margin = options.margin_fraction;
+          const int bin = options.bin_factor;
+          std::string id = TemplateId(options.models[m].model, albedo, intensity);
+          if (jittered) id += "_pose" + std::to_string(pose);
+          sweep.sources.push_back(
+              {id, [renders, m, albedo, pose, intensity, margin, bin] {
+                 return CentralWindow(
+                     Binned(Clip01(renders->Unit(m, albedo, pose, intensity)), bin), margin);
+               }});
+          sweep.models.push_back(options.models[m].model);
+          sweep.albedos.push_back(albedo);
+          sweep.intensities_W_m2.push_back(intensity);
+          sweep.poses.push_back(pose);
+        }
       }
     }
-    progress.Advance();
   }
-  progress.Finish();
   return sweep;
 }
 
@@ -299,6 +261,7 @@ ReproduceResult Reproduce(const std::string& image_path,
   row.model = sweep.models[index];
   row.albedo = sweep.albedos[index];
   row.sun_intensity_W_m2 = sweep.intensities_W_m2[index];
+  row.pose = sweep.poses[index];
   row.noise = best.noise;
   row.ssim = best.ssim;
   row.nrmse = best.nrmse;
@@ -326,7 +289,11 @@ ReproduceResult Reproduce(const std::string& image_path,
     body.material = WithAlbedo(material, row.albedo);
     AddBody(renderer, BodyGeometryCache().Get(body), body);
     const cv::Mat synthetic =
-        Clip01(Render(renderer, job, row.sun_intensity_W_m2) / job.scene.RadianceFullScale());
+        Clip01(RenderRadiance(renderer,
+                              job.scene,
+                              JitteredSamples(job.geometry.samples, options.pose_jitter, row.pose),
+                              row.sun_intensity_W_m2) /
+               job.scene.RadianceFullScale());
     WritePng((dir / "real.png").string(), ToSixteenBit(real_unit));
     WritePng((dir / "synthetic.png").string(), ToSixteenBit(synthetic));
     WritePng((dir / "mosaic.png").string(),
@@ -339,6 +306,12 @@ ReproduceResult Reproduce(const std::string& image_path,
         {"model", row.model},
         {"albedo", row.albedo},
         {"sun_intensity_W_m2", row.sun_intensity_W_m2},
+        {"pose",
+         {{"index", row.pose},
+          {"attitude_deg",
+           JitterOffset(options.pose_jitter, row.pose).rotation.angle() * 180.0 /
+               3.14159265358979323846},
+          {"range_factor", JitterOffset(options.pose_jitter, row.pose).range_factor}}},
         {"noise",
          {{"gaussian_mean", row.noise.gaussian_mean},
           {"gaussian_variance", row.noise.gaussian_variance},

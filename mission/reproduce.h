@@ -42,6 +42,8 @@ struct ReproduceOptions {
   std::vector<double> albedos = {0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08, 0.10, 0.12, 0.15};
   int num_intensities = 10;
   double intensity_span = 4.0;  // largest / smallest Sun intensity of the sweep
+  // Poses besides the imported one (none by default): each is rendered once per model.
+  PoseJitter pose_jitter;
   double margin_fraction = 0.1;
   // Compare at 1/bin_factor of the frame's resolution (area averaging of the real frame and of
   // every template): 1 is the paper's comparison; larger factors compare only what a coarse
@@ -61,6 +63,7 @@ struct ReproduceOptions {
 struct PaperRow {
   std::string body, image, model;
   double albedo = 0, sun_intensity_W_m2 = 0;
+  int pose = 0;  // 0: the imported pose; k: ReproduceOptions::pose_jitter's k-th
   NoiseCombination noise;
   double ssim = 0, nrmse = 0;
   double ncc_peak = 0;
@@ -91,9 +94,10 @@ struct ReproduceResult {
 // number of distinct renders made. `reference_unit` is the real frame used to place the Sun
 // intensities.
 struct SweepTemplates {
-  std::vector<TemplateSource> sources;  // id "<model>_albedo<a>_E<E>"
+  std::vector<TemplateSource> sources;  // id "<model>_albedo<a>_E<E>" (+ "_pose<k>" with jitter)
   std::vector<std::string> models;
   std::vector<double> albedos, intensities_W_m2;  // per source
+  std::vector<int> poses;                         // per source (0: the imported pose)
   std::size_t renders = 0;
 };
 SweepTemplates RenderSweep(const RenderJob& job,

@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -180,6 +181,10 @@ ValidationReport RunValidation(const cv::Mat& real,
   }
   ValidationReport report;
   report.templates.resize(templates.size());
+  auto stage_start = std::chrono::steady_clock::now();
+  const auto seconds_since = [](std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   {
     ProgressBar progress("templates (NCC, NRMSE)", templates.size(), options.progress);
     tbb::parallel_for(std::size_t{0}, templates.size(), [&](std::size_t i) {
@@ -187,6 +192,9 @@ ValidationReport RunValidation(const cv::Mat& real,
       progress.Advance();
     });
   }
+
+  report.templates_seconds = seconds_since(stage_start);
+  stage_start = std::chrono::steady_clock::now();
 
   // Stage 2: the M lowest NRMSE, each with every noise combination, ranked by SSIM.
   std::vector<std::size_t> order;
@@ -230,6 +238,7 @@ ValidationReport RunValidation(const cv::Mat& real,
         return a.ssim > b.ssim;
       });
   report.best.resize(std::min(report.best.size(), static_cast<std::size_t>(options.top_l)));
+  report.noise_grid_seconds = seconds_since(stage_start);
   return report;
 }
 
@@ -393,6 +402,8 @@ void WriteValidationReport(const ValidationReport& report,
   json["real_noise_sigma"] = report.real_noise_sigma;
   json["templates"] = report.templates.size();
   json["candidates"] = report.candidates.size();
+  json["seconds"] = {{"templates", report.templates_seconds},
+                     {"noise_grid", report.noise_grid_seconds}};
   WriteTextAtomically((dir / "report.json").string(), json.dump(2) + "\n");
   if (report.best.empty()) return;
   std::vector<cv::Mat> rows;

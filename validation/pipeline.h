@@ -87,6 +87,9 @@ struct ValidationReport {
   // EstimateNoiseSigma of the real crop of each of the M templates (same order as the first
   // candidates of each block of J).
   std::vector<double> real_noise_sigma;
+  // Wall time of each stage: every template loaded (rendered, for sources that render on
+  // demand), matched by NCC and scored by NRMSE; then the noise grid and SSIM on the M best.
+  double templates_seconds = 0, noise_grid_seconds = 0;
 };
 
 // Runs both stages. Throws InputError for bad options or an unusable real image.

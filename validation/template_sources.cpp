@@ -5,15 +5,23 @@
 #include <glob.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <mutex>
+#include <set>
+#include <tuple>
 
 #include "core/errors.h"
 #include "core/image_io.h"
 #include "core/json_reader.h"
+#include "core/progress.h"
+#include "core/random.h"
 #include "core/reflectance_catalog.h"
 #include "core/sample_layout.h"
+#include "render/line_scan.h"
 #include "render/renderer.h"
 #include "render/scene_builder.h"
 
@@ -102,44 +110,221 @@ TemplateSweep ReadTemplateSweep(const std::string& path) {
   };
   sweep.albedos = numbers("albedo");
   sweep.irradiances_W_m2 = numbers("irradiance_W_m2");
+  if (const auto jitter = root.OptionalChild("pose_jitter")) {
+    const double count = jitter->NumberOr("count", 0);
+    if (count != std::floor(count) || count < 0 || count > 100000)
+      jitter->FailMember("count", "must be a whole number in [0, 100000]");
+    sweep.pose_jitter.count = static_cast<int>(count);
+    const double attitude_deg = jitter->NumberOr("attitude_deg", 0);
+    if (!(attitude_deg >= 0 && attitude_deg <= 180))
+      jitter->FailMember("attitude_deg", "must be in [0, 180]");
+    sweep.pose_jitter.attitude_rad = attitude_deg * 3.14159265358979323846 / 180.0;
+    sweep.pose_jitter.range_fraction = jitter->NumberOr("range_fraction", 0);
+    if (!(sweep.pose_jitter.range_fraction >= 0 && sweep.pose_jitter.range_fraction < 1))
+      jitter->FailMember("range_fraction", "must be in [0, 1)");
+    const double seed = jitter->NumberOr("seed", 1);
+    if (seed != std::floor(seed) || seed < 0 || seed > 9007199254740992.0)
+      jitter->FailMember("seed", "must be a non-negative whole number");
+    sweep.pose_jitter.seed = static_cast<std::uint64_t>(seed);
+    jitter->CheckAllKeysRead();
+  }
   if (sweep.models.empty()) models.Fail("needs at least one model");
   root.CheckAllKeysRead();
   return sweep;
 }
 
-std::vector<TemplateSource> TemplatesFromSweep(const RenderJob& job, const TemplateSweep& sweep) {
+void PoseJitter::Check() const {
+  auto fail = [](const std::string& field, const std::string& problem) {
+    throw InputError("pose jitter: " + field + " " + problem);
+  };
+  if (count < 0) fail("count", "must be non-negative (value: " + std::to_string(count) + ")");
+  if (!(attitude_rad >= 0 && attitude_rad <= 3.14159265358979323846))
+    fail("attitude", "must be in [0, 180] degrees");
+  if (!(range_fraction >= 0 && range_fraction < 1)) fail("range_fraction", "must be in [0, 1)");
+}
+
+PoseOffset JitterOffset(const PoseJitter& jitter, int index) {
+  PoseOffset offset;
+  if (index == 0) return offset;
+  if (index < 0 || index > jitter.count)
+    throw InputError("pose jitter: pose " + std::to_string(index) + " of " +
+                     std::to_string(jitter.NumPoses()));
+  SampleStream stream(jitter.seed, static_cast<std::uint64_t>(index), 0x6a17);
+  // A direction uniform on the sphere (Archimedes: z uniform), then the angle and the range.
+  const double z = 2 * stream.Next() - 1;
+  const double azimuth = 2 * 3.14159265358979323846 * stream.Next();
+  const double r = std::sqrt(std::max(0.0, 1 - z * z));
+  const Eigen::Vector3d axis(r * std::cos(azimuth), r * std::sin(azimuth), z);
+  offset.rotation = Eigen::AngleAxisd(jitter.attitude_rad * (2 * stream.Next() - 1), axis);
+  offset.range_factor = 1 + jitter.range_fraction * (2 * stream.Next() - 1);
+  return offset;
+}
+
+std::vector<GeometrySample> JitteredSamples(const std::vector<GeometrySample>& nominal,
+                                            const PoseJitter& jitter,
+                                            int index) {
+  const PoseOffset offset = JitterOffset(jitter, index);
+  if (index == 0) return nominal;
+  std::vector<GeometrySample> samples = nominal;
+  const Eigen::Quaterniond turn(offset.rotation);
+  for (GeometrySample& sample : samples) {
+    if (sample.bodies.empty()) throw InputError("pose jitter: a geometry sample has no body");
+    Pose& body = sample.bodies[0];
+    body.orientation = (turn * body.orientation).normalized();
+    sample.camera.position_m =
+        body.position_m + (sample.camera.position_m - body.position_m) * offset.range_factor;
+  }
+  return samples;
+}
+
+bool IsLinearInAlbedo(const ReflectanceDesc& model, const SceneDesc& scene) {
+  if (model.model == "hapke" || model.model == "rolo") return false;
+  if (scene.render.bounces > 0 || scene.stars) return false;
+  const auto& catalog = KnownReflectanceModels();
+  const auto known = catalog.find(model.model);
+  if (known == catalog.end()) return false;
+  return std::any_of(known->second.begin(), known->second.end(), [](const auto& spec) {
+    return spec.name == "albedo";
+  });
+}
+
+ReflectanceDesc WithAlbedo(ReflectanceDesc model, double albedo) {
+  if (model.model == "hapke") {
+    model.parameters["w"] = albedo;
+  } else if (model.model != "rolo") {
+    model.parameters["albedo"] = albedo;
+  }
+  return model;
+}
+
+cv::Mat RenderRadiance(Renderer& renderer,
+                       const SceneDesc& scene,
+                       const std::vector<GeometrySample>& samples,
+                       double irradiance_W_m2) {
+  SceneDesc lit = scene;
+  lit.sun.irradiance_W_m2 = irradiance_W_m2;
+  lit.outputs.labels.clear();
+  if (lit.line_scan) return RenderLineScan(renderer, lit, samples).radiance;
+  return renderer.Render(lit, samples.at(0)).radiance;
+}
+
+// One distinct render: made once, by whichever user asks first.
+struct RenderSlot {
+  std::once_flag once;
+  cv::Mat unit;  // radiance / full scale at the nominal irradiance
+};
+
+struct SweepRenders::State {
+  RenderJob job;
+  std::vector<ReflectanceDesc> models;
+  PoseJitter jitter;
+  int num_threads = 1;
+  double nominal_irradiance = 0, full_scale = 1;
+  BodyGeometryCache meshes;
+  mutable std::mutex mutex;
+  // (model, albedo or −1 where linear, pose)
+  mutable std::map<std::tuple<std::size_t, double, int>, std::unique_ptr<RenderSlot>> slots;
+
+  bool Linear(std::size_t m) const { return IsLinearInAlbedo(models[m], job.scene); }
+  std::tuple<std::size_t, double, int> Key(std::size_t m, double albedo, int pose) const {
+    return {m, Linear(m) ? -1.0 : albedo, pose};
+  }
+  RenderSlot& Slot(std::size_t m, double albedo, int pose) const {
+    const std::lock_guard<std::mutex> lock(mutex);
+    std::unique_ptr<RenderSlot>& slot = slots[Key(m, albedo, pose)];
+    if (!slot) slot = std::make_unique<RenderSlot>();
+    return *slot;
+  }
+  cv::Mat Render(std::size_t m, double albedo, int pose) {
+    Renderer renderer(num_threads);
+    BodyDesc body = job.bodies[0];
+    body.material = WithAlbedo(models[m], Linear(m) ? 1.0 : albedo);
+    AddBody(renderer, meshes.Get(job.bodies[0]), body);
+    const std::vector<GeometrySample> samples = JitteredSamples(job.geometry.samples, jitter, pose);
+    return RenderRadiance(renderer, job.scene, samples, nominal_irradiance) / full_scale;
+  }
+};
+
+SweepRenders::SweepRenders(const RenderJob& job,
+                           std::vector<ReflectanceDesc> models,
+                           const PoseJitter& jitter,
+                           int num_threads)
+    : state_(std::make_unique<State>()) {
   if (job.bodies.size() != 1)
     throw InputError("template sweep: the job must have exactly one body");
+  if (models.empty()) throw InputError("template sweep: needs at least one model");
+  jitter.Check();
   CheckRenderJob(job);
-  // One mesh for every template, built on first use; renders are serialised on one renderer
-  // per template because materials differ (the BVH is shared through the mesh).
-  auto meshes = std::make_shared<BodyGeometryCache>();
+  state_->job = job;
+  state_->models = std::move(models);
+  state_->jitter = jitter;
+  state_->num_threads = num_threads;
+  state_->nominal_irradiance = job.scene.NominalIrradiance();
+  state_->full_scale = job.scene.RadianceFullScale();
+}
+
+SweepRenders::~SweepRenders() = default;
+
+std::size_t SweepRenders::NumModels() const { return state_->models.size(); }
+
+cv::Mat SweepRenders::Unit(std::size_t model,
+                           double albedo,
+                           int pose,
+                           double irradiance_W_m2) const {
+  if (model >= state_->models.size())
+    throw InputError("template sweep: model " + std::to_string(model) + " of " +
+                     std::to_string(state_->models.size()));
+  RenderSlot& slot = state_->Slot(model, albedo, pose);
+  std::call_once(slot.once, [&] { slot.unit = state_->Render(model, albedo, pose); });
+  const double albedo_factor = state_->Linear(model) ? albedo : 1.0;
+  return slot.unit * (albedo_factor * irradiance_W_m2 / state_->nominal_irradiance);
+}
+
+std::size_t SweepRenders::NumRenders(const std::vector<double>& albedos) const {
+  std::set<std::tuple<std::size_t, double, int>> keys;
+  for (std::size_t m = 0; m < state_->models.size(); ++m) {
+    for (double albedo : albedos) {
+      for (int pose = 0; pose < state_->jitter.NumPoses(); ++pose)
+        keys.insert(state_->Key(m, albedo, pose));
+    }
+  }
+  return keys.size();
+}
+
+void SweepRenders::RenderAll(const std::vector<double>& albedos, bool progress) const {
+  ProgressBar bar("renders", NumRenders(albedos), progress);
+  std::set<std::tuple<std::size_t, double, int>> done;
+  for (std::size_t m = 0; m < state_->models.size(); ++m) {
+    for (double albedo : albedos) {
+      for (int pose = 0; pose < state_->jitter.NumPoses(); ++pose) {
+        if (!done.insert(state_->Key(m, albedo, pose)).second) continue;
+        (void)Unit(m, albedo, pose, state_->nominal_irradiance);
+        bar.Advance();
+      }
+    }
+  }
+  bar.Finish();
+}
+
+std::vector<TemplateSource> TemplatesFromSweep(const RenderJob& job, const TemplateSweep& sweep) {
+  // One thread per render: the pipeline runs templates in parallel.
+  const auto renders =
+      std::make_shared<const SweepRenders>(job, sweep.models, sweep.pose_jitter, 1);
   std::vector<TemplateSource> templates;
-  for (const ReflectanceDesc& base : sweep.models) {
-    for (double albedo : sweep.albedos) {
-      for (double irradiance : sweep.irradiances_W_m2) {
-        ReflectanceDesc material = base;
-        if (material.model == "hapke") {
-          material.parameters["w"] = albedo;
-        } else if (material.model != "rolo") {
-          material.parameters["albedo"] = albedo;
+  for (std::size_t m = 0; m < sweep.models.size(); ++m) {
+    for (int pose = 0; pose < sweep.pose_jitter.NumPoses(); ++pose) {
+      for (double albedo : sweep.albedos) {
+        for (double irradiance : sweep.irradiances_W_m2) {
+          char id[192];
+          std::snprintf(
+              id, sizeof(id), "%s_albedo%g_E%g", sweep.models[m].model.c_str(), albedo, irradiance);
+          std::string name = id;
+          if (sweep.pose_jitter.count > 0) name += "_pose" + std::to_string(pose);
+          templates.push_back({name, [renders, m, albedo, pose, irradiance] {
+                                 const cv::Mat unit = renders->Unit(m, albedo, pose, irradiance);
+                                 return cv::Mat(cv::min(cv::max(unit, 0.0f), 1.0f));
+                               }});
         }
-        char id[160];
-        std::snprintf(
-            id, sizeof(id), "%s_albedo%g_E%g", material.model.c_str(), albedo, irradiance);
-        templates.push_back({id, [job, material, irradiance, meshes] {
-                               BodyDesc body = job.bodies[0];
-                               body.material = material;
-                               SceneDesc scene = job.scene;
-                               scene.sun.irradiance_W_m2 = irradiance;
-                               scene.outputs.labels.clear();
-                               Renderer renderer(1);  // the pipeline runs templates in parallel
-                               AddBody(renderer, meshes->Get(job.bodies[0]), body);
-                               cv::Mat radiance =
-                                   renderer.Render(scene, job.geometry.samples[0]).radiance;
-                               cv::Mat unit = radiance / job.scene.RadianceFullScale();
-                               return cv::Mat(cv::min(cv::max(unit, 0.0f), 1.0f));
-                             }});
       }
     }
   }
