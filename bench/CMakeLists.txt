@@ -45,3 +45,7 @@ target_compile_definitions(celestim_realism_bench PRIVATE CELESTIM_SHARED_DIR="$
 add_executable(celestim_spice_bench spice_bench.cpp)
 target_link_libraries(celestim_spice_bench PRIVATE celestim::spice benchmark::benchmark celestim_flags)
 target_compile_definitions(celestim_spice_bench PRIVATE CELESTIM_SHARED_DIR="${CELESTIM_SHARED_DIR}")
+
+add_executable(celestim_floor_probe floor_probe.cpp)
+target_link_libraries(celestim_floor_probe PRIVATE celestim::render celestim_flags)
+target_compile_definitions(celestim_floor_probe PRIVATE CELESTIM_SHARED_DIR="${CELESTIM_SHARED_DIR}")

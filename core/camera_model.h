@@ -25,6 +25,7 @@ struct BrownConrady {
   double k1 = 0, k2 = 0, k3 = 0;  // radial coefficients
   double p1 = 0, p2 = 0;          // tangential coefficients
   bool IsZero() const { return k1 == 0 && k2 == 0 && k3 == 0 && p1 == 0 && p2 == 0; }
+  bool operator==(const BrownConrady&) const = default;
 };
 
 class CameraModel {
@@ -67,6 +68,8 @@ class CameraModel {
   // Newton iteration (exact to ~1e-12 px inside the image for realistic lenses). NaN components
   // when no undistorted point inside the fold maps to `pixel` (beyond the lens's image circle).
   Eigen::Vector3d Unproject(const Eigen::Vector2d& pixel) const;
+  // The same size, intrinsics and distortion (the same rays).
+  bool operator==(const CameraModel&) const = default;
 
   // Radial distortion r_d = r (1 + k1 r² + k2 r⁴ + k3 r⁶) of the normalised radius r: the
   // smallest r > 0 where dr_d/dr = 0 (infinity when it never turns back within r = 10, 84°).

@@ -91,6 +91,9 @@ RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& 
     frame.stats.refined_pixels = adaptive_counts.refined_pixels;
     frame.stats.unconverged_pixels = adaptive_counts.not_converged;
   } else {
+    // One centre ray per pixel: traced in packets of 16 (the same rays, hits and image).
+    const bool packets = centre_only && data_.packet_rays;
+    if (packets) CacheCentreDirections();
     arena.execute([&] {
       tbb::parallel_for(
           tbb::blocked_range2d<int>(0, camera.height(), kTilePx, 0, camera.width(), kTilePx),
@@ -102,7 +105,15 @@ RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& 
             TileContexts contexts;
             RayCounts counts;
             std::size_t tile_hits = 0;
-            for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
+            if (packets) {
+              TraceCentrePackets(tile,
+                                 frame.radiance,
+                                 contexts,
+                                 counts,
+                                 tile_hits,
+                                 reuse_rays ? &records : nullptr);
+            }
+            for (int row = tile.rows().begin(); !packets && row < tile.rows().end(); ++row) {
               float* out = frame.radiance.ptr<float>(row);
               for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
                 const std::uint64_t pixel_index =
@@ -140,7 +151,9 @@ RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& 
             shadow += counts.shadow;
             bounce += counts.bounce;
             hit_pixels += tile_hits;
-          });
+          },
+          // Fixed tiles: every run traces the same rays in the same packets.
+          tbb::simple_partitioner());
     });
   }
 
@@ -434,7 +447,8 @@ void FrameTracer::AmplifyBody(std::size_t b, BodyInCamera& p) {
                   surface.bounding_radius_m,
                   model.equivalent_radius_m,
                   std::move(surface.vertex_normals),
-                  surface.origin_m};
+                  surface.origin_m,
+                  {}};
   p.extent_radius_m = std::max(p.extent_radius_m, surface.bounding_radius_m);
   p.smooth_normals = true;  // the amplified facets are a pixel or two: shade them smoothly
   amplified = std::make_shared<const MeshEntry>(std::move(entry));
@@ -492,7 +506,7 @@ const TriangleMesh& FrameTracer::HitMesh(const SurfaceHit& hit) const {
 void FrameTracer::SetHitNormals(SurfaceHit& hit) const {
   const Eigen::Matrix3d camera_from_mesh =
       placed[hit.body].camera_from_body.rotation * BodyFromMeshRotation(hit);
-  hit.geometric_normal = camera_from_mesh * FaceNormalInBody(HitMesh(hit), hit.face);
+  hit.geometric_normal = camera_from_mesh * FaceNormal(InstanceMesh(hit), hit.face);
   hit.normal = placed[hit.body].smooth_normals
                    ? Eigen::Vector3d((camera_from_mesh * ShadingNormalInMesh(hit)).normalized())
                    : hit.geometric_normal;
@@ -514,7 +528,7 @@ void FrameTracer::CheckCameraOutside(std::size_t b) {
     rtcInitIntersectContext(&context);
     rtcIntersect1(mesh.scene.get(), &context, &ray_hit);
     if (ray_hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-    inside_votes += FaceNormalInBody(*mesh.mesh, ray_hit.hit.primID).dot(d) > 0;
+    inside_votes += FaceNormalInMesh(*mesh.mesh, ray_hit.hit.primID).dot(d) > 0;
   }
   if (inside_votes >= 2) {
     char where[160];
@@ -534,12 +548,44 @@ void FrameTracer::CheckCameraOutside(std::size_t b) {
   }
 }
 
-Eigen::Vector3d FrameTracer::FaceNormalInBody(const TriangleMesh& mesh, unsigned face_index) {
+Eigen::Vector3d FaceNormalInMesh(const TriangleMesh& mesh, unsigned face_index) {
   const Eigen::Vector3i& face = mesh.faces[face_index];
   const Eigen::Vector3d v0 = mesh.vertices_m[face[0]].cast<double>();
   return (mesh.vertices_m[face[1]].cast<double>() - v0)
       .cross(mesh.vertices_m[face[2]].cast<double>() - v0)
       .normalized();
+}
+
+Eigen::Vector3d FrameTracer::FaceNormal(const MeshEntry& mesh, unsigned face_index) {
+  if (!mesh.face_normals.empty()) return mesh.face_normals[face_index];
+  return FaceNormalInMesh(*mesh.mesh, face_index);
+}
+
+std::vector<Eigen::Vector3d> FaceNormals(const TriangleMesh& mesh) {
+  std::vector<Eigen::Vector3d> normals(mesh.faces.size());
+  for (std::size_t f = 0; f < normals.size(); ++f) {
+    normals[f] = FaceNormalInMesh(mesh, static_cast<unsigned>(f));
+  }
+  return normals;
+}
+
+void FrameTracer::CompleteHit(unsigned instance,
+                              unsigned face,
+                              float u,
+                              float v,
+                              float tfar,
+                              const Eigen::Vector3d& origin,
+                              const Eigen::Vector3d& dir,
+                              SurfaceHit& hit) const {
+  hit.instance = instance;
+  hit.body = static_cast<unsigned>(instances[hit.instance].body);
+  hit.face = face;
+  hit.bu = u;
+  hit.bv = v;
+  // Normals from the mesh, in double, rotated to the camera frame.
+  SetHitNormals(hit);
+  hit.t = static_cast<double>(tfar);
+  hit.point = origin + hit.t * dir;
 }
 
 bool FrameTracer::Intersect(const Eigen::Vector3d& origin,
@@ -549,15 +595,14 @@ bool FrameTracer::Intersect(const Eigen::Vector3d& origin,
   RTCRayHit ray_hit = MakeRayHit(origin, dir);
   rtcIntersect1(top, &context, &ray_hit);
   if (ray_hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-  hit.instance = ray_hit.hit.instID[0];
-  hit.body = static_cast<unsigned>(instances[hit.instance].body);
-  hit.face = ray_hit.hit.primID;
-  hit.bu = ray_hit.hit.u;
-  hit.bv = ray_hit.hit.v;
-  // Normals from the mesh, in double, rotated to the camera frame.
-  SetHitNormals(hit);
-  hit.t = static_cast<double>(ray_hit.ray.tfar);
-  hit.point = origin + hit.t * dir;
+  CompleteHit(ray_hit.hit.instID[0],
+              ray_hit.hit.primID,
+              ray_hit.hit.u,
+              ray_hit.hit.v,
+              ray_hit.ray.tfar,
+              origin,
+              dir,
+              hit);
   return true;
 }
 
@@ -676,15 +721,20 @@ bool FrameTracer::OccludedInBody(std::size_t b,
                                  const Eigen::Vector3d& dir_in_body,
                                  const Eigen::Vector3d& normal_in_body,
                                  double raise_m,
-                                 int skipped_boulder) const {
+                                 int skipped_boulder,
+                                 std::optional<bool> surface_occluded) const {
   RTCIntersectContext plain;
   rtcInitIntersectContext(&plain);
-  const MeshEntry& surface = SurfaceOf(b);
-  if (OccludedIn(surface.scene.get(),
-                 point_in_body - surface.origin_m + raise_m * normal_in_body,
-                 dir_in_body,
-                 plain)) {
-    return true;
+  if (surface_occluded) {
+    if (*surface_occluded) return true;
+  } else {
+    const MeshEntry& surface = SurfaceOf(b);
+    if (OccludedIn(surface.scene.get(),
+                   point_in_body - surface.origin_m + raise_m * normal_in_body,
+                   dir_in_body,
+                   plain)) {
+      return true;
+    }
   }
   const RTCScene boulders = context_.boulder_scenes[b].get();
   if (boulders == nullptr) return false;
@@ -696,7 +746,23 @@ bool FrameTracer::OccludedInBody(std::size_t b,
   return OccludedIn(boulders, point_in_body, dir_in_body, skip.base);
 }
 
-bool FrameTracer::SunHidden(const SurfaceHit& hit, const Eigen::Vector3d& sun) const {
+FrameTracer::ShadowRay FrameTracer::SurfaceShadowRay(const SurfaceHit& hit,
+                                                     const Eigen::Vector3d& sun) const {
+  const std::size_t b = hit.body;
+  const Eigen::Matrix3d body_from_camera = placed[b].camera_from_body.rotation.transpose();
+  const Eigen::Vector3d point = PointInBody(hit);
+  const MeshEntry& surface = SurfaceOf(b);
+  const double raise_m =
+      RaiseOffFaceM(context_.amplified[b] ? 2.0 * (point - surface.origin_m).norm() + 1e-6
+                                          : surface.bounding_radius_m);
+  return {surface.scene.get(),
+          point - surface.origin_m + raise_m * (body_from_camera * hit.geometric_normal),
+          body_from_camera * sun};
+}
+
+bool FrameTracer::SunHidden(const SurfaceHit& hit,
+                            const Eigen::Vector3d& sun,
+                            std::optional<bool> surface_occluded) const {
   const std::size_t b = hit.body;
   const BodyEntry& body = bodies[b];
   const RigidTransform& camera_from_body = placed[b].camera_from_body;
@@ -723,7 +789,8 @@ bool FrameTracer::SunHidden(const SurfaceHit& hit, const Eigen::Vector3d& sun) c
   const double raise_m =
       RaiseOffFaceM(context_.amplified[b] ? 2.0 * (point - surface.origin_m).norm() + 1e-6
                                           : surface.bounding_radius_m);
-  if (OccludedInBody(b, point, sun_in_body, normal_in_body, raise_m, ref.boulder)) return true;
+  if (OccludedInBody(b, point, sun_in_body, normal_in_body, raise_m, ref.boulder, surface_occluded))
+    return true;
   if (bodies.size() < 2) return false;
   // Other bodies, each in its own frame, where the ray meets its extent sphere.
   const Eigen::Vector3d point_in_camera = camera_from_body * point;
@@ -779,7 +846,8 @@ double FrameTracer::DirectRadiance(const SurfaceHit& hit,
                                    int depth,
                                    SampleStream& stream,
                                    RayCounts& counts,
-                                   bool* sun_visible) const {
+                                   bool* sun_visible,
+                                   std::optional<bool> surface_occluded) const {
   const BodyInCamera& p = placed[hit.body];
   Eigen::Vector3d sun = p.sun_dir;
   if (p.sun_angular_radius > 0) {
@@ -791,7 +859,7 @@ double FrameTracer::DirectRadiance(const SurfaceHit& hit,
   if (mu0 <= 0 || mu <= 0) return 0.0;  // unlit, or seen from inside the surface
   if (scene->render.shadows) {
     ++counts.shadow;
-    if (SunHidden(hit, sun)) return 0.0;
+    if (SunHidden(hit, sun, surface_occluded)) return 0.0;
   }
   if (sun_visible) *sun_visible = true;
   const double radiance_factor =
@@ -812,6 +880,17 @@ double FrameTracer::TraceCameraRay(const Eigen::Vector3d& dir,
   SurfaceHit hit;
   if (!Intersect(Eigen::Vector3d::Zero(), dir, primary_context, hit)) return 0.0;
   hit_any = true;
+  return ShadeCameraHit(hit, dir, index, stream, context, counts, record, std::nullopt);
+}
+
+double FrameTracer::ShadeCameraHit(SurfaceHit hit,
+                                   const Eigen::Vector3d& dir,
+                                   const SampleIndex& index,
+                                   SampleStream& stream,
+                                   RTCIntersectContext& context,
+                                   RayCounts& counts,
+                                   PixelRecord* record,
+                                   std::optional<bool> surface_occluded) const {
   Eigen::Vector3d to_viewer = -dir;
   bool* sun_visible = nullptr;
   if (record) {  // the labels reuse this ray (one centre sample, point Sun, shadows on)
@@ -823,7 +902,8 @@ double FrameTracer::TraceCameraRay(const Eigen::Vector3d& dir,
     record->t = static_cast<float>(hit.t);
     sun_visible = &record->lit;
   }
-  double radiance = DirectRadiance(hit, to_viewer, index, 0, stream, counts, sun_visible);
+  double radiance =
+      DirectRadiance(hit, to_viewer, index, 0, stream, counts, sun_visible, surface_occluded);
   double throughput = 1.0;
   for (int bounce = 0; bounce < scene->render.bounces; ++bounce) {
     // Cosine-weighted incoming direction: the estimator weight is BRDF·cos/pdf = (I/F)/μᵢ.
@@ -846,6 +926,151 @@ double FrameTracer::TraceCameraRay(const Eigen::Vector3d& dir,
     radiance += throughput * DirectRadiance(hit, to_viewer, index, bounce + 1, stream, counts);
   }
   return radiance;
+}
+
+void FrameTracer::CacheCentreDirections() {
+  const CameraModel& camera = scene->camera;
+  if (context_.directions_camera && *context_.directions_camera == camera) return;
+  const int width = camera.width();
+  context_.centre_directions.resize(static_cast<std::size_t>(width) * camera.height());
+  arena.execute([&] {
+    tbb::parallel_for(0, camera.height(), [&](int row) {
+      for (int col = 0; col < width; ++col) {
+        context_.centre_directions[static_cast<std::size_t>(row) * width + col] =
+            camera.Unproject({col + 0.5, row + 0.5});
+      }
+    });
+  });
+  context_.directions_camera = camera;
+}
+
+namespace {
+
+constexpr int kPacketSide = 4;  // 4 × 4 pixels: Embree's 16-wide packets
+
+// A packet lane as MakeRayHit sets a single ray.
+void SetPacketRay(RTCRay16& rays,
+                  int k,
+                  const Eigen::Vector3d& origin,
+                  const Eigen::Vector3d& dir) {
+  rays.org_x[k] = static_cast<float>(origin.x());
+  rays.org_y[k] = static_cast<float>(origin.y());
+  rays.org_z[k] = static_cast<float>(origin.z());
+  rays.dir_x[k] = static_cast<float>(dir.x());
+  rays.dir_y[k] = static_cast<float>(dir.y());
+  rays.dir_z[k] = static_cast<float>(dir.z());
+  rays.tnear[k] = 0.0f;
+  rays.tfar[k] = std::numeric_limits<float>::infinity();
+  rays.time[k] = 0.0f;
+  rays.mask[k] = 0xFFFFFFFFu;
+  rays.id[k] = 0;
+  rays.flags[k] = 0;
+}
+
+}  // namespace
+
+void FrameTracer::TraceCentrePackets(const tbb::blocked_range2d<int>& tile,
+                                     cv::Mat& radiance,
+                                     TileContexts& contexts,
+                                     RayCounts& counts,
+                                     std::size_t& tile_hits,
+                                     std::vector<PixelRecord>* records) const {
+  const int width = scene->camera.width();
+  const RenderSettings& settings = scene->render;
+  RTCIntersectContext plain;
+  rtcInitIntersectContext(&plain);
+  for (int block_row = tile.rows().begin(); block_row < tile.rows().end();
+       block_row += kPacketSide) {
+    for (int block_col = tile.cols().begin(); block_col < tile.cols().end();
+         block_col += kPacketSide) {
+      alignas(64) int valid[16];
+      RTCRayHit16 primary;
+      int cols[16], rows[16];
+      for (int k = 0; k < 16; ++k) {
+        cols[k] = block_col + k % kPacketSide;
+        rows[k] = block_row + k / kPacketSide;
+        const bool inside = cols[k] < tile.cols().end() && rows[k] < tile.rows().end();
+        valid[k] = inside ? -1 : 0;
+        SetPacketRay(primary.ray,
+                     k,
+                     Eigen::Vector3d::Zero(),
+                     inside ? CentreDirection(cols[k], rows[k]) : Eigen::Vector3d::UnitZ());
+        primary.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        primary.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, top, &contexts.primary, &primary);
+
+      SurfaceHit hits[16];
+      bool hit[16] = {};
+      for (int k = 0; k < 16; ++k) {
+        if (!valid[k]) continue;
+        ++counts.primary;
+        if (primary.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+        hit[k] = true;
+        CompleteHit(primary.hit.instID[0][k],
+                    primary.hit.primID[k],
+                    primary.hit.u[k],
+                    primary.hit.v[k],
+                    primary.ray.tfar[k],
+                    Eigen::Vector3d::Zero(),
+                    CentreDirection(cols[k], rows[k]),
+                    hits[k]);
+      }
+
+      // The body-surface shadow test of every hit that faces the (point) Sun and the camera,
+      // in one packet where those hits share one surface scene; SunHidden does the rest.
+      std::optional<bool> surface_occluded[16];
+      if (settings.shadows) {
+        alignas(64) int lit[16] = {};
+        RTCRay16 shadow;
+        RTCScene shadow_scene = nullptr;
+        bool one_scene = true;
+        for (int k = 0; k < 16; ++k) {
+          SetPacketRay(shadow, k, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ());
+          if (!hit[k]) continue;
+          const BodyInCamera& p = placed[hits[k].body];
+          if (p.sun_angular_radius > 0) continue;  // its Sun direction is sampled per ray
+          const Eigen::Vector3d& dir = CentreDirection(cols[k], rows[k]);
+          if (hits[k].normal.dot(p.sun_dir) <= 0 || hits[k].normal.dot(-dir) <= 0) continue;
+          const ShadowRay ray = SurfaceShadowRay(hits[k], p.sun_dir);
+          if (shadow_scene != nullptr && ray.scene != shadow_scene) {
+            one_scene = false;
+            break;
+          }
+          shadow_scene = ray.scene;
+          SetPacketRay(shadow, k, ray.origin, ray.dir);
+          lit[k] = -1;
+        }
+        if (one_scene && shadow_scene != nullptr) {
+          rtcOccluded16(lit, shadow_scene, &plain, &shadow);
+          for (int k = 0; k < 16; ++k) {
+            if (lit[k]) surface_occluded[k] = shadow.tfar[k] < 0;
+          }
+        }
+      }
+
+      for (int k = 0; k < 16; ++k) {
+        if (!valid[k]) continue;
+        float& out = radiance.ptr<float>(rows[k])[cols[k]];
+        if (!hit[k]) {
+          out = 0.0f;
+          continue;
+        }
+        const std::uint64_t pixel_index = static_cast<std::uint64_t>(rows[k]) * width + cols[k];
+        SampleStream stream(settings.seed, pixel_index, 0);
+        PixelRecord* record = records ? &(*records)[pixel_index] : nullptr;
+        out = static_cast<float>(ShadeCameraHit(hits[k],
+                                                CentreDirection(cols[k], rows[k]),
+                                                SampleIndex{0, 1},
+                                                stream,
+                                                contexts.secondary,
+                                                counts,
+                                                record,
+                                                surface_occluded[k]));
+        ++tile_hits;
+      }
+    }
+  }
 }
 
 // Unresolved bodies are not in the ray-traced scene: as casters of shadows they are spheres of

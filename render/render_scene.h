@@ -63,7 +63,16 @@ struct MeshEntry {
   // Vertices are relative to this point of the body frame (an amplified surface's origin near
   // the camera; zero for a model's mesh).
   Eigen::Vector3d origin_m = Eigen::Vector3d::Zero();
+  // Each face's unit normal in the mesh frame, formed in double from the float vertices as
+  // FaceNormalInMesh does (empty: formed per hit, as for an amplified surface,
+  // which lives one frame).
+  std::vector<Eigen::Vector3d> face_normals;
 };
+
+// The unit normal of face `face_index` of `mesh`, formed in double from its float vertices.
+Eigen::Vector3d FaceNormalInMesh(const TriangleMesh& mesh, unsigned face_index);
+// Every face's (MeshEntry::face_normals).
+std::vector<Eigen::Vector3d> FaceNormals(const TriangleMesh& mesh);
 
 // Area-weighted sum of the faces' normals at each vertex, normalised.
 std::vector<Eigen::Vector3f> VertexNormals(const TriangleMesh& mesh);
@@ -205,6 +214,7 @@ struct SceneData {
   std::vector<InstanceRef> instances;  // by instance id, the same in every frame context
   mutable tbb::task_arena arena;       // Render's parallel loops; shared by concurrent calls
   bool skip_empty_tiles = true;
+  bool packet_rays = true;  // one-sample frames trace their centre rays 16 at a time
   // Sub-facet detail held for a line-scan frame (Renderer::HoldDetail): per body, the surface
   // built once for the whole frame (null: none) and its vertices' features, which every Render
   // uses instead of building its own while `holding_detail`.
@@ -229,6 +239,10 @@ struct FrameContext {
   // SceneData::held_detail while a line-scan frame holds one.
   std::vector<std::shared_ptr<const MeshEntry>> amplified;
   std::vector<std::shared_ptr<const std::vector<DetailFeature>>> amplified_features;  // per vertex
+  // The pixel-centre ray directions (camera frame, unit, row-major) of `directions_camera`,
+  // kept while frames use the same camera model.
+  std::vector<Eigen::Vector3d> centre_directions;
+  std::optional<CameraModel> directions_camera;
 };
 
 // A BVH of `mesh`'s triangles on `data`'s device (robust traversal, context filters allowed).
@@ -301,7 +315,6 @@ class FrameTracer {
   // The camera is inside a closed body when rays from it leave through the inside of the
   // surface; three directions vote so that a ray grazing an edge cannot decide alone.
   void CheckCameraOutside(std::size_t b);
-  static Eigen::Vector3d FaceNormalInBody(const TriangleMesh& mesh, unsigned face_index);
 
   // ---- Tracing -------------------------------------------------------------------------------
   bool Intersect(const Eigen::Vector3d& origin,
@@ -323,7 +336,17 @@ class FrameTracer {
   // boulder in its mesh frame, its body's surface and other boulders in the body frame, and each
   // other body whose extent sphere the ray meets in that body's frame (an unresolved one as the
   // sphere of its volume).
-  bool SunHidden(const SurfaceHit& hit, const Eigen::Vector3d& sun) const;
+  // `surface_occluded`: the body-surface test (SurfaceShadowRay) already traced, e.g. in a packet.
+  bool SunHidden(const SurfaceHit& hit,
+                 const Eigen::Vector3d& sun,
+                 std::optional<bool> surface_occluded = std::nullopt) const;
+  // The ray SunHidden traces against the hit's body surface: in the body frame, from the exact
+  // point raised off its face (relative to the surface's origin).
+  struct ShadowRay {
+    RTCScene scene = nullptr;
+    Eigen::Vector3d origin, dir;
+  };
+  ShadowRay SurfaceShadowRay(const SurfaceHit& hit, const Eigen::Vector3d& sun) const;
   // A ray from `point_in_body` (body frame of `b`, exact) along unit `dir_in_body` meets body b's
   // surface (origin raised by `raise_m` along `normal_in_body`) or one of its boulders other than
   // `skipped_boulder` (−1: none).
@@ -332,7 +355,8 @@ class FrameTracer {
                       const Eigen::Vector3d& dir_in_body,
                       const Eigen::Vector3d& normal_in_body,
                       double raise_m,
-                      int skipped_boulder) const;
+                      int skipped_boulder,
+                      std::optional<bool> surface_occluded = std::nullopt) const;
   // Vertex normals interpolated at the hit (bodies with smooth_normals), in the mesh's frame.
   Eigen::Vector3d ShadingNormalInMesh(const SurfaceHit& hit) const;
   // The hit point in the body frame, from the barycentric coordinates (exact, double).
@@ -345,7 +369,8 @@ class FrameTracer {
                         int depth,
                         SampleStream& stream,
                         RayCounts& counts,
-                        bool* sun_visible = nullptr) const;
+                        bool* sun_visible = nullptr,
+                        std::optional<bool> surface_occluded = std::nullopt) const;
   // Radiance along one camera ray (direct light plus `bounces` diffuse inter-reflections).
   double TraceCameraRay(const Eigen::Vector3d& dir,
                         const SampleIndex& index,
@@ -355,6 +380,42 @@ class FrameTracer {
                         RayCounts& counts,
                         bool& hit_any,
                         PixelRecord* record = nullptr) const;
+  // The rest of TraceCameraRay once the camera ray (unit `dir`) has met `hit`.
+  double ShadeCameraHit(SurfaceHit hit,
+                        const Eigen::Vector3d& dir,
+                        const SampleIndex& index,
+                        SampleStream& stream,
+                        RTCIntersectContext& context,
+                        RayCounts& counts,
+                        PixelRecord* record,
+                        std::optional<bool> surface_occluded) const;
+  // Fills `hit` from Embree's answer for a ray from `origin` along `dir`.
+  void CompleteHit(unsigned instance,
+                   unsigned face,
+                   float u,
+                   float v,
+                   float tfar,
+                   const Eigen::Vector3d& origin,
+                   const Eigen::Vector3d& dir,
+                   SurfaceHit& hit) const;
+  // One centre ray per pixel of `tile`, 16 at a time (4 × 4 pixels): primary rays in a packet,
+  // then the body-surface shadow rays of the lit hits in a packet where they share a surface;
+  // the rest of the shading per ray. Gives the image (and records) TraceCameraRay gives.
+  void TraceCentrePackets(const tbb::blocked_range2d<int>& tile,
+                          cv::Mat& radiance,
+                          TileContexts& contexts,
+                          RayCounts& counts,
+                          std::size_t& tile_hits,
+                          std::vector<PixelRecord>* records) const;
+  // The centre direction of pixel (col, row), from the context's cache.
+  const Eigen::Vector3d& CentreDirection(int col, int row) const {
+    return context_.centre_directions[static_cast<std::size_t>(row) *
+                                          static_cast<std::size_t>(scene->camera.width()) +
+                                      static_cast<std::size_t>(col)];
+  }
+  void CacheCentreDirections();
+  // A face's unit normal in its mesh's frame (precomputed where the mesh keeps them).
+  static Eigen::Vector3d FaceNormal(const MeshEntry& mesh, unsigned face_index);
 
   // ---- Labels --------------------------------------------------------------------------------
   SurfaceHit HitFromRecord(const PixelRecord& r, const Eigen::Vector3d& dir) const;

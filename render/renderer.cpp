@@ -240,7 +240,8 @@ struct Renderer::Impl {
                     mesh->BoundingRadius(),
                     0,
                     {},
-                    Eigen::Vector3d::Zero()};
+                    Eigen::Vector3d::Zero(),
+                    FaceNormals(*mesh)};
     const double volume = MeshVolume(*mesh);
     entry.equivalent_radius_m =
         volume > 0 ? std::cbrt(3.0 * volume / (4.0 * std::numbers::pi)) : entry.bounding_radius_m;
@@ -268,6 +269,7 @@ double Renderer::BodyExtentRadiusM(int body) const {
 }
 int Renderer::NumMeshes() const { return static_cast<int>(impl_->data.meshes.size()); }
 void Renderer::SetSkipEmptyTiles(bool skip) { impl_->data.skip_empty_tiles = skip; }
+void Renderer::SetPacketRays(bool packets) { impl_->data.packet_rays = packets; }
 
 int Renderer::AddBody(std::shared_ptr<const TriangleMesh> mesh,
                       const ReflectanceDesc& material,

@@ -106,6 +106,11 @@ class Renderer {
   // stay black and background in every label); on by default. Off traces every pixel: for tests
   // and benchmarks of what skipping saves.
   void SetSkipEmptyTiles(bool skip);
+  // One-sample frames (one centre ray per pixel, no pixel filter, no error target) trace their
+  // primary rays, and the shadow rays of hits on one surface, in packets of 16 (4 × 4 pixels)
+  // — the default; false traces each ray on its own. Both give the same hits (for tests and
+  // the floor probe, bench/floor_probe.cpp).
+  void SetPacketRays(bool packets);
 
   // Renders one sample. Throws InputError when the sample has the wrong number of body poses or
   // the camera is inside a body.
