@@ -2,9 +2,9 @@
 // SPDX-License-Identifier: MIT
 //
 // Render time and ray throughput for the embedded demo scene at 1024×1024 (1 spp, shadows),
-// on every core and on one; the optics' PSF on a 1024² frame (Gaussian σ, Airy with the first
-// dark ring at 1.22, 3.66 and 12.2 px); a close-range frame of the demo body with and without
-// sub-facet detail. Run: build/bench/celestim_bench
+// on every core and on one, in packets and ray by ray; the optics' PSF on a 1024² frame (Gaussian
+// σ, Airy with the first dark ring at 1.22, 3.66 and 12.2 px); a close-range frame of the demo body
+// with and without sub-facet detail. Run: build/bench/celestim_bench
 
 #include <benchmark/benchmark.h>
 
@@ -38,6 +38,7 @@ void BM_RenderDemo(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(1));
   Renderer renderer(threads);
   renderer.AddBody(DemoMesh(), job.bodies[0].material, job.bodies[0].pass_index);
+  renderer.SetPacketRays(state.range(2) != 0);
   double rays = 0;
   for (auto _ : state) {
     RenderedFrame frame = renderer.Render(job.scene, job.geometry.samples[0]);
@@ -48,11 +49,14 @@ void BM_RenderDemo(benchmark::State& state) {
   state.counters["frames/s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
+// packets 0: every ray on its own (Renderer::SetPacketRays), for comparison.
 BENCHMARK(BM_RenderDemo)
-    ->ArgNames({"shadows", "threads"})
-    ->Args({1, 0})
-    ->Args({0, 0})
-    ->Args({1, 1})
+    ->ArgNames({"shadows", "threads", "packets"})
+    ->Args({1, 0, 1})
+    ->Args({0, 0, 1})
+    ->Args({1, 1, 1})
+    ->Args({1, 0, 0})
+    ->Args({0, 0, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -99,12 +99,12 @@ void FrameTracer::TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCo
     shadow += counts.shadow;
     bounce += counts.bounce;
   };
-  const tbb::blocked_range2d<int> tiles(0, height, kTilePx, 0, width, kTilePx);
+  if (cull_tiles) CacheTileCones(reach_px);
 
   // Pass 1: the pixel centres.
   arena.execute([&] {
-    tbb::parallel_for(tiles, [&](const tbb::blocked_range2d<int>& tile) {
-      if (!TileMayHit(tile, reach_px)) {
+    ForEachTile([&](std::size_t tile_index, const tbb::blocked_range2d<int>& tile) {
+      if (!TileMayHit(tile_index, reach_px)) {
         return;
       }
       TileContexts contexts;
@@ -138,7 +138,7 @@ void FrameTracer::TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCo
   // decision reads pass 1's values.
   cv::Mat refined_image = radiance.clone();
   arena.execute([&] {
-    tbb::parallel_for(tiles, [&](const tbb::blocked_range2d<int>& tile) {
+    ForEachTile([&](std::size_t, const tbb::blocked_range2d<int>& tile) {
       TileContexts contexts;
       RayCounts counts;
       std::vector<WeightedSample> samples;

@@ -94,66 +94,58 @@ RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& 
     // One centre ray per pixel: traced in packets of 16 (the same rays, hits and image).
     const bool packets = centre_only && data_.packet_rays;
     if (packets) CacheCentreDirections();
+    if (cull_tiles) CacheTileCones(sample_reach_px);
     arena.execute([&] {
-      tbb::parallel_for(
-          tbb::blocked_range2d<int>(0, camera.height(), kTilePx, 0, camera.width(), kTilePx),
-          [&](const tbb::blocked_range2d<int>& tile) {
-            if (reuse_rays) ResetRecords(tile, camera.width(), records);
-            if (!TileMayHit(tile, sample_reach_px)) {
-              return;
-            }
-            TileContexts contexts;
-            RayCounts counts;
-            std::size_t tile_hits = 0;
-            if (packets) {
-              TraceCentrePackets(tile,
-                                 frame.radiance,
-                                 contexts,
-                                 counts,
-                                 tile_hits,
-                                 reuse_rays ? &records : nullptr);
-            }
-            for (int row = tile.rows().begin(); !packets && row < tile.rows().end(); ++row) {
-              float* out = frame.radiance.ptr<float>(row);
-              for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
-                const std::uint64_t pixel_index =
-                    static_cast<std::uint64_t>(row) * camera.width() + col;
-                double sum = 0, weight_sum = 0;
-                bool hit_any = false;
-                for (int s = 0; s < side * side; ++s) {
-                  SampleStream stream(settings.seed, pixel_index, s);
-                  // Stratum (s mod k, s div k), jittered; one sample is the pixel centre.
-                  double ox = 0.5, oy = 0.5;
-                  if (!centre_only) {
-                    ox = ((s % side) + stream.Next()) / side;
-                    oy = ((s / side) + stream.Next()) / side;
-                  }
-                  const double dx = (ox - 0.5) * footprint_px, dy = (oy - 0.5) * footprint_px;
-                  const double weight = settings.gaussian_filter
-                                            ? std::exp(-(dx * dx + dy * dy) * inv_two_sigma2)
-                                            : 1.0;
-                  const Eigen::Vector3d dir = camera.Unproject({col + 0.5 + dx, row + 0.5 + dy});
-                  sum += weight * TraceCameraRay(dir,
-                                                 SampleIndex{s, side},
-                                                 stream,
-                                                 contexts.primary,
-                                                 contexts.secondary,
-                                                 counts,
-                                                 hit_any,
-                                                 reuse_rays ? &records[pixel_index] : nullptr);
-                  weight_sum += weight;
-                }
-                out[col] = static_cast<float>(sum / weight_sum);
-                tile_hits += hit_any;
+      ForEachTile([&](std::size_t tile_index, const tbb::blocked_range2d<int>& tile) {
+        if (reuse_rays) ResetRecords(tile, camera.width(), records);
+        if (!TileMayHit(tile_index, sample_reach_px)) {
+          return;
+        }
+        TileContexts contexts;
+        RayCounts counts;
+        std::size_t tile_hits = 0;
+        if (packets) {
+          TraceCentrePackets(
+              tile, frame.radiance, contexts, counts, tile_hits, reuse_rays ? &records : nullptr);
+        }
+        for (int row = tile.rows().begin(); !packets && row < tile.rows().end(); ++row) {
+          float* out = frame.radiance.ptr<float>(row);
+          for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
+            const std::uint64_t pixel_index =
+                static_cast<std::uint64_t>(row) * camera.width() + col;
+            double sum = 0, weight_sum = 0;
+            bool hit_any = false;
+            for (int s = 0; s < side * side; ++s) {
+              SampleStream stream(settings.seed, pixel_index, s);
+              // Stratum (s mod k, s div k), jittered; one sample is the pixel centre.
+              double ox = 0.5, oy = 0.5;
+              if (!centre_only) {
+                ox = ((s % side) + stream.Next()) / side;
+                oy = ((s / side) + stream.Next()) / side;
               }
+              const double dx = (ox - 0.5) * footprint_px, dy = (oy - 0.5) * footprint_px;
+              const double weight =
+                  settings.gaussian_filter ? std::exp(-(dx * dx + dy * dy) * inv_two_sigma2) : 1.0;
+              const Eigen::Vector3d dir = camera.Unproject({col + 0.5 + dx, row + 0.5 + dy});
+              sum += weight * TraceCameraRay(dir,
+                                             SampleIndex{s, side},
+                                             stream,
+                                             contexts.primary,
+                                             contexts.secondary,
+                                             counts,
+                                             hit_any,
+                                             reuse_rays ? &records[pixel_index] : nullptr);
+              weight_sum += weight;
             }
-            primary += counts.primary;
-            shadow += counts.shadow;
-            bounce += counts.bounce;
-            hit_pixels += tile_hits;
-          },
-          // Fixed tiles: every run traces the same rays in the same packets.
-          tbb::simple_partitioner());
+            out[col] = static_cast<float>(sum / weight_sum);
+            tile_hits += hit_any;
+          }
+        }
+        primary += counts.primary;
+        shadow += counts.shadow;
+        bounce += counts.bounce;
+        hit_pixels += tile_hits;
+      });
     });
   }
 
@@ -274,13 +266,34 @@ void FrameTracer::PlaceBodies(const SceneDesc& frame_scene, const GeometrySample
 
 // Whether the rays of pixels [col0, col1) × [row0, row1), with samples reaching `reach_px`
 // beyond the pixel, may meet a body.
-bool FrameTracer::TileMayHit(int col0, int row0, int col1, int row1, double reach_px) const {
-  return !cull_tiles || RectMayHit(scene->camera,
-                                   body_cones,
-                                   col0 - reach_px,
-                                   row0 - reach_px,
-                                   col1 + reach_px,
-                                   row1 + reach_px);
+bool FrameTracer::TileMayHit(std::size_t tile_index, double reach_px) const {
+  if (!cull_tiles) return true;
+  const auto cones = context_.tile_cones.find(reach_px);
+  if (cones == context_.tile_cones.end() || tile_index >= cones->second.size())
+    throw std::logic_error("TileMayHit: the tile cones were not cached for this reach");
+  return ConeMayHit(cones->second[tile_index], body_cones);
+}
+
+void FrameTracer::CacheTileCones(double reach_px) {
+  const CameraModel& camera = scene->camera;
+  if (!context_.tile_cones_camera || !(*context_.tile_cones_camera == camera)) {
+    context_.tile_cones.clear();
+    context_.tile_cones_camera = camera;
+  }
+  if (context_.tile_cones.count(reach_px)) return;
+  const int tiles_x = (camera.width() + kTilePx - 1) / kTilePx;
+  const int tiles_y = (camera.height() + kTilePx - 1) / kTilePx;
+  std::vector<DirectionCone>& cones = context_.tile_cones[reach_px];
+  cones.assign(static_cast<std::size_t>(tiles_x) * tiles_y, DirectionCone{});
+  arena.execute([&] {
+    ForEachTile([&](std::size_t t, const tbb::blocked_range2d<int>& tile) {
+      cones[t] = RectCone(camera,
+                          tile.cols().begin() - reach_px,
+                          tile.rows().begin() - reach_px,
+                          tile.cols().end() + reach_px,
+                          tile.rows().end() + reach_px);
+    });
+  });
 }
 
 // Most pixels of a far body's image see only sky; a tile whose rays cannot meet any body's
@@ -307,12 +320,8 @@ bool FrameTracer::ResolvedBodyCones(std::vector<DirectionCone>& cones) const {
 // The rectangle's directions lie within the largest angle, from the direction of its centre,
 // of its boundary (the camera map is continuous and one-to-one), sampled every pixel; two
 // pixels' angle more covers the boundary between samples.
-bool FrameTracer::RectMayHit(const CameraModel& camera,
-                             const std::vector<DirectionCone>& cones,
-                             double x0,
-                             double y0,
-                             double x1,
-                             double y1) {
+DirectionCone FrameTracer::RectCone(
+    const CameraModel& camera, double x0, double y0, double x1, double y1) {
   const Eigen::Vector2d centre(0.5 * (x0 + x1), 0.5 * (y0 + y1));
   const Eigen::Vector3d axis = camera.Unproject(centre);
   double half_angle = 2.0 * AngleBetween(axis, camera.Unproject(centre + Eigen::Vector2d(1, 0)));
@@ -332,9 +341,13 @@ bool FrameTracer::RectMayHit(const CameraModel& camera,
                                AngleBetween(axis, camera.Unproject({x1, y}))});
   }
   half_angle += boundary_angle;
+  return {axis, half_angle};
+}
+
+bool FrameTracer::ConeMayHit(const DirectionCone& rect, const std::vector<DirectionCone>& cones) {
   for (const DirectionCone& cone : cones) {
     // Written so that a NaN (a direction the lens model cannot give) keeps the tile.
-    if (!(AngleBetween(axis, cone.axis) > half_angle + cone.half_angle)) return true;
+    if (!(AngleBetween(rect.axis, cone.axis) > rect.half_angle + cone.half_angle)) return true;
   }
   return false;
 }
@@ -504,8 +517,10 @@ const TriangleMesh& FrameTracer::HitMesh(const SurfaceHit& hit) const {
 
 // Geometric and shading normals of a hit in the camera frame.
 void FrameTracer::SetHitNormals(SurfaceHit& hit) const {
-  const Eigen::Matrix3d camera_from_mesh =
-      placed[hit.body].camera_from_body.rotation * BodyFromMeshRotation(hit);
+  const Eigen::Matrix3d& camera_from_body = placed[hit.body].camera_from_body.rotation;
+  const Eigen::Matrix3d camera_from_mesh = instances[hit.instance].boulder < 0
+                                               ? camera_from_body
+                                               : camera_from_body * BodyFromMeshRotation(hit);
   hit.geometric_normal = camera_from_mesh * FaceNormal(InstanceMesh(hit), hit.face);
   hit.normal = placed[hit.body].smooth_normals
                    ? Eigen::Vector3d((camera_from_mesh * ShadingNormalInMesh(hit)).normalized())
@@ -764,13 +779,18 @@ bool FrameTracer::SunHidden(const SurfaceHit& hit,
                             const Eigen::Vector3d& sun,
                             std::optional<bool> surface_occluded) const {
   const std::size_t b = hit.body;
+  const InstanceRef& ref = instances[hit.instance];
+  // A surface hit whose surface test is done: with no boulders and no other body, that is all.
+  if (surface_occluded && ref.boulder < 0) {
+    if (*surface_occluded) return true;
+    if (context_.boulder_scenes[b].get() == nullptr && bodies.size() < 2) return false;
+  }
   const BodyEntry& body = bodies[b];
   const RigidTransform& camera_from_body = placed[b].camera_from_body;
   const Eigen::Matrix3d body_from_camera = camera_from_body.rotation.transpose();
   const Eigen::Vector3d point = PointInBody(hit);
   const Eigen::Vector3d sun_in_body = body_from_camera * sun;
   const Eigen::Vector3d normal_in_body = body_from_camera * hit.geometric_normal;
-  const InstanceRef& ref = instances[hit.instance];
   if (ref.boulder >= 0) {
     // Its own boulder, in the rock mesh's frame (coordinates of order 1).
     const Boulder& boulder = body.boulders[static_cast<std::size_t>(ref.boulder)];
@@ -1002,11 +1022,16 @@ void FrameTracer::TraceCentrePackets(const tbb::blocked_range2d<int>& tile,
 
       SurfaceHit hits[16];
       bool hit[16] = {};
+      int num_hits = 0;
       for (int k = 0; k < 16; ++k) {
         if (!valid[k]) continue;
         ++counts.primary;
-        if (primary.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+        if (primary.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+          radiance.ptr<float>(rows[k])[cols[k]] = 0.0f;
+          continue;
+        }
         hit[k] = true;
+        ++num_hits;
         CompleteHit(primary.hit.instID[0][k],
                     primary.hit.primID[k],
                     primary.hit.u[k],
@@ -1019,6 +1044,7 @@ void FrameTracer::TraceCentrePackets(const tbb::blocked_range2d<int>& tile,
 
       // The body-surface shadow test of every hit that faces the (point) Sun and the camera,
       // in one packet where those hits share one surface scene; SunHidden does the rest.
+      if (num_hits == 0) continue;
       std::optional<bool> surface_occluded[16];
       if (settings.shadows) {
         alignas(64) int lit[16] = {};
@@ -1026,8 +1052,7 @@ void FrameTracer::TraceCentrePackets(const tbb::blocked_range2d<int>& tile,
         RTCScene shadow_scene = nullptr;
         bool one_scene = true;
         for (int k = 0; k < 16; ++k) {
-          SetPacketRay(shadow, k, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ());
-          if (!hit[k]) continue;
+          if (!hit[k]) continue;  // Embree reads only the lanes marked in `lit`
           const BodyInCamera& p = placed[hits[k].body];
           if (p.sun_angular_radius > 0) continue;  // its Sun direction is sampled per ray
           const Eigen::Vector3d& dir = CentreDirection(cols[k], rows[k]);
@@ -1050,12 +1075,8 @@ void FrameTracer::TraceCentrePackets(const tbb::blocked_range2d<int>& tile,
       }
 
       for (int k = 0; k < 16; ++k) {
-        if (!valid[k]) continue;
+        if (!hit[k]) continue;
         float& out = radiance.ptr<float>(rows[k])[cols[k]];
-        if (!hit[k]) {
-          out = 0.0f;
-          continue;
-        }
         const std::uint64_t pixel_index = static_cast<std::uint64_t>(rows[k]) * width + cols[k];
         SampleStream stream(settings.seed, pixel_index, 0);
         PixelRecord* record = records ? &(*records)[pixel_index] : nullptr;

@@ -52,39 +52,38 @@ void FrameTracer::TraceLabelRays(bool need_lit,
                                  std::vector<PixelRecord>& records) {
   const CameraModel& camera = scene->camera;
   std::atomic<std::size_t> primary{0}, shadow{0};
+  if (cull_tiles) CacheTileCones(0.0);
   arena.execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range2d<int>(0, camera.height(), kTilePx, 0, camera.width(), kTilePx),
-        [&](const tbb::blocked_range2d<int>& tile) {
-          ResetRecords(tile, camera.width(), records);
-          if (!TileMayHit(tile, 0.0)) {
-            return;
+    ForEachTile([&](std::size_t tile_index, const tbb::blocked_range2d<int>& tile) {
+      ResetRecords(tile, camera.width(), records);
+      if (!TileMayHit(tile_index, 0.0)) {
+        return;
+      }
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      std::size_t local_primary = 0, local_shadow = 0;
+      for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
+        for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
+          const Eigen::Vector3d dir = camera.Unproject({col + 0.5, row + 0.5});
+          SurfaceHit hit;
+          ++local_primary;
+          if (!Intersect(Eigen::Vector3d::Zero(), dir, context, hit)) continue;
+          PixelRecord& r = records[static_cast<std::size_t>(row) * camera.width() + col];
+          r.body = static_cast<int>(hit.body);
+          r.instance = hit.instance;
+          r.face = hit.face;
+          r.bu = static_cast<float>(hit.bu);
+          r.bv = static_cast<float>(hit.bv);
+          r.t = static_cast<float>(hit.t);
+          if (need_lit && hit.normal.dot(placed[hit.body].sun_dir) > 0) {
+            ++local_shadow;
+            r.lit = !SunHidden(hit, placed[hit.body].sun_dir);
           }
-          RTCIntersectContext context;
-          rtcInitIntersectContext(&context);
-          std::size_t local_primary = 0, local_shadow = 0;
-          for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
-            for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
-              const Eigen::Vector3d dir = camera.Unproject({col + 0.5, row + 0.5});
-              SurfaceHit hit;
-              ++local_primary;
-              if (!Intersect(Eigen::Vector3d::Zero(), dir, context, hit)) continue;
-              PixelRecord& r = records[static_cast<std::size_t>(row) * camera.width() + col];
-              r.body = static_cast<int>(hit.body);
-              r.instance = hit.instance;
-              r.face = hit.face;
-              r.bu = static_cast<float>(hit.bu);
-              r.bv = static_cast<float>(hit.bv);
-              r.t = static_cast<float>(hit.t);
-              if (need_lit && hit.normal.dot(placed[hit.body].sun_dir) > 0) {
-                ++local_shadow;
-                r.lit = !SunHidden(hit, placed[hit.body].sun_dir);
-              }
-            }
-          }
-          primary += local_primary;
-          shadow += local_shadow;
-        });
+        }
+      }
+      primary += local_primary;
+      shadow += local_shadow;
+    });
   });
   counts.primary += primary;
   counts.shadow += shadow;

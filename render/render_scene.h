@@ -14,10 +14,15 @@
 //                 resolves the label maps and the L1 record (label_writers.cpp).
 
 #include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
 #include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <array>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -243,6 +248,10 @@ struct FrameContext {
   // kept while frames use the same camera model.
   std::vector<Eigen::Vector3d> centre_directions;
   std::optional<CameraModel> directions_camera;
+  // Per reach of the samples beyond their pixel, per tile of the fixed grid
+  // (FrameTracer::ForEachTile): the cone of directions its rays take, for `tile_cones_camera`.
+  std::map<double, std::vector<DirectionCone>> tile_cones;
+  std::optional<CameraModel> tile_cones_camera;
 };
 
 // A BVH of `mesh`'s triangles on `data`'s device (robust traversal, context filters allowed).
@@ -266,13 +275,35 @@ class FrameTracer {
  private:
   // ---- Frame set-up --------------------------------------------------------------------------
   void PlaceBodies(const SceneDesc& frame_scene, const GeometrySample& sample);
-  // Whether the rays of pixels [col0, col1) × [row0, row1), with samples reaching `reach_px`
-  // beyond the pixel, may meet a body.
-  bool TileMayHit(int col0, int row0, int col1, int row1, double reach_px) const;
-  bool TileMayHit(const tbb::blocked_range2d<int>& tile, double reach_px) const {
-    return TileMayHit(
-        tile.cols().begin(), tile.rows().begin(), tile.cols().end(), tile.rows().end(), reach_px);
+  // The image's kTilePx² tiles on a fixed grid (the last column and row of tiles may be
+  // narrower), in parallel with a fixed partition: every run traces the same rays in the same
+  // tiles (and packets). `work(tile_index, tile)`.
+  template <typename Work>
+  void ForEachTile(Work&& work) const {
+    const int width = scene->camera.width(), height = scene->camera.height();
+    const int tiles_x = (width + kTilePx - 1) / kTilePx, tiles_y = (height + kTilePx - 1) / kTilePx;
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
+        [&](const tbb::blocked_range<int>& range) {
+          for (int t = range.begin(); t < range.end(); ++t) {
+            const int row0 = (t / tiles_x) * kTilePx, col0 = (t % tiles_x) * kTilePx;
+            work(static_cast<std::size_t>(t),
+                 tbb::blocked_range2d<int>(row0,
+                                           std::min(row0 + kTilePx, height),
+                                           kTilePx,
+                                           col0,
+                                           std::min(col0 + kTilePx, width),
+                                           kTilePx));
+          }
+        },
+        tbb::simple_partitioner());
   }
+  // Whether the rays of grid tile `tile_index`, with samples reaching `reach_px` beyond the
+  // pixel, may meet a body: its cone (cached per camera model and reach, CacheTileCones) against
+  // the bodies'.
+  bool TileMayHit(std::size_t tile_index, double reach_px) const;
+  // Fills FrameContext::tile_cones for this frame's camera and `reach_px` unless they are held.
+  void CacheTileCones(double reach_px);
 
   // ---- Empty tiles ---------------------------------------------------------------------------
   // Most pixels of a far body's image see only sky; a tile whose rays cannot meet any body's
@@ -285,12 +316,9 @@ class FrameTracer {
   // The rectangle's directions lie within the largest angle, from the direction of its centre,
   // of its boundary (the camera map is continuous and one-to-one), sampled every pixel; two
   // pixels' angle more covers the boundary between samples.
-  static bool RectMayHit(const CameraModel& camera,
-                         const std::vector<DirectionCone>& cones,
-                         double x0,
-                         double y0,
-                         double x1,
-                         double y1);
+  static DirectionCone RectCone(
+      const CameraModel& camera, double x0, double y0, double x1, double y1);
+  static bool ConeMayHit(const DirectionCone& rect, const std::vector<DirectionCone>& cones);
   static double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
   static double ProjectedDiameterPx(const CameraModel& camera, double range_m, double radius_m);
   void SetInstance(std::size_t b, const BodyInCamera& p);
