@@ -101,16 +101,33 @@ void FrameTracer::TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCo
   };
   if (cull_tiles) CacheTileCones(reach_px);
 
-  // Pass 1: the pixel centres.
+  // Pass 1: the pixel centres (in packets of 16 unless packets are off; the same values).
+  const bool packets = data_.packet_rays;
+  if (packets) {
+    CacheCentreDirections();
+    SizeRecords(static_cast<std::size_t>(width) * height);
+  }
+  const PixelSampling centres{1, true, 1.0, 0.0};
   arena.execute([&] {
     ForEachTile([&](std::size_t tile_index, const tbb::blocked_range2d<int>& tile) {
+      if (packets) ResetRecords(tile, width, record_buffer);
       if (!TileMayHit(tile_index, reach_px)) {
         return;
       }
       TileContexts contexts;
       RayCounts counts;
       std::size_t tile_hits = 0;
-      for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
+      if (packets) {
+        TracePixelPackets(tile, centres, radiance, contexts, counts, tile_hits, &record_buffer);
+        for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
+          for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
+            const std::size_t pixel_index = static_cast<std::size_t>(row) * width + col;
+            const PixelRecord& record = record_buffer[pixel_index];
+            keys[pixel_index] = PixelKey(record.body >= 0, record);
+          }
+        }
+      }
+      for (int row = tile.rows().begin(); !packets && row < tile.rows().end(); ++row) {
         for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
           const std::uint64_t pixel_index = static_cast<std::uint64_t>(row) * width + col;
           SampleStream stream(settings.seed, pixel_index, 0);
@@ -157,30 +174,57 @@ void FrameTracer::TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCo
             used_level = level;
             occupied.assign(static_cast<std::size_t>(side) * side, false);
             for (const WeightedSample& sample : samples) occupied[CellOf(sample, side)] = true;
+            // The level's new samples, in cell order, 16 rays to a packet (one by one with
+            // packets off): the same values either way.
+            CameraRayLane lanes[16];
+            std::optional<SampleStream> streams[16];
+            WeightedSample pending[16];
+            int count = 0;
+            const auto trace_pending = [&] {
+              if (count == 0) return;
+              if (packets) {
+                TraceCameraPacket(lanes, count, contexts, counts);
+              } else {
+                for (int k = 0; k < count; ++k) {
+                  bool hit_any = false;
+                  lanes[k].value = TraceCameraRay(lanes[k].dir,
+                                                  lanes[k].index,
+                                                  *lanes[k].stream,
+                                                  contexts.secondary,
+                                                  contexts.secondary,
+                                                  counts,
+                                                  hit_any,
+                                                  nullptr);
+                }
+              }
+              for (int k = 0; k < count; ++k) {
+                pending[k].value = pending[k].weight * lanes[k].value;
+                samples.push_back(pending[k]);
+              }
+              count = 0;
+            };
             for (int cell = 0; cell < side * side; ++cell) {
               if (occupied[static_cast<std::size_t>(cell)]) continue;
-              SampleStream stream(settings.seed,
-                                  pixel_index,
-                                  static_cast<std::uint64_t>(level + 1) * kLevelStride + cell);
-              WeightedSample sample;
+              SampleStream& stream = streams[count].emplace(
+                  settings.seed,
+                  pixel_index,
+                  static_cast<std::uint64_t>(level + 1) * kLevelStride + cell);
+              WeightedSample& sample = pending[count];
               sample.x = ((cell % side) + stream.Next()) / side;
               sample.y = ((cell / side) + stream.Next()) / side;
               const double dx = (sample.x - 0.5) * footprint_px,
                            dy = (sample.y - 0.5) * footprint_px;
               sample.weight =
                   settings.gaussian_filter ? std::exp(-(dx * dx + dy * dy) * inv_two_sigma2) : 1.0;
-              bool hit_any = false;
-              sample.value =
-                  sample.weight * TraceCameraRay(camera.Unproject({col + 0.5 + dx, row + 0.5 + dy}),
-                                                 SampleIndex{cell, side},
-                                                 stream,
-                                                 contexts.secondary,
-                                                 contexts.secondary,
-                                                 counts,
-                                                 hit_any,
-                                                 nullptr);
-              samples.push_back(sample);
+              lanes[count] = CameraRayLane{camera.Unproject({col + 0.5 + dx, row + 0.5 + dy}),
+                                           SampleIndex{cell, side},
+                                           &stream,
+                                           nullptr,
+                                           0.0,
+                                           false};
+              if (++count == 16) trace_pending();
             }
+            trace_pending();
             // The four interleaved sub-grids (cells of even/odd column and row), one sample in
             // each cell of the half-resolution grid, are each a stratified estimate.
             double sum = 0, weight_sum = 0;

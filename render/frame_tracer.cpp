@@ -91,9 +91,10 @@ RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& 
     frame.stats.refined_pixels = adaptive_counts.refined_pixels;
     frame.stats.unconverged_pixels = adaptive_counts.not_converged;
   } else {
-    // One centre ray per pixel: traced in packets of 16 (the same rays, hits and image).
-    const bool packets = centre_only && data_.packet_rays;
-    if (packets) CacheCentreDirections();
+    // Packets of 16 pixels' rays, sample by sample (the same rays, hits and image).
+    const bool packets = data_.packet_rays;
+    const PixelSampling sampling{side, centre_only, footprint_px, inv_two_sigma2};
+    if (packets && centre_only) CacheCentreDirections();
     if (cull_tiles) CacheTileCones(sample_reach_px);
     arena.execute([&] {
       ForEachTile([&](std::size_t tile_index, const tbb::blocked_range2d<int>& tile) {
@@ -105,8 +106,13 @@ RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& 
         RayCounts counts;
         std::size_t tile_hits = 0;
         if (packets) {
-          TraceCentrePackets(
-              tile, frame.radiance, contexts, counts, tile_hits, reuse_rays ? &records : nullptr);
+          TracePixelPackets(tile,
+                            sampling,
+                            frame.radiance,
+                            contexts,
+                            counts,
+                            tile_hits,
+                            reuse_rays ? &records : nullptr);
         }
         for (int row = tile.rows().begin(); !packets && row < tile.rows().end(); ++row) {
           float* out = frame.radiance.ptr<float>(row);
@@ -989,106 +995,148 @@ void SetPacketRay(RTCRay16& rays,
 
 }  // namespace
 
-void FrameTracer::TraceCentrePackets(const tbb::blocked_range2d<int>& tile,
-                                     cv::Mat& radiance,
-                                     TileContexts& contexts,
-                                     RayCounts& counts,
-                                     std::size_t& tile_hits,
-                                     std::vector<PixelRecord>* records) const {
-  const int width = scene->camera.width();
-  const RenderSettings& settings = scene->render;
+// The shadow test against the hit bodies' surfaces of the lanes in `candidate` that face the
+// (point) Sun and the camera, in one packet where they share one surface scene; a lane without
+// an answer (extended Sun, other surface) is left to SunHidden.
+void FrameTracer::SurfaceShadowPacket(const SurfaceHit (&hits)[16],
+                                      const bool (&candidate)[16],
+                                      const Eigen::Vector3d (&dirs)[16],
+                                      std::optional<bool> (&surface_occluded)[16]) const {
+  alignas(64) int lit[16] = {};
+  RTCRay16 shadow;
+  RTCScene shadow_scene = nullptr;
+  for (int k = 0; k < 16; ++k) {
+    if (!candidate[k]) continue;  // Embree reads only the lanes marked in `lit`
+    const BodyInCamera& p = placed[hits[k].body];
+    if (p.sun_angular_radius > 0) continue;  // its Sun direction is sampled per ray
+    if (hits[k].normal.dot(p.sun_dir) <= 0 || hits[k].normal.dot(-dirs[k]) <= 0) continue;
+    const ShadowRay ray = SurfaceShadowRay(hits[k], p.sun_dir);
+    if (shadow_scene != nullptr && ray.scene != shadow_scene) return;  // two surfaces: per ray
+    shadow_scene = ray.scene;
+    SetPacketRay(shadow, k, ray.origin, ray.dir);
+    lit[k] = -1;
+  }
+  if (shadow_scene == nullptr) return;
   RTCIntersectContext plain;
   rtcInitIntersectContext(&plain);
+  rtcOccluded16(lit, shadow_scene, &plain, &shadow);
+  for (int k = 0; k < 16; ++k) {
+    if (lit[k]) surface_occluded[k] = shadow.tfar[k] < 0;
+  }
+}
+
+void FrameTracer::TraceCameraPacket(CameraRayLane* lanes,
+                                    int count,
+                                    TileContexts& contexts,
+                                    RayCounts& counts) const {
+  alignas(64) int valid[16];
+  RTCRayHit16 primary;
+  Eigen::Vector3d dirs[16];
+  for (int k = 0; k < 16; ++k) {
+    valid[k] = k < count ? -1 : 0;
+    dirs[k] = k < count ? lanes[k].dir : Eigen::Vector3d::UnitZ();
+    SetPacketRay(primary.ray, k, Eigen::Vector3d::Zero(), dirs[k]);
+    primary.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    primary.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect16(valid, top, &contexts.primary, &primary);
+  SurfaceHit hits[16];
+  bool hit[16] = {};
+  int num_hits = 0;
+  for (int k = 0; k < count; ++k) {
+    ++counts.primary;
+    lanes[k].value = 0;
+    lanes[k].hit = primary.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+    if (!lanes[k].hit) continue;
+    hit[k] = true;
+    ++num_hits;
+    CompleteHit(primary.hit.instID[0][k],
+                primary.hit.primID[k],
+                primary.hit.u[k],
+                primary.hit.v[k],
+                primary.ray.tfar[k],
+                Eigen::Vector3d::Zero(),
+                dirs[k],
+                hits[k]);
+  }
+  if (num_hits == 0) return;
+  std::optional<bool> surface_occluded[16];
+  if (scene->render.shadows) SurfaceShadowPacket(hits, hit, dirs, surface_occluded);
+  for (int k = 0; k < count; ++k) {
+    if (!hit[k]) continue;
+    lanes[k].value = ShadeCameraHit(hits[k],
+                                    dirs[k],
+                                    lanes[k].index,
+                                    *lanes[k].stream,
+                                    contexts.secondary,
+                                    counts,
+                                    lanes[k].record,
+                                    surface_occluded[k]);
+  }
+}
+
+void FrameTracer::TracePixelPackets(const tbb::blocked_range2d<int>& tile,
+                                    const PixelSampling& sampling,
+                                    cv::Mat& radiance,
+                                    TileContexts& contexts,
+                                    RayCounts& counts,
+                                    std::size_t& tile_hits,
+                                    std::vector<PixelRecord>* records) const {
+  const CameraModel& camera = scene->camera;
+  const int width = camera.width();
+  const RenderSettings& settings = scene->render;
+  const int side = sampling.side;
   for (int block_row = tile.rows().begin(); block_row < tile.rows().end();
        block_row += kPacketSide) {
     for (int block_col = tile.cols().begin(); block_col < tile.cols().end();
          block_col += kPacketSide) {
-      alignas(64) int valid[16];
-      RTCRayHit16 primary;
-      int cols[16], rows[16];
+      // The block's pixels inside the tile, as packet lanes.
+      int cols[16], rows[16], count = 0;
       for (int k = 0; k < 16; ++k) {
-        cols[k] = block_col + k % kPacketSide;
-        rows[k] = block_row + k / kPacketSide;
-        const bool inside = cols[k] < tile.cols().end() && rows[k] < tile.rows().end();
-        valid[k] = inside ? -1 : 0;
-        SetPacketRay(primary.ray,
-                     k,
-                     Eigen::Vector3d::Zero(),
-                     inside ? CentreDirection(cols[k], rows[k]) : Eigen::Vector3d::UnitZ());
-        primary.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-        primary.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+        const int col = block_col + k % kPacketSide, row = block_row + k / kPacketSide;
+        if (col >= tile.cols().end() || row >= tile.rows().end()) continue;
+        cols[count] = col;
+        rows[count] = row;
+        ++count;
       }
-      rtcIntersect16(valid, top, &contexts.primary, &primary);
-
-      SurfaceHit hits[16];
-      bool hit[16] = {};
-      int num_hits = 0;
-      for (int k = 0; k < 16; ++k) {
-        if (!valid[k]) continue;
-        ++counts.primary;
-        if (primary.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
-          radiance.ptr<float>(rows[k])[cols[k]] = 0.0f;
-          continue;
-        }
-        hit[k] = true;
-        ++num_hits;
-        CompleteHit(primary.hit.instID[0][k],
-                    primary.hit.primID[k],
-                    primary.hit.u[k],
-                    primary.hit.v[k],
-                    primary.ray.tfar[k],
-                    Eigen::Vector3d::Zero(),
-                    CentreDirection(cols[k], rows[k]),
-                    hits[k]);
-      }
-
-      // The body-surface shadow test of every hit that faces the (point) Sun and the camera,
-      // in one packet where those hits share one surface scene; SunHidden does the rest.
-      if (num_hits == 0) continue;
-      std::optional<bool> surface_occluded[16];
-      if (settings.shadows) {
-        alignas(64) int lit[16] = {};
-        RTCRay16 shadow;
-        RTCScene shadow_scene = nullptr;
-        bool one_scene = true;
-        for (int k = 0; k < 16; ++k) {
-          if (!hit[k]) continue;  // Embree reads only the lanes marked in `lit`
-          const BodyInCamera& p = placed[hits[k].body];
-          if (p.sun_angular_radius > 0) continue;  // its Sun direction is sampled per ray
-          const Eigen::Vector3d& dir = CentreDirection(cols[k], rows[k]);
-          if (hits[k].normal.dot(p.sun_dir) <= 0 || hits[k].normal.dot(-dir) <= 0) continue;
-          const ShadowRay ray = SurfaceShadowRay(hits[k], p.sun_dir);
-          if (shadow_scene != nullptr && ray.scene != shadow_scene) {
-            one_scene = false;
-            break;
+      double sum[16] = {}, weight_sum[16] = {};
+      bool hit_any[16] = {};
+      // Sample s of every pixel of the block, in the order (and with the streams) of the
+      // single-ray loop in Render, so that each pixel sums the same values in the same order.
+      for (int s = 0; s < side * side; ++s) {
+        CameraRayLane lanes[16];
+        std::optional<SampleStream> streams[16];
+        double weights[16];
+        for (int k = 0; k < count; ++k) {
+          const std::size_t pixel_index = static_cast<std::size_t>(rows[k]) * width + cols[k];
+          streams[k].emplace(settings.seed, pixel_index, s);
+          weights[k] = 1.0;
+          if (sampling.centre_only) {
+            lanes[k].dir = CentreDirection(cols[k], rows[k]);
+          } else {
+            // Stratum (s mod k, s div k), jittered.
+            const double ox = ((s % side) + streams[k]->Next()) / side;
+            const double oy = ((s / side) + streams[k]->Next()) / side;
+            const double dx = (ox - 0.5) * sampling.footprint_px;
+            const double dy = (oy - 0.5) * sampling.footprint_px;
+            if (settings.gaussian_filter)
+              weights[k] = std::exp(-(dx * dx + dy * dy) * sampling.inv_two_sigma2);
+            lanes[k].dir = camera.Unproject({cols[k] + 0.5 + dx, rows[k] + 0.5 + dy});
           }
-          shadow_scene = ray.scene;
-          SetPacketRay(shadow, k, ray.origin, ray.dir);
-          lit[k] = -1;
+          lanes[k].index = SampleIndex{s, side};
+          lanes[k].stream = &*streams[k];
+          lanes[k].record = records ? &(*records)[pixel_index] : nullptr;
         }
-        if (one_scene && shadow_scene != nullptr) {
-          rtcOccluded16(lit, shadow_scene, &plain, &shadow);
-          for (int k = 0; k < 16; ++k) {
-            if (lit[k]) surface_occluded[k] = shadow.tfar[k] < 0;
-          }
+        TraceCameraPacket(lanes, count, contexts, counts);
+        for (int k = 0; k < count; ++k) {
+          sum[k] += weights[k] * lanes[k].value;
+          weight_sum[k] += weights[k];
+          hit_any[k] |= lanes[k].hit;
         }
       }
-
-      for (int k = 0; k < 16; ++k) {
-        if (!hit[k]) continue;
-        float& out = radiance.ptr<float>(rows[k])[cols[k]];
-        const std::uint64_t pixel_index = static_cast<std::uint64_t>(rows[k]) * width + cols[k];
-        SampleStream stream(settings.seed, pixel_index, 0);
-        PixelRecord* record = records ? &(*records)[pixel_index] : nullptr;
-        out = static_cast<float>(ShadeCameraHit(hits[k],
-                                                CentreDirection(cols[k], rows[k]),
-                                                SampleIndex{0, 1},
-                                                stream,
-                                                contexts.secondary,
-                                                counts,
-                                                record,
-                                                surface_occluded[k]));
-        ++tile_hits;
+      for (int k = 0; k < count; ++k) {
+        radiance.ptr<float>(rows[k])[cols[k]] = static_cast<float>(sum[k] / weight_sum[k]);
+        tile_hits += hit_any[k];
       }
     }
   }

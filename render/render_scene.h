@@ -426,15 +426,45 @@ class FrameTracer {
                    const Eigen::Vector3d& origin,
                    const Eigen::Vector3d& dir,
                    SurfaceHit& hit) const;
-  // One centre ray per pixel of `tile`, 16 at a time (4 × 4 pixels): primary rays in a packet,
-  // then the body-surface shadow rays of the lit hits in a packet where they share a surface;
-  // the rest of the shading per ray. Gives the image (and records) TraceCameraRay gives.
-  void TraceCentrePackets(const tbb::blocked_range2d<int>& tile,
-                          cv::Mat& radiance,
-                          TileContexts& contexts,
-                          RayCounts& counts,
-                          std::size_t& tile_hits,
-                          std::vector<PixelRecord>* records) const;
+  // How Render samples a pixel: side² stratified samples (the centre alone when centre_only),
+  // spread over footprint_px, Gaussian weights exp(−r² · inv_two_sigma2) with a Gaussian filter.
+  struct PixelSampling {
+    int side = 1;
+    bool centre_only = true;
+    double footprint_px = 1, inv_two_sigma2 = 0;
+  };
+  // The samples of `tile`'s pixels, 16 pixels (4 × 4) at a time: sample s of each in a packet of
+  // primary rays, then the body-surface shadow rays of their lit hits in a packet, the rest of
+  // the shading per ray. Gives the image (and records, centre-only) of the single-ray loop.
+  void TracePixelPackets(const tbb::blocked_range2d<int>& tile,
+                         const PixelSampling& sampling,
+                         cv::Mat& radiance,
+                         TileContexts& contexts,
+                         RayCounts& counts,
+                         std::size_t& tile_hits,
+                         std::vector<PixelRecord>* records) const;
+  // One camera ray of a packet: its unit direction (from the camera), sample, stream and record
+  // (may be null) as TraceCameraRay takes them; `value` (its radiance, 0 for a miss) and `hit`
+  // are the packet's answers.
+  struct CameraRayLane {
+    Eigen::Vector3d dir;
+    SampleIndex index;
+    SampleStream* stream = nullptr;
+    PixelRecord* record = nullptr;
+    double value = 0;
+    bool hit = false;
+  };
+  // lanes[0, count) (count ≤ 16) as one packet: the primary rays, then the body-surface shadow
+  // rays of their lit hits (SurfaceShadowPacket), the rest of each ray's shading on its own.
+  // Each lane gets what TraceCameraRay would return.
+  void TraceCameraPacket(CameraRayLane* lanes,
+                         int count,
+                         TileContexts& contexts,
+                         RayCounts& counts) const;
+  void SurfaceShadowPacket(const SurfaceHit (&hits)[16],
+                           const bool (&candidate)[16],
+                           const Eigen::Vector3d (&dirs)[16],
+                           std::optional<bool> (&surface_occluded)[16]) const;
   // The centre direction of pixel (col, row), from the context's cache.
   const Eigen::Vector3d& CentreDirection(int col, int row) const {
     return context_.centre_directions[static_cast<std::size_t>(row) *

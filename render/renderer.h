@@ -106,10 +106,10 @@ class Renderer {
   // stay black and background in every label); on by default. Off traces every pixel: for tests
   // and benchmarks of what skipping saves.
   void SetSkipEmptyTiles(bool skip);
-  // One-sample frames (one centre ray per pixel, no pixel filter, no error target) trace their
-  // primary rays, and the shadow rays of hits on one surface, in packets of 16 (4 × 4 pixels)
-  // — the default; false traces each ray on its own. Both give the same hits (for tests and
-  // the floor probe, bench/floor_probe.cpp).
+  // Frames with a fixed number of samples per pixel trace sample s of 16 pixels (4 × 4) in one
+  // packet of primary rays, and the shadow rays of its hits on one surface in another — the
+  // default; false traces each ray on its own. Both give the same image, labels and ray counts
+  // (for tests and the floor probe, bench/floor_probe.cpp).
   void SetPacketRays(bool packets);
 
   // Renders one sample. Throws InputError when the sample has the wrong number of body poses or

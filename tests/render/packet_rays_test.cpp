@@ -1,11 +1,13 @@
 // Copyright 2026 celestim authors
 // SPDX-License-Identifier: MIT
 //
-// One-sample frames trace their centre rays 16 at a time (primary rays in a packet, then the
-// body-surface shadow rays of the lit hits in a packet): the image, the labels, the L1 record and
-// the ray counts are those of tracing every ray on its own, for a generated body with boulders
-// and craters, for two bodies where one shadows the other, for an extended Sun (whose shadow rays
-// stay single), through a distorted lens whose size is not a multiple of the 4-px packets.
+// Frames trace their pixels' samples 16 pixels at a time (sample s of each in a packet of
+// primary rays, then the body-surface shadow rays of the lit hits in a packet): the image, the
+// labels, the L1 record and the ray counts are those of tracing every ray on its own, for a
+// generated body with boulders and craters (one sample, a bounce, stratified samples with box and
+// Gaussian filters, adaptive sampling's first pass), for two bodies where one shadows the other,
+// for an extended Sun (whose shadow rays stay single), through a distorted lens whose size is not a
+// multiple of the 4-px packets.
 
 #include <gtest/gtest.h>
 
@@ -47,6 +49,19 @@ TEST(PacketRays, GeneratedBodyWithBouldersAndLabels) {
   SceneDesc bounced = job.scene;
   bounced.render.bounces = 1;
   ExpectSameFrames(*renderer, bounced, job.geometry.samples[0]);
+  // Stratified samples, box and Gaussian filters: sample s of 16 pixels per packet.
+  SceneDesc stratified = job.scene;
+  stratified.outputs.labels = {"mask_lit", "l1"};
+  stratified.render.samples_per_pixel = 9;
+  ExpectSameFrames(*renderer, stratified, job.geometry.samples[0]);
+  stratified.render.samples_per_pixel = 4;
+  stratified.render.gaussian_filter = true;
+  stratified.render.filter_sigma_px = 0.8;
+  ExpectSameFrames(*renderer, stratified, job.geometry.samples[0]);
+  // Adaptive sampling: its first pass (every pixel's centre) in packets.
+  SceneDesc adaptive = job.scene;
+  adaptive.render.error_target = ErrorTargetDesc{};
+  ExpectSameFrames(*renderer, adaptive, job.geometry.samples[0]);
 }
 
 TEST(PacketRays, TwoBodiesPointAndExtendedSunThroughADistortedLens) {
@@ -74,6 +89,8 @@ TEST(PacketRays, TwoBodiesPointAndExtendedSunThroughADistortedLens) {
   scene.sun.extended_disk = true;
   sample.sun.direction.reset();
   sample.sun.position_m = Eigen::Vector3d(0.35, 0.0, -1.0).normalized() * 2e9;
+  ExpectSameFrames(renderer, scene, sample);
+  scene.render.samples_per_pixel = 4;
   ExpectSameFrames(renderer, scene, sample);
 }
 
