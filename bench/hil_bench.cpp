@@ -7,6 +7,7 @@
 //   mock        render → pre-warp → mock display (TinyV3RSE 1440² screen) → synthetic optics →
 //               mock camera (1024², 12 bit, noise) → marker check → photometric correction → save,
 //               calibrated first by calibration/ (the calibration time is printed too)
+//   mock 512²   the same with a 512² camera (36 µm pixels, the same field) and a 1020² screen
 //   fake-gige   the mock bench's optics on real protocols: render → pre-warp → GLFW display (a
 //               1440² window under Xvfb, read back from the X screen) → fake GigE Vision camera
 //               serving the synthetic optics' view of it (1024² Mono16) → Aravis over loopback →
@@ -65,9 +66,14 @@ namespace celestim {
 namespace {
 namespace fs = std::filesystem;
 
-nlohmann::json TinyV3rseOptics() {
+// The bench's optics for a `camera_px`² camera (1024: the TinyV3RSE layout); smaller cameras keep
+// the field of view (larger pixels) and a screen of the same size in millimetres.
+nlohmann::json TinyV3rseOptics(int camera_px = 1024) {
+  const double scale = 1024.0 / camera_px;
+  const int screen_px = 1440 * camera_px / 1024;
   return {
-      {"screen", {{"width_px", 1440}, {"height_px", 1440}, {"pixel_pitch_um", 44.1}}},
+      {"screen",
+       {{"width_px", screen_px}, {"height_px", screen_px}, {"pixel_pitch_um", 44.1 * scale}}},
       {"collimator",
        {{"focal_length_mm", 180},
         {"k1", 0.004},
@@ -75,9 +81,9 @@ nlohmann::json TinyV3rseOptics() {
         {"vignetting_cos_power", 4}}},
       {"misalignment", {{"tilt_x_deg", 0.2}, {"tilt_y_deg", -0.15}, {"roll_deg", 0.4}}},
       {"camera",
-       {{"width_px", 1024},
-        {"height_px", 1024},
-        {"pixel_size_um", 18},
+       {{"width_px", camera_px},
+        {"height_px", camera_px},
+        {"pixel_size_um", 18 * scale},
         {"focal_length_mm", 50.7},
         {"distortion", {{"k1", -0.06}, {"k2", 0.01}}}}},
       {"sensor",
@@ -130,15 +136,20 @@ GeometryDesc Approach(std::size_t frames, double start_m, double end_m) {
   return geometry;
 }
 
-RenderJob SphereJob(std::size_t frames) {
-  RenderJob job = testing::SphereJob(CameraModel::FromFocalLength(1024, 1024, 50.7e-3, 18e-6), 40);
+// The camera of a `size_px`² bench (TinyV3rseOptics).
+CameraModel BenchCamera(int size_px) {
+  return CameraModel::FromFocalLength(size_px, size_px, 50.7e-3, 18e-6 * 1024.0 / size_px);
+}
+
+RenderJob SphereJob(std::size_t frames, int size_px = 1024) {
+  RenderJob job = testing::SphereJob(BenchCamera(size_px), 40);
   job.geometry = Approach(frames, 9000, 4500);
   return job;
 }
 
-RenderJob AsteroidJob(std::size_t frames) {
+RenderJob AsteroidJob(std::size_t frames, int size_px = 1024) {
   RenderJob job = MakeDemoJob();  // 1 km procedural asteroid, 200 000 faces
-  job.scene.camera = CameraModel::FromFocalLength(1024, 1024, 50.7e-3, 18e-6);
+  job.scene.camera = BenchCamera(size_px);
   job.scene.image.bit_depth = 8;
   job.scene.outputs.labels = {"l1"};
   job.geometry = Approach(frames, 9000, 4500);
@@ -408,6 +419,7 @@ int main(int argc, char** argv) {
       fs::temp_directory_path() / ("celestim-hil-bench-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "optics.json") << TinyV3rseOptics().dump(2);
+  std::ofstream(dir / "optics-512.json") << TinyV3rseOptics(512).dump(2);
   const nlohmann::json markers = {{"corner", "top_left"}, {"cell_px", 6}, {"margin_px", 40}};
   BenchConfig noise_only;
   noise_only.noise =
@@ -418,6 +430,14 @@ int main(int argc, char** argv) {
       ParseBenchConfig({{"display", {{"type", "mock"}, {"frame_markers", markers}}},
                         {"camera", {{"type", "mock"}, {"optics", "optics.json"}}},
                         {"calibration", "calibration"}},
+                       (dir / "bench.json").string());
+  // The same bench with a 512² camera (and a 1020² screen; marker cells of 8 screen pixels, 4 of
+  // the camera's).
+  const nlohmann::json markers_512 = {{"corner", "top_left"}, {"cell_px", 8}, {"margin_px", 40}};
+  const BenchConfig mock_512 =
+      ParseBenchConfig({{"display", {{"type", "mock"}, {"frame_markers", markers_512}}},
+                        {"camera", {{"type", "mock"}, {"optics", "optics-512.json"}}},
+                        {"calibration", "calibration-512"}},
                        (dir / "bench.json").string());
   BenchConfig fake_gige;
   if (fake_gige_problem.empty() && !AddLoopbackAddress(11)) {
@@ -447,6 +467,9 @@ int main(int argc, char** argv) {
     calibration_s["mock"] = Calibrate(mock);
     std::printf("calibration of the 1440² → 1024² mock bench: %.1f s\n",
                 calibration_s["mock"].get<double>());
+    calibration_s["mock 512²"] = Calibrate(mock_512);
+    std::printf("calibration of the 720² → 512² mock bench: %.1f s\n",
+                calibration_s["mock 512²"].get<double>());
   }
   if (want_fake && fake_gige_problem.empty()) {
     calibration_s["fake-gige"] = Calibrate(fake_gige);
@@ -470,13 +493,16 @@ int main(int argc, char** argv) {
               "drop/mism/unread");
   std::printf("%-26s %9s %6s | (ms; CPU/fr: process CPU ms per frame, every thread)\n", "", "", "");
   for (const auto& [scene_name, make_job] :
-       std::vector<std::pair<std::string, RenderJob (*)(std::size_t)>>{
+       std::vector<std::pair<std::string, RenderJob (*)(std::size_t, int)>>{
            {"sphere", SphereJob}, {"asteroid 200k", AsteroidJob}}) {
-    const RenderJob job = make_job(frames);
-    for (const auto& [bench_name, config] : std::vector<std::pair<std::string, const BenchConfig*>>{
-             {"noise-only", &noise_only}, {"mock", &mock}, {"fake-gige", &fake_gige}}) {
+    for (const auto& [bench_name, config] :
+         std::vector<std::pair<std::string, const BenchConfig*>>{{"noise-only", &noise_only},
+                                                                 {"mock", &mock},
+                                                                 {"mock 512²", &mock_512},
+                                                                 {"fake-gige", &fake_gige}}) {
       if (config == &fake_gige && !fake_gige_problem.empty()) continue;
       if ((bench_name + ", " + scene_name).rfind(only, 0) != 0) continue;
+      const RenderJob job = make_job(frames, config == &mock_512 ? 512 : 1024);
       const BenchConfig& run_config = *config;
       Bench bench = BuildBench(run_config, job);
       OpenLoopOptions options;
