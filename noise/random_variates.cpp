@@ -60,32 +60,60 @@ double PoissonByInversion(SampleStream& stream, double mean) {
   return k;
 }
 
-double PoissonPtrs(SampleStream& stream, double mean) {
-  const double sqrt_mean = std::sqrt(mean);
-  const double b = 0.931 + 2.53 * sqrt_mean;
-  const double a = -0.059 + 0.02483 * b;
-  const double v_r = 0.9277 - 3.6224 / (b - 2);
-  // The two logarithms of the acceptance test only once it is reached: many draws end at the
-  // squeeze before it (35 % of them at a mean of 10, 67 % at 100, 76 % at 1000).
-  bool have_logs = false;
-  double log_mean = 0;
-  double log_inv_alpha = 0;
+// Poisson(μ) for μ ≥ 10: algorithm PD of Ahrens & Dieter (ACM Trans. Math. Software 8(2),
+// 1982), a normal deviate accepted at once when it is large enough (step I) or under a cubic
+// squeeze (step S), else the quotient test (Q) and, on rejection, a Laplace hat (E, H). About
+// three draws in four end in steps I and S for one normal and at most one uniform, with no
+// logarithm. The paper evaluates p(k) through a polynomial for ln(1 + v); here it is
+// exp(k ln μ − μ − ln k!) with LogFactorial (exact to rounding), so the sampler is exact.
+double PoissonPd(SampleStream& stream, double mu) {
+  const double s = std::sqrt(mu);
+  const double cube_scale = 6.0 * mu * mu;
+  const double big_l = std::floor(mu - 1.1484);
+  // Steps N, I and S.
+  const double g = mu + s * StandardNormal(stream);
+  double k = -1, u = 0;
+  if (g >= 0) {
+    k = std::floor(g);
+    if (k >= big_l) return k;
+    const double mu_minus_k = mu - k;
+    u = stream.Next();
+    if (cube_scale * u >= mu_minus_k * mu_minus_k * mu_minus_k) return k;
+  }
+  // Step P: the hat's constants (Hermite corrections of the normal density).
+  const double omega = 1.0 / (std::sqrt(2.0 * std::numbers::pi) * s);
+  const double b1 = 1.0 / (24.0 * mu);
+  const double b2 = 0.3 * b1 * b1;
+  const double c3 = b1 * b2 / 7.0;
+  const double c2 = b2 - 15.0 * c3;
+  const double c1 = b1 - 6.0 * b2 + 45.0 * c3;
+  const double c0 = 1.0 - b1 + 3.0 * b2 - 15.0 * c3;
+  const double c = 0.1069 / mu;
+  const double log_mu = std::log(mu);
+  // Step F: ln p(k) and the hat f(k) = fy · exp(fx).
+  double log_p = 0, fx = 0, fy = 0;
+  const auto subroutine_f = [&](double kk) {
+    log_p = kk * log_mu - mu - LogFactorial(kk);
+    const double x = (kk + 0.5 - mu) / s;
+    const double xx = x * x;
+    fx = -0.5 * xx;
+    fy = omega * (((c3 * xx + c2) * xx + c1) * xx + c0);
+  };
+  if (g >= 0) {
+    // Step Q: quotient acceptance of the normal deviate's k.
+    subroutine_f(k);
+    if (fy - u * fy <= std::exp(log_p - fx)) return k;
+  }
   for (;;) {
-    const double u = stream.Next() - 0.5;
-    const double v = stream.Next();
-    const double us = 0.5 - std::abs(u);
-    const double k = std::floor((2 * a / us + b) * u + mean + 0.43);
-    if (us >= 0.07 && v <= v_r) return k;
-    if (k < 0 || (us < 0.013 && v > us)) continue;
-    if (!have_logs) {
-      have_logs = true;
-      log_mean = std::log(mean);
-      log_inv_alpha = std::log(1.1239 + 1.1328 / (b - 3.4));
-    }
-    if (std::log(v) + log_inv_alpha - std::log(a / (us * us) + b) <=
-        -mean + k * log_mean - LogFactorial(k)) {
-      return k;
-    }
+    // Step E: t from the double-exponential hat (t ≤ −0.6744 has p(k) < f(k) for μ ≥ 10).
+    const double e = -std::log(OpenZeroUniform(stream));
+    const double signed_u = 2.0 * stream.Next() - 1.0;
+    const double t = 1.8 + (signed_u >= 0 ? e : -e);
+    if (!(t > -0.6744)) continue;
+    k = std::floor(mu + s * t);
+    subroutine_f(k);
+    // Step H: hat acceptance.
+    if (c * std::abs(signed_u) <= std::exp(log_p + e) - fy * std::exp(fx + e)) return k;
   }
 }
 
@@ -130,7 +158,7 @@ double StandardNormal(SampleStream& stream) {
 
 double Poisson(SampleStream& stream, double mean) {
   if (!(mean > 0)) return 0;
-  return mean < 10 ? PoissonByInversion(stream, mean) : PoissonPtrs(stream, mean);
+  return mean < 10 ? PoissonByInversion(stream, mean) : PoissonPd(stream, mean);
 }
 
 double PoissonForSensor(SampleStream& stream, double mean) {

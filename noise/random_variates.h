@@ -19,9 +19,10 @@ namespace celestim {
 // draw (which avoids the layer/abscissa correlation of the original 32-bit version).
 double StandardNormal(SampleStream& stream);
 
-// Poisson(mean) for any mean ≥ 0 (0 for a mean ≤ 0 or NaN): inversion below 10, Hörmann's
-// transformed rejection PTRS (Insurance: Mathematics and Economics 12, 1993) above. Returned as
-// a double so that means far beyond the int range (MATLAB scales float images by 1e12) work.
+// Poisson(mean) for any mean ≥ 0 (0 for a mean ≤ 0 or NaN): inversion below 10, Ahrens &
+// Dieter's algorithm PD (ACM TOMS 8(2), 1982; a normal deviate with squeeze, quotient and hat
+// acceptance, p(k) from LogFactorial) above. Returned as a double so that means far beyond the
+// int range (MATLAB scales float images by 1e12) work.
 double Poisson(SampleStream& stream, double mean);
 
 // Means from which PoissonForSensor uses the normal approximation: the Poisson skewness 1/√λ is
@@ -31,8 +32,7 @@ inline constexpr double kPoissonNormalThreshold = 1000.0;
 
 // Poisson(mean) for photon shot noise: exact (Poisson above) below kPoissonNormalThreshold, the
 // rounded normal round(λ + √λ·N(0, 1)) from there (mean λ, variance λ + 1/12, never negative).
-// One normal draw instead of PTRS's two uniforms, three logarithms and a square root: what makes
-// a 1024² sensor frame with bright pixels several times cheaper.
+// One normal draw and nothing else: what makes a 1024² sensor frame with bright pixels cheaper.
 double PoissonForSensor(SampleStream& stream, double mean);
 
 // Uniform integer in [0, n), n ≥ 1 (53-bit resolution: bias below n / 2^53).

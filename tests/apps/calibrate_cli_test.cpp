@@ -120,7 +120,12 @@ TEST_F(CalibrateCli, AScreenSmallerThanTheViewFailsTheCoverageGate) {
   const RunResult run =
       Run("calibrate geometric" + Mock("small_screen.json") + " -o " + Path("calib"));
   EXPECT_EQ(run.exit_code, 6) << run.output;
-  EXPECT_NE(run.output.find("FAIL  corner_coverage 0.0"), std::string::npos) << run.output;
+  // About a tenth of the view (the gate is 0.3).
+  const std::size_t row = run.output.find("FAIL  corner_coverage ");
+  ASSERT_NE(row, std::string::npos) << run.output;
+  const double coverage = std::stod(run.output.substr(row + 22));
+  EXPECT_GT(coverage, 0.05) << run.output;
+  EXPECT_LT(coverage, 0.2) << run.output;
   EXPECT_NE(run.output.find("a screen smaller than the view"), std::string::npos) << run.output;
   EXPECT_FALSE(fs::exists(dir_ / "calib" / "calibration.json"));
 }

@@ -107,17 +107,22 @@ TEST(Poisson, MeanAndVarianceAcrossRegimes) {
 }
 
 TEST(Poisson, FrequenciesMatchPmf) {
-  for (const double lambda : {4.0, 25.0}) {
-    const int n = 300000;
-    std::vector<double> counts(200, 0.0);
+  // Below 10 (inversion) and across algorithm PD's regimes: the switch, means where step S or the
+  // hat decide often (10–40), and large means where step I takes about half the draws.
+  for (const double lambda : {4.0, 10.0, 13.7, 25.0, 64.5, 300.0, 999.0}) {
+    const int n = 400000;
+    const int top = static_cast<int>(lambda + 12 * std::sqrt(lambda) + 20);
+    std::vector<double> counts(static_cast<std::size_t>(top) + 1, 0.0);
     for (int i = 0; i < n; ++i) {
-      SampleStream stream(21, 0, static_cast<std::uint64_t>(i));
-      counts[std::min<std::size_t>(199, static_cast<std::size_t>(Poisson(stream, lambda)))] += 1;
+      SampleStream stream(
+          21, static_cast<std::uint64_t>(lambda * 10), static_cast<std::uint64_t>(i));
+      counts[std::min<std::size_t>(static_cast<std::size_t>(top),
+                                   static_cast<std::size_t>(Poisson(stream, lambda)))] += 1;
     }
     // Chi-square over the bins with an expected count ≥ 20 (pmf from std::lgamma).
     double chi2 = 0;
     int bins = 0;
-    for (int k = 0; k < 199; ++k) {
+    for (int k = 0; k < top; ++k) {
       const double expected = n * std::exp(k * std::log(lambda) - lambda - std::lgamma(k + 1.0));
       if (expected < 20) continue;
       chi2 += (counts[k] - expected) * (counts[k] - expected) / expected;
