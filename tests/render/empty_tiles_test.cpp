@@ -16,6 +16,7 @@
 #include "core/frames.h"
 #include "core/procedural_body.h"
 #include "render/renderer.h"
+#include "tests/support/same_frames.h"
 
 namespace celestim {
 namespace {
@@ -39,13 +40,7 @@ void ExpectSameFrames(Renderer& renderer,
   renderer.SetSkipEmptyTiles(true);
   const RenderedFrame skipped = renderer.Render(scene, sample);
   ASSERT_GT(every.stats.hit_pixels, 0u);
-  EXPECT_EQ(skipped.stats.hit_pixels, every.stats.hit_pixels);
-  EXPECT_EQ(cv::norm(every.radiance, skipped.radiance, cv::NORM_INF), 0.0);
-  ASSERT_EQ(every.labels.size(), skipped.labels.size());
-  for (const auto& [name, map] : every.labels) {
-    EXPECT_EQ(cv::norm(map, skipped.labels.at(name), cv::NORM_INF), 0.0) << name;
-  }
-  EXPECT_EQ(every.l1.dump(), skipped.l1.dump());
+  testing::ExpectIdenticalFrames(every, skipped);
   EXPECT_LE(static_cast<double>(skipped.stats.primary_rays),
             max_traced_fraction * static_cast<double>(every.stats.primary_rays));
 }

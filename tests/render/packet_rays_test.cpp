@@ -18,6 +18,7 @@
 #include "render/renderer.h"
 #include "render/scene_builder.h"
 #include "tests/support/generated_body.h"
+#include "tests/support/same_frames.h"
 
 namespace celestim {
 namespace {
@@ -28,16 +29,10 @@ void ExpectSameFrames(Renderer& renderer, const SceneDesc& scene, const Geometry
   renderer.SetPacketRays(true);
   const RenderedFrame packets = renderer.Render(scene, sample);
   ASSERT_GT(single.stats.hit_pixels, 100u);
-  EXPECT_EQ(packets.stats.hit_pixels, single.stats.hit_pixels);
+  testing::ExpectIdenticalFrames(single, packets);
   EXPECT_EQ(packets.stats.primary_rays, single.stats.primary_rays);
   EXPECT_EQ(packets.stats.shadow_rays, single.stats.shadow_rays);
   EXPECT_EQ(packets.stats.bounce_rays, single.stats.bounce_rays);
-  EXPECT_EQ(cv::norm(single.radiance, packets.radiance, cv::NORM_INF), 0.0);
-  ASSERT_EQ(single.labels.size(), packets.labels.size());
-  for (const auto& [name, map] : single.labels) {
-    EXPECT_EQ(cv::norm(map, packets.labels.at(name), cv::NORM_INF), 0.0) << name;
-  }
-  EXPECT_EQ(single.l1.dump(), packets.l1.dump());
 }
 
 TEST(PacketRays, GeneratedBodyWithBouldersAndLabels) {

@@ -18,6 +18,25 @@
 namespace celestim {
 namespace {
 
+// A faceted sphere of radius 1 m, 6 m in front of a `size_px`² camera, lit from `sun`.
+RenderJob SmallSphereJob(int size_px = 64,
+                         double focal_px = 180,
+                         int frequency = 12,
+                         const Eigen::Vector3d& sun = Eigen::Vector3d(0.6, 0.2, -1)) {
+  RenderJob job;
+  job.scene.camera = CameraModel(size_px, size_px, focal_px, focal_px, size_px / 2, size_px / 2);
+  BodyDesc body;
+  body.shape.kind = ShapeDesc::Kind::kSphere;
+  body.shape.sphere_frequency = frequency;
+  job.bodies = {body};
+  GeometrySample sample;
+  sample.bodies = {Pose{}};
+  sample.camera.position_m = {0, 0, -6};
+  sample.sun.direction = sun.normalized();
+  job.geometry.samples = {sample};
+  return job;
+}
+
 TEST(TemplateSources, SweepRendersEveryCombinationOnDemand) {
   const auto dir = std::filesystem::temp_directory_path() / "celestim_sweep_test";
   std::filesystem::create_directories(dir);
@@ -25,17 +44,7 @@ TEST(TemplateSources, SweepRendersEveryCombinationOnDemand) {
       << R"({"models": [{"model": "lambert"}, {"model": "hapke", "b": -0.3}],
                                            "albedo": [0.1, 0.2], "irradiance_W_m2": [1000]})";
   const TemplateSweep sweep = ReadTemplateSweep((dir / "sweep.json").string());
-  RenderJob job;
-  job.scene.camera = CameraModel(48, 48, 150, 150, 24, 24);
-  BodyDesc body;
-  body.shape.kind = ShapeDesc::Kind::kSphere;
-  body.shape.sphere_frequency = 10;
-  job.bodies = {body};
-  GeometrySample sample;
-  sample.bodies = {Pose{}};
-  sample.camera.position_m = {0, 0, -6};
-  sample.sun.direction = Eigen::Vector3d(0.3, 0, -1).normalized();
-  job.geometry.samples = {sample};
+  const RenderJob job = SmallSphereJob(48, 150, 10, Eigen::Vector3d(0.3, 0, -1));
   const auto templates = TemplatesFromSweep(job, sweep);
   ASSERT_EQ(templates.size(), 4u);
   EXPECT_EQ(templates[0].id, "lambert_albedo0.1_E1000");
@@ -54,12 +63,6 @@ TEST(TemplateSources, SweepRendersEveryCombinationOnDemand) {
   std::filesystem::remove_all(dir);
 }
 
-}  // namespace
-}  // namespace celestim
-
-namespace celestim {
-namespace {
-
 TEST(TemplateSources, SweepOfAGeneratedBodyKeepsItsBoulders) {
   const RenderJob job = testing::GeneratedBodyJob(96, {});
   TemplateSweep sweep;
@@ -74,27 +77,6 @@ TEST(TemplateSources, SweepOfAGeneratedBodyKeepsItsBoulders) {
   const cv::Mat got = templates[0].load();
   EXPECT_LT(cv::norm(got, expected, cv::NORM_INF), 1e-6);
   EXPECT_GT(testing::DifferingPixels(got, bare, 0.02), 50);
-}
-
-}  // namespace
-}  // namespace celestim
-
-namespace celestim {
-namespace {
-
-RenderJob SmallSphereJob() {
-  RenderJob job;
-  job.scene.camera = CameraModel(64, 64, 180, 180, 32, 32);
-  BodyDesc body;
-  body.shape.kind = ShapeDesc::Kind::kSphere;
-  body.shape.sphere_frequency = 12;
-  job.bodies = {body};
-  GeometrySample sample;
-  sample.bodies = {Pose{}};
-  sample.camera.position_m = {0, 0, -6};
-  sample.sun.direction = Eigen::Vector3d(0.6, 0.2, -1).normalized();
-  job.geometry.samples = {sample};
-  return job;
 }
 
 TEST(PoseJitter, PoseZeroIsNominalAndJitterStaysWithinItsBounds) {
