@@ -190,9 +190,9 @@ int PaperScale(const std::string& shared, const std::string& out_dir) {
     return 2;
   }
   std::printf(
-      "| frame | px | templates | renders | renders s | NCC + NRMSE s | noise grid + SSIM s | "
-      "total s | best model | pose | SSIM | NCC peak "
-      "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "| frame | px | templates | renders | NCC runs | renders s | NCC + NRMSE s | noise grid + "
+      "SSIM s | total s | best model | pose | SSIM | NCC peak |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const RealFrame& frame : {NavCamFrame(data), RyuguOncFrame(data)}) {
     ReproduceOptions options;
     options.num_intensities = 8;
@@ -210,20 +210,27 @@ int PaperScale(const std::string& shared, const std::string& out_dir) {
     const double total_s = SecondsSince(start);
     std::size_t index = 0;
     while (sweep.sources[index].id != report.best.front().id) ++index;
-    std::printf("| %s | %d×%d | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %s | %d | %.3f | %.3f |\n",
-                frame.name.c_str(),
-                frame.real_unit.cols,
-                frame.real_unit.rows,
-                sweep.sources.size(),
-                sweep.renders,
-                render_s,
-                report.templates_seconds,
-                report.noise_grid_seconds,
-                total_s,
-                sweep.models[index].c_str(),
-                sweep.poses[index],
-                report.best.front().ssim,
-                report.templates[index].ncc_peak);
+    // Templates matched on their own, plus one match per render for the rest (LinearFamily).
+    const std::size_t own_matches = static_cast<std::size_t>(
+        std::count_if(report.templates.begin(), report.templates.end(), [](const auto& t) {
+          return !t.shared_match;
+        }));
+    std::printf(
+        "| %s | %d×%d | %zu | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %s | %d | %.3f | %.3f |\n",
+        frame.name.c_str(),
+        frame.real_unit.cols,
+        frame.real_unit.rows,
+        sweep.sources.size(),
+        sweep.renders,
+        own_matches + sweep.renders,
+        render_s,
+        report.templates_seconds,
+        report.noise_grid_seconds,
+        total_s,
+        sweep.models[index].c_str(),
+        sweep.poses[index],
+        report.best.front().ssim,
+        report.templates[index].ncc_peak);
     std::fflush(stdout);
     if (!out_dir.empty()) {
       std::filesystem::create_directories(out_dir);

@@ -194,11 +194,15 @@ SweepTemplates RenderSweep(const RenderJob& job,
           const int bin = options.bin_factor;
           std::string id = TemplateId(options.models[m].model, albedo, intensity);
           if (jittered) id += "_pose" + std::to_string(pose);
-          sweep.sources.push_back(
-              {id, [renders, m, albedo, pose, intensity, margin, bin] {
-                 return CentralWindow(
-                     Binned(Clip01(renders->Unit(m, albedo, pose, intensity)), bin), margin);
-               }});
+          const auto finish = [margin, bin](const cv::Mat& image) {
+            return CentralWindow(Binned(image, bin), margin);
+          };
+          sweep.sources.emplace_back(
+              id,
+              [renders, m, albedo, pose, intensity, finish] {
+                return finish(Clip01(renders->Unit(m, albedo, pose, intensity)));
+              },
+              renders->Family(m, albedo, pose, intensity, finish));
           sweep.models.push_back(options.models[m].model);
           sweep.albedos.push_back(albedo);
           sweep.intensities_W_m2.push_back(intensity);

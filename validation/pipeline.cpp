@@ -9,6 +9,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -43,34 +46,97 @@ std::optional<cv::Rect> TemplateCrop(const cv::Mat& unit, const ValidationOption
   return box & cv::Rect(0, 0, unit.cols, unit.rows);
 }
 
+// A crop and its NCC match in the real image (or why there is none).
+struct CropMatch {
+  std::optional<cv::Rect> crop;
+  std::optional<NccMatch> match;
+  std::string problem;
+};
+
+CropMatch MatchCrop(const cv::Mat& real_unit,
+                    const cv::Mat& unit,
+                    const ValidationOptions& options) {
+  CropMatch result;
+  result.crop = TemplateCrop(unit, options);
+  if (!result.crop) {
+    result.problem = "blank template";
+    return result;
+  }
+  if (result.crop->width > real_unit.cols || result.crop->height > real_unit.rows) {
+    result.problem = "template crop larger than the real image";
+    return result;
+  }
+  try {
+    result.match = MatchNcc(real_unit, unit(*result.crop));
+  } catch (const InputError& e) {
+    result.problem = e.what();
+  }
+  return result;
+}
+
+// Each LinearFamily's base matched once, by whichever template asks first.
+class FamilyMatches {
+ public:
+  const CropMatch& Get(const cv::Mat& real_unit,
+                       const LinearFamily& family,
+                       const ValidationOptions& options) {
+    Entry* entry = nullptr;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      std::unique_ptr<Entry>& slot = entries_[family.key];
+      if (!slot) slot = std::make_unique<Entry>();
+      entry = slot.get();
+    }
+    std::call_once(entry->once, [&] {
+      entry->result = MatchCrop(real_unit, ToUnitRange(family.load_base()), options);
+    });
+    return entry->result;
+  }
+
+ private:
+  struct Entry {
+    std::once_flag once;
+    CropMatch result;
+  };
+  std::mutex mutex_;
+  std::map<std::string, std::unique_ptr<Entry>> entries_;
+};
+
 TemplateScore ScoreTemplate(const cv::Mat& real_unit,
                             const TemplateSource& source,
-                            const ValidationOptions& options) {
+                            const ValidationOptions& options,
+                            FamilyMatches& families) {
   TemplateScore score;
   score.id = source.id;
   const cv::Mat unit = ToUnitRange(source.load());
-  const auto crop = TemplateCrop(unit, options);
-  if (!crop) {
-    score.problem = "blank template";
+  CropMatch own;
+  const CropMatch* found = nullptr;
+  if (source.family && source.family->unclipped()) {
+    const CropMatch& shared = families.Get(real_unit, *source.family, options);
+    // The bright-pixel crop does not see a scale either; where rounding at the threshold moves
+    // it, the template is matched on its own.
+    if (shared.crop && shared.crop == TemplateCrop(unit, options)) {
+      found = &shared;
+      score.shared_match = true;
+    }
+  }
+  if (found == nullptr) {
+    own = MatchCrop(real_unit, unit, options);
+    found = &own;
+  }
+  if (!found->match) {
+    score.problem = found->problem;
     return score;
   }
-  if (crop->width > real_unit.cols || crop->height > real_unit.rows) {
-    score.problem = "template crop larger than the real image";
-    return score;
-  }
-  const cv::Mat templ = unit(*crop);
-  try {
-    const NccMatch match = MatchNcc(real_unit, templ);
-    score.template_crop = *crop;
-    score.real_crop = cv::Rect(match.offset_x, match.offset_y, crop->width, crop->height);
-    score.ncc_peak = match.peak;
-    score.subpixel_x = match.subpixel_x;
-    score.subpixel_y = match.subpixel_y;
-    score.nrmse = Nrmse(templ, real_unit(score.real_crop));
-    score.usable = true;
-  } catch (const InputError& e) {
-    score.problem = e.what();
-  }
+  const cv::Rect& crop = *found->crop;
+  const NccMatch& match = *found->match;
+  score.template_crop = crop;
+  score.real_crop = cv::Rect(match.offset_x, match.offset_y, crop.width, crop.height);
+  score.ncc_peak = match.peak;
+  score.subpixel_x = match.subpixel_x;
+  score.subpixel_y = match.subpixel_y;
+  score.nrmse = Nrmse(unit(crop), real_unit(score.real_crop));
+  score.usable = true;
   return score;
 }
 
@@ -187,8 +253,9 @@ ValidationReport RunValidation(const cv::Mat& real,
   };
   {
     ProgressBar progress("templates (NCC, NRMSE)", templates.size(), options.progress);
+    FamilyMatches families;
     tbb::parallel_for(std::size_t{0}, templates.size(), [&](std::size_t i) {
-      report.templates[i] = ScoreTemplate(real_unit, templates[i], options);
+      report.templates[i] = ScoreTemplate(real_unit, templates[i], options, families);
       progress.Advance();
     });
   }

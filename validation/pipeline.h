@@ -14,7 +14,9 @@
 #include <cstdint>
 #include <functional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace celestim {
@@ -44,10 +46,25 @@ struct ValidationOptions {
   void Check() const;
 };
 
+// Templates that are one image scaled (then clipped to [0, 1]): where a member has no clipped
+// pixel its NCC match is its family's base image's (NCC does not see a scale), so the pipeline
+// matches the base once per family instead of every member. The match is the base's, the same
+// for every member whatever the order the threads take them in.
+struct LinearFamily {
+  std::string key;                  // the same for every member
+  std::function<bool()> unclipped;  // this member: base × scale reached no pixel above 1
+  std::function<cv::Mat()> load_base;
+};
+
 // A template: an id and a way to produce its image (single-channel, any depth).
 struct TemplateSource {
+  TemplateSource(std::string id_,
+                 std::function<cv::Mat()> load_,
+                 std::optional<LinearFamily> family_ = std::nullopt)
+      : id(std::move(id_)), load(std::move(load_)), family(std::move(family_)) {}
   std::string id;
   std::function<cv::Mat()> load;
+  std::optional<LinearFamily> family;
 };
 
 struct NoiseCombination {
@@ -60,10 +77,11 @@ std::vector<NoiseCombination> NoiseGrid(const ValidationOptions& options);
 
 struct TemplateScore {
   std::string id;
-  bool usable = false;     // false: blank or constant template, or larger than the real image
-  std::string problem;     // why not usable
-  cv::Rect template_crop;  // in the template image
-  cv::Rect real_crop;      // in the real image, same size
+  bool shared_match = false;  // matched through its LinearFamily's base
+  bool usable = false;        // false: blank or constant template, or larger than the real image
+  std::string problem;        // why not usable
+  cv::Rect template_crop;     // in the template image
+  cv::Rect real_crop;         // in the real image, same size
   double ncc_peak = 0;
   double subpixel_x = 0, subpixel_y = 0;  // refined top-left of the match in the real image
   double nrmse = 0;

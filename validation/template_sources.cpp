@@ -212,6 +212,7 @@ cv::Mat RenderRadiance(Renderer& renderer,
 struct RenderSlot {
   std::once_flag once;
   cv::Mat unit;  // radiance / full scale at the nominal irradiance
+  double peak = 0;
 };
 
 struct SweepRenders::State {
@@ -249,7 +250,7 @@ SweepRenders::SweepRenders(const RenderJob& job,
                            std::vector<ReflectanceDesc> models,
                            const PoseJitter& jitter,
                            int num_threads)
-    : state_(std::make_unique<State>()) {
+    : state_(std::make_shared<State>()) {
   if (job.bodies.size() != 1)
     throw InputError("template sweep: the job must have exactly one body");
   if (models.empty()) throw InputError("template sweep: needs at least one model");
@@ -274,10 +275,50 @@ cv::Mat SweepRenders::Unit(std::size_t model,
   if (model >= state_->models.size())
     throw InputError("template sweep: model " + std::to_string(model) + " of " +
                      std::to_string(state_->models.size()));
+  return Base(model, albedo, pose) * Factor(model, albedo, irradiance_W_m2);
+}
+
+const cv::Mat& SweepRenders::Base(std::size_t model, double albedo, int pose) const {
+  if (model >= state_->models.size())
+    throw InputError("template sweep: model " + std::to_string(model) + " of " +
+                     std::to_string(state_->models.size()));
   RenderSlot& slot = state_->Slot(model, albedo, pose);
-  std::call_once(slot.once, [&] { slot.unit = state_->Render(model, albedo, pose); });
+  std::call_once(slot.once, [&] {
+    slot.unit = state_->Render(model, albedo, pose);
+    cv::minMaxLoc(slot.unit, nullptr, &slot.peak);
+  });
+  return slot.unit;
+}
+
+double SweepRenders::BasePeak(std::size_t model, double albedo, int pose) const {
+  Base(model, albedo, pose);
+  return state_->Slot(model, albedo, pose).peak;
+}
+
+double SweepRenders::Factor(std::size_t model, double albedo, double irradiance_W_m2) const {
   const double albedo_factor = state_->Linear(model) ? albedo : 1.0;
-  return slot.unit * (albedo_factor * irradiance_W_m2 / state_->nominal_irradiance);
+  return albedo_factor * irradiance_W_m2 / state_->nominal_irradiance;
+}
+
+LinearFamily SweepRenders::Family(std::size_t model,
+                                  double albedo,
+                                  int pose,
+                                  double irradiance_W_m2,
+                                  std::function<cv::Mat(const cv::Mat&)> finish) const {
+  const auto [m, a, p] = state_->Key(model, albedo, pose);
+  char key[96];
+  std::snprintf(key, sizeof key, "%zu/%.17g/%d", m, a, p);
+  const double factor = Factor(model, albedo, irradiance_W_m2);
+  // The loaders hold the renders' state, not this object.
+  const SweepRenders self = *this;
+  return {key,
+          [self, model, albedo, pose, factor] {
+            return self.BasePeak(model, albedo, pose) * factor <= 1.0;
+          },
+          [self, model, albedo, pose, finish] {
+            const cv::Mat& base = self.Base(model, albedo, pose);
+            return finish ? finish(base) : base;
+          }};
 }
 
 std::size_t SweepRenders::NumRenders(const std::vector<double>& albedos) const {
@@ -320,10 +361,13 @@ std::vector<TemplateSource> TemplatesFromSweep(const RenderJob& job, const Templ
               id, sizeof(id), "%s_albedo%g_E%g", sweep.models[m].model.c_str(), albedo, irradiance);
           std::string name = id;
           if (sweep.pose_jitter.count > 0) name += "_pose" + std::to_string(pose);
-          templates.push_back({name, [renders, m, albedo, pose, irradiance] {
-                                 const cv::Mat unit = renders->Unit(m, albedo, pose, irradiance);
-                                 return cv::Mat(cv::min(cv::max(unit, 0.0f), 1.0f));
-                               }});
+          templates.emplace_back(
+              name,
+              [renders, m, albedo, pose, irradiance] {
+                const cv::Mat unit = renders->Unit(m, albedo, pose, irradiance);
+                return cv::Mat(cv::min(cv::max(unit, 0.0f), 1.0f));
+              },
+              renders->Family(m, albedo, pose, irradiance));
         }
       }
     }

@@ -75,9 +75,25 @@ class SweepRenders {
                const PoseJitter& jitter,
                int num_threads);
   ~SweepRenders();
+  SweepRenders(const SweepRenders&) = default;  // the copy shares the renders
+  SweepRenders& operator=(const SweepRenders&) = default;
   // Radiance / the scene's full scale of model `model` (index) at `albedo` and pose `pose`,
   // lit with `irradiance_W_m2`; not clipped.
   cv::Mat Unit(std::size_t model, double albedo, int pose, double irradiance_W_m2) const;
+  // The render Unit scales, and its largest value (renders it on first use).
+  const cv::Mat& Base(std::size_t model, double albedo, int pose) const;
+  double BasePeak(std::size_t model, double albedo, int pose) const;
+  // Unit = Base × Factor.
+  double Factor(std::size_t model, double albedo, double irradiance_W_m2) const;
+  // The templates of one render, for the validation pipeline: they share a key, and a template
+  // of factor Factor(...) is unclipped where BasePeak × Factor ≤ 1. `finish` is what the caller
+  // applies to Clip01(Unit) to make the template (binning, windowing; linear), applied to the
+  // base alike.
+  LinearFamily Family(std::size_t model,
+                      double albedo,
+                      int pose,
+                      double irradiance_W_m2,
+                      std::function<cv::Mat(const cv::Mat&)> finish = {}) const;
   // Distinct renders the sweep needs for these albedos (all of them made by RenderAll).
   std::size_t NumRenders(const std::vector<double>& albedos) const;
   void RenderAll(const std::vector<double>& albedos, bool progress) const;
@@ -85,7 +101,7 @@ class SweepRenders {
 
  private:
   struct State;
-  std::unique_ptr<State> state_;
+  std::shared_ptr<State> state_;  // shared with the families' loaders
 };
 
 // A sweep file:

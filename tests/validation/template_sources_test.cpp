@@ -205,7 +205,14 @@ TEST(TemplateSources, ScaledSweepRanksTemplatesAsRenderingEachOneDoes) {
   const ValidationReport a = RunValidation(real, scaled, options);
   const ValidationReport b = RunValidation(real, direct, options);
   ASSERT_EQ(a.templates.size(), b.templates.size());
+  // The unclipped templates of a render share its NCC match (LinearFamily); the reference's
+  // templates, plain images, are each matched on their own.
+  const auto shared = std::count_if(
+      a.templates.begin(), a.templates.end(), [](const auto& t) { return t.shared_match; });
+  EXPECT_GT(shared, 6);
+  EXPECT_LT(shared, 36);
   for (std::size_t i = 0; i < a.templates.size(); ++i) {
+    EXPECT_FALSE(b.templates[i].shared_match);
     EXPECT_EQ(a.templates[i].real_crop, b.templates[i].real_crop) << a.templates[i].id;
     EXPECT_NEAR(a.templates[i].ncc_peak, b.templates[i].ncc_peak, 1e-5) << a.templates[i].id;
     EXPECT_NEAR(a.templates[i].nrmse, b.templates[i].nrmse, 1e-6 * b.templates[i].nrmse);
