@@ -216,12 +216,11 @@ void FrameTracer::TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCo
                            dy = (sample.y - 0.5) * footprint_px;
               sample.weight =
                   settings.gaussian_filter ? std::exp(-(dx * dx + dy * dy) * inv_two_sigma2) : 1.0;
-              lanes[count] = CameraRayLane{camera.Unproject({col + 0.5 + dx, row + 0.5 + dy}),
-                                           SampleIndex{cell, side},
-                                           &stream,
-                                           nullptr,
-                                           0.0,
-                                           false};
+              CameraRayLane& lane = lanes[count];
+              lane.dir = camera.Unproject({col + 0.5 + dx, row + 0.5 + dy});
+              lane.index = SampleIndex{cell, side};
+              lane.stream = &stream;
+              lane.record = nullptr;
               if (++count == 16) trace_pending();
             }
             trace_pending();

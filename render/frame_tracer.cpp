@@ -1064,10 +1064,13 @@ void FrameTracer::TraceCameraPacket(CameraRayLane* lanes,
   if (scene->render.shadows) SurfaceShadowPacket(hits, hit, dirs, surface_occluded);
   for (int k = 0; k < count; ++k) {
     if (!hit[k]) continue;
+    std::optional<SampleStream> own;
+    if (lanes[k].stream == nullptr)
+      own.emplace(scene->render.seed, lanes[k].pixel_index, lanes[k].index.sample);
     lanes[k].value = ShadeCameraHit(hits[k],
                                     dirs[k],
                                     lanes[k].index,
-                                    *lanes[k].stream,
+                                    lanes[k].stream ? *lanes[k].stream : *own,
                                     contexts.secondary,
                                     counts,
                                     lanes[k].record,
@@ -1109,11 +1112,13 @@ void FrameTracer::TracePixelPackets(const tbb::blocked_range2d<int>& tile,
         double weights[16];
         for (int k = 0; k < count; ++k) {
           const std::size_t pixel_index = static_cast<std::size_t>(rows[k]) * width + cols[k];
-          streams[k].emplace(settings.seed, pixel_index, s);
           weights[k] = 1.0;
+          lanes[k].pixel_index = pixel_index;
+          lanes[k].stream = nullptr;  // a centre ray's stream is made if it hits
           if (sampling.centre_only) {
             lanes[k].dir = CentreDirection(cols[k], rows[k]);
           } else {
+            lanes[k].stream = &streams[k].emplace(settings.seed, pixel_index, s);
             // Stratum (s mod k, s div k), jittered.
             const double ox = ((s % side) + streams[k]->Next()) / side;
             const double oy = ((s / side) + streams[k]->Next()) / side;
@@ -1124,7 +1129,6 @@ void FrameTracer::TracePixelPackets(const tbb::blocked_range2d<int>& tile,
             lanes[k].dir = camera.Unproject({cols[k] + 0.5 + dx, rows[k] + 0.5 + dy});
           }
           lanes[k].index = SampleIndex{s, side};
-          lanes[k].stream = &*streams[k];
           lanes[k].record = records ? &(*records)[pixel_index] : nullptr;
         }
         TraceCameraPacket(lanes, count, contexts, counts);

@@ -449,7 +449,10 @@ class FrameTracer {
   struct CameraRayLane {
     Eigen::Vector3d dir;
     SampleIndex index;
+    // The sample's stream; null: SampleStream(seed, pixel_index, index.sample), made only when
+    // the ray hits (a centre ray draws nothing before).
     SampleStream* stream = nullptr;
+    std::uint64_t pixel_index = 0;
     PixelRecord* record = nullptr;
     double value = 0;
     bool hit = false;
