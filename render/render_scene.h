@@ -446,16 +446,19 @@ class FrameTracer {
   // One camera ray of a packet: its unit direction (from the camera), sample, stream and record
   // (may be null) as TraceCameraRay takes them; `value` (its radiance, 0 for a miss) and `hit`
   // are the packet's answers.
+  // No default member values: a packet's lanes are declared per sample in the hot loop, and
+  // zeroing them cost more than the misses' rays. The caller sets dir, index, stream (and
+  // pixel_index where stream is null) and record; TraceCameraPacket sets value and hit.
   struct CameraRayLane {
     Eigen::Vector3d dir;
     SampleIndex index;
     // The sample's stream; null: SampleStream(seed, pixel_index, index.sample), made only when
     // the ray hits (a centre ray draws nothing before).
-    SampleStream* stream = nullptr;
-    std::uint64_t pixel_index = 0;
-    PixelRecord* record = nullptr;
-    double value = 0;
-    bool hit = false;
+    SampleStream* stream;
+    std::uint64_t pixel_index;
+    PixelRecord* record;
+    double value;
+    bool hit;
   };
   // lanes[0, count) (count ≤ 16) as one packet: the primary rays, then the body-surface shadow
   // rays of their lit hits (SurfaceShadowPacket), the rest of each ray's shading on its own.
