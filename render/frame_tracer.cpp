@@ -113,39 +113,14 @@ RenderedFrame FrameTracer::Render(const SceneDesc& scene, const GeometrySample& 
                             counts,
                             tile_hits,
                             reuse_rays ? &records : nullptr);
-        }
-        for (int row = tile.rows().begin(); !packets && row < tile.rows().end(); ++row) {
-          float* out = frame.radiance.ptr<float>(row);
-          for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
-            const std::uint64_t pixel_index =
-                static_cast<std::uint64_t>(row) * camera.width() + col;
-            double sum = 0, weight_sum = 0;
-            bool hit_any = false;
-            for (int s = 0; s < side * side; ++s) {
-              SampleStream stream(settings.seed, pixel_index, s);
-              // Stratum (s mod k, s div k), jittered; one sample is the pixel centre.
-              double ox = 0.5, oy = 0.5;
-              if (!centre_only) {
-                ox = ((s % side) + stream.Next()) / side;
-                oy = ((s / side) + stream.Next()) / side;
-              }
-              const double dx = (ox - 0.5) * footprint_px, dy = (oy - 0.5) * footprint_px;
-              const double weight =
-                  settings.gaussian_filter ? std::exp(-(dx * dx + dy * dy) * inv_two_sigma2) : 1.0;
-              const Eigen::Vector3d dir = camera.Unproject({col + 0.5 + dx, row + 0.5 + dy});
-              sum += weight * TraceCameraRay(dir,
-                                             SampleIndex{s, side},
-                                             stream,
-                                             contexts.primary,
-                                             contexts.secondary,
-                                             counts,
-                                             hit_any,
-                                             reuse_rays ? &records[pixel_index] : nullptr);
-              weight_sum += weight;
-            }
-            out[col] = static_cast<float>(sum / weight_sum);
-            tile_hits += hit_any;
-          }
+        } else {
+          TracePixelsOneByOne(tile,
+                              sampling,
+                              frame.radiance,
+                              contexts,
+                              counts,
+                              tile_hits,
+                              reuse_rays ? &records : nullptr);
         }
         primary += counts.primary;
         shadow += counts.shadow;
@@ -1075,6 +1050,52 @@ void FrameTracer::TraceCameraPacket(CameraRayLane* lanes,
                                     counts,
                                     lanes[k].record,
                                     surface_occluded[k]);
+  }
+}
+
+void FrameTracer::TracePixelsOneByOne(const tbb::blocked_range2d<int>& tile,
+                                      const PixelSampling& sampling,
+                                      cv::Mat& radiance,
+                                      TileContexts& contexts,
+                                      RayCounts& counts,
+                                      std::size_t& tile_hits,
+                                      std::vector<PixelRecord>* records) const {
+  const CameraModel& camera = scene->camera;
+  const RenderSettings& settings = scene->render;
+  const int side = sampling.side;
+  for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
+    float* out = radiance.ptr<float>(row);
+    for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
+      const std::uint64_t pixel_index = static_cast<std::uint64_t>(row) * camera.width() + col;
+      double sum = 0, weight_sum = 0;
+      bool hit_any = false;
+      for (int s = 0; s < side * side; ++s) {
+        SampleStream stream(settings.seed, pixel_index, s);
+        // Stratum (s mod k, s div k), jittered; one sample is the pixel centre.
+        double ox = 0.5, oy = 0.5;
+        if (!sampling.centre_only) {
+          ox = ((s % side) + stream.Next()) / side;
+          oy = ((s / side) + stream.Next()) / side;
+        }
+        const double dx = (ox - 0.5) * sampling.footprint_px;
+        const double dy = (oy - 0.5) * sampling.footprint_px;
+        const double weight = settings.gaussian_filter
+                                  ? std::exp(-(dx * dx + dy * dy) * sampling.inv_two_sigma2)
+                                  : 1.0;
+        const Eigen::Vector3d dir = camera.Unproject({col + 0.5 + dx, row + 0.5 + dy});
+        sum += weight * TraceCameraRay(dir,
+                                       SampleIndex{s, side},
+                                       stream,
+                                       contexts.primary,
+                                       contexts.secondary,
+                                       counts,
+                                       hit_any,
+                                       records ? &(*records)[pixel_index] : nullptr);
+        weight_sum += weight;
+      }
+      out[col] = static_cast<float>(sum / weight_sum);
+      tile_hits += hit_any;
+    }
   }
 }
 

@@ -443,6 +443,14 @@ class FrameTracer {
                          RayCounts& counts,
                          std::size_t& tile_hits,
                          std::vector<PixelRecord>* records) const;
+  // The same, every ray on its own (Renderer::SetPacketRays(false)).
+  void TracePixelsOneByOne(const tbb::blocked_range2d<int>& tile,
+                           const PixelSampling& sampling,
+                           cv::Mat& radiance,
+                           TileContexts& contexts,
+                           RayCounts& counts,
+                           std::size_t& tile_hits,
+                           std::vector<PixelRecord>* records) const;
   // One camera ray of a packet: its unit direction (from the camera), sample, stream and record
   // (may be null) as TraceCameraRay takes them; `value` (its radiance, 0 for a miss) and `hit`
   // are the packet's answers.
