@@ -1053,6 +1053,24 @@ void FrameTracer::TraceCameraPacket(CameraRayLane* lanes,
   }
 }
 
+void FrameTracer::StratifiedSample(int col,
+                                   int row,
+                                   int s,
+                                   const PixelSampling& sampling,
+                                   SampleStream& stream,
+                                   Eigen::Vector3d& dir,
+                                   double& weight) const {
+  const int side = sampling.side;
+  // Stratum (s mod k, s div k), jittered.
+  const double ox = ((s % side) + stream.Next()) / side;
+  const double oy = ((s / side) + stream.Next()) / side;
+  const double dx = (ox - 0.5) * sampling.footprint_px;
+  const double dy = (oy - 0.5) * sampling.footprint_px;
+  weight = scene->render.gaussian_filter ? std::exp(-(dx * dx + dy * dy) * sampling.inv_two_sigma2)
+                                         : 1.0;
+  dir = scene->camera.Unproject({col + 0.5 + dx, row + 0.5 + dy});
+}
+
 void FrameTracer::TracePixelsOneByOne(const tbb::blocked_range2d<int>& tile,
                                       const PixelSampling& sampling,
                                       cv::Mat& radiance,
@@ -1071,18 +1089,13 @@ void FrameTracer::TracePixelsOneByOne(const tbb::blocked_range2d<int>& tile,
       bool hit_any = false;
       for (int s = 0; s < side * side; ++s) {
         SampleStream stream(settings.seed, pixel_index, s);
-        // Stratum (s mod k, s div k), jittered; one sample is the pixel centre.
-        double ox = 0.5, oy = 0.5;
-        if (!sampling.centre_only) {
-          ox = ((s % side) + stream.Next()) / side;
-          oy = ((s / side) + stream.Next()) / side;
+        Eigen::Vector3d dir;
+        double weight = 1.0;
+        if (sampling.centre_only) {
+          dir = camera.Unproject({col + 0.5, row + 0.5});
+        } else {
+          StratifiedSample(col, row, s, sampling, stream, dir, weight);
         }
-        const double dx = (ox - 0.5) * sampling.footprint_px;
-        const double dy = (oy - 0.5) * sampling.footprint_px;
-        const double weight = settings.gaussian_filter
-                                  ? std::exp(-(dx * dx + dy * dy) * sampling.inv_two_sigma2)
-                                  : 1.0;
-        const Eigen::Vector3d dir = camera.Unproject({col + 0.5 + dx, row + 0.5 + dy});
         sum += weight * TraceCameraRay(dir,
                                        SampleIndex{s, side},
                                        stream,
@@ -1140,14 +1153,8 @@ void FrameTracer::TracePixelPackets(const tbb::blocked_range2d<int>& tile,
             lanes[k].dir = CentreDirection(cols[k], rows[k]);
           } else {
             lanes[k].stream = &streams[k].emplace(settings.seed, pixel_index, s);
-            // Stratum (s mod k, s div k), jittered.
-            const double ox = ((s % side) + streams[k]->Next()) / side;
-            const double oy = ((s / side) + streams[k]->Next()) / side;
-            const double dx = (ox - 0.5) * sampling.footprint_px;
-            const double dy = (oy - 0.5) * sampling.footprint_px;
-            if (settings.gaussian_filter)
-              weights[k] = std::exp(-(dx * dx + dy * dy) * sampling.inv_two_sigma2);
-            lanes[k].dir = camera.Unproject({cols[k] + 0.5 + dx, rows[k] + 0.5 + dy});
+            StratifiedSample(
+                cols[k], rows[k], s, sampling, *lanes[k].stream, lanes[k].dir, weights[k]);
           }
           lanes[k].index = SampleIndex{s, side};
           lanes[k].record = records ? &(*records)[pixel_index] : nullptr;

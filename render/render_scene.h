@@ -443,7 +443,16 @@ class FrameTracer {
                          RayCounts& counts,
                          std::size_t& tile_hits,
                          std::vector<PixelRecord>* records) const;
-  // The same, every ray on its own (Renderer::SetPacketRays(false)).
+  // Sample s (of sampling.side², not the centre-only case) of pixel (col, row): its jittered
+  // position in its stratum, drawn from `stream`, gives its ray direction and filter weight.
+  void StratifiedSample(int col,
+                        int row,
+                        int s,
+                        const PixelSampling& sampling,
+                        SampleStream& stream,
+                        Eigen::Vector3d& dir,
+                        double& weight) const;
+  // What TracePixelPackets does, every ray on its own (Renderer::SetPacketRays(false)).
   void TracePixelsOneByOne(const tbb::blocked_range2d<int>& tile,
                            const PixelSampling& sampling,
                            cv::Mat& radiance,
