@@ -18,6 +18,7 @@
 #include <thread>
 #include <utility>
 
+#include "camera_drivers/gobject_release.h"
 #include "camera_drivers/gvcp_probe.h"
 #include "camera_drivers/pixel_unpack.h"
 #include "core/errors.h"
@@ -814,7 +815,9 @@ void AravisCamera::Disconnect() {
   }
   if (camera_ != nullptr) g_object_unref(camera_);
   camera_ = nullptr;
-  if (device_handle_ != nullptr) g_object_unref(device_handle_);
+  // An emission in flight lasts microseconds; the bound is for a caller that still holds it.
+  if (device_handle_ != nullptr)
+    ReleaseLastReferenceHere(G_OBJECT(device_handle_), std::chrono::seconds(10));
   device_handle_ = nullptr;
 }
 

@@ -71,6 +71,7 @@ celestim_add_test(
   MODULE camera_drivers
   SRCS ${camera_drivers_test_sources} ${CMAKE_CURRENT_SOURCE_DIR}/camera_drivers/private_network.cpp
   LINK_LIBS celestim::camera_drivers celestim::mocks opencv_imgcodecs opencv_imgproc
+            PkgConfig::ARAVIS
   DEFINITIONS ${fake_gige_definition}
   DEPENDS celestim-fake-gige)
 
