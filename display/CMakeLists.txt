@@ -7,4 +7,4 @@ celestim_add_library(
        presentation.cpp
        x11_support.cpp
   PUBLIC_LINK_LIBS celestim::core opencv_core
-  PRIVATE_LINK_LIBS glfw OpenGL::GL X11::X11)
+  PRIVATE_LINK_LIBS glfw OpenGL::GL X11::X11 X11::Xext)

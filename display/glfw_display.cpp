@@ -349,6 +349,7 @@ class GlfwDisplay final : public Display {
   std::uint32_t frame_id_ = 0;
 
   std::unique_ptr<display_internal::SwapCounters> swap_counters_;
+  std::unique_ptr<display_internal::XScreenCapture> x_capture_;  // for CaptureSource::kXScreen
   bool swap_counters_usable_ = false;
   double last_presented_s_ = std::numeric_limits<double>::quiet_NaN();
   cv::Mat last_frame_;
@@ -449,6 +450,9 @@ void GlfwDisplay::CreateWindow() {
   }
   CreateGlObjects();
   swap_counters_ = std::make_unique<display_internal::SwapCounters>(window_);
+  if (options_.capture == CaptureSource::kXScreen) {
+    x_capture_ = std::make_unique<display_internal::XScreenCapture>(window_);
+  }
   swap_counters_usable_ = swap_counters_->available();
 
   const char* version = reinterpret_cast<const char*>(gl_.GetString(GL_VERSION));
@@ -752,7 +756,7 @@ PresentTiming GlfwDisplay::Show(const cv::Mat& image, std::uint32_t frame_id) {
   refresh_requested_ = false;
 
   if (options_.capture == CaptureSource::kXScreen) {
-    last_frame_ = GreyCodes(display_internal::CaptureXScreen(window_, region, bits_), "X screen");
+    last_frame_ = x_capture_->Grey(region, bits_);
   }
   return timing;
 }
@@ -781,6 +785,7 @@ void GlfwDisplay::Close() {
                         g_open_displays.end());
   if (window_ == nullptr) return;
   swap_counters_.reset();
+  x_capture_.reset();
   glfwMakeContextCurrent(window_);
   if (gl_.DeleteProgram != nullptr) {  // loaded: the window may fail before that
     if (image_texture_ != 0) gl_.DeleteTextures(1, &image_texture_);

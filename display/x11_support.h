@@ -30,10 +30,34 @@ class SwapCounters {
   void* get_sync_values_ = nullptr;
 };
 
-// The X screen under `region` (client-area pixels of `window`) as CV_16UC3 (R, G, B), each
-// channel scaled to `bits` per channel (exact when the visual has that many bits). Throws
-// std::runtime_error when XGetImage fails.
-cv::Mat CaptureXScreen(GLFWwindow* window, const cv::Rect& region, int bits);
+// Reads the X screen under a region of a window's client area (what is really on the screen,
+// including anything covering the window). Through MIT-SHM when the server offers it (a local
+// server): the server copies the pixels into shared memory, where XGetImage sends them over the
+// socket (1440² under Xvfb: 0.7 ms against 45–60 ms). Elsewhere (a remote display) XGetImage.
+class XScreenCapture {
+ public:
+  explicit XScreenCapture(GLFWwindow* window);
+  ~XScreenCapture();
+  XScreenCapture(const XScreenCapture&) = delete;
+  XScreenCapture& operator=(const XScreenCapture&) = delete;
+
+  // The grey codes under `region` as CV_16UC1, scaled to `bits` (exact when the visual has
+  // that many bits per channel). Throws std::runtime_error when the read fails or when red,
+  // green and blue differ somewhere (colour correction by the driver).
+  cv::Mat Grey(const cv::Rect& region, int bits);
+  bool shared_memory() const { return shm_usable_; }
+
+ private:
+  void* ReadShared(int x, int y, const cv::Size& size);
+  void ReleaseShared();
+
+  GLFWwindow* window_;
+  void* display_;
+  bool shm_usable_ = false;
+  void* shm_image_ = nullptr;  // XImage* of the shared segment, of shm_size_
+  void* shm_info_ = nullptr;   // XShmSegmentInfo*
+  cv::Size shm_size_;
+};
 
 // Installs, once per process, an Xlib I/O error handler that replaces Xlib's default ("X
 // connection to :0 broken", exit 1): it says that the display was lost, that finished work is
