@@ -6,7 +6,9 @@
 // Prints a table. Latency = the moment Grab returns the frame minus the fake's timestamp of
 // the frame (the fake stamps a frame with CLOCK_REALTIME when it starts filling it, so latency
 // is fill + send + reassembly + hand-over); "arrival" is when the first packet arrived (the
-// frame's host timestamp) minus that stamp.
+// frame's host timestamp) minus that stamp. "CPU/fr" is the process's CPU time per complete
+// frame (fake camera and driver together); the "no frame pool" rows allocate every frame's image
+// anew (CameraOpenOptions::frame_pool_images = 0), the others reuse them (frame_pool.h).
 //
 //   celestim_camera_bench [frames per case, default 300]
 //
@@ -16,6 +18,7 @@
 #include <sched.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -57,6 +60,12 @@ double RealNowS() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
+double CpuS() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec) * 1e-9;
+}
+
 double Percentile(std::vector<double> values, double p) {
   if (values.empty()) return 0;
   std::sort(values.begin(), values.end());
@@ -70,14 +79,21 @@ struct Row {
   int incomplete = 0;
   double fps = 0;
   double mb_per_s = 0;
+  double cpu_ms_per_frame = 0;
   std::vector<double> latency_ms;
   std::vector<double> arrival_ms;
   unsigned long long missing_packets = 0;
 };
 
-Row RunCase(const std::string& name, PixelFormat format, double frame_rate_hz, int frames) {
+Row RunCase(const std::string& name,
+            PixelFormat format,
+            double frame_rate_hz,
+            int frames,
+            int frame_pool_images = celestim::CameraOpenOptions{}.frame_pool_images) {
   celestim::FakeGigeCamera fake({});
-  std::unique_ptr<Camera> camera = celestim::OpenAravisCamera("127.0.0.1", {});
+  celestim::CameraOpenOptions options;
+  options.frame_pool_images = frame_pool_images;
+  std::unique_ptr<Camera> camera = celestim::OpenAravisCamera("127.0.0.1", options);
   CameraSettings settings;
   settings.pixel_format = format;
   settings.roi = cv::Rect(0, 0, 1024, 1024);
@@ -89,6 +105,7 @@ Row RunCase(const std::string& name, PixelFormat format, double frame_rate_hz, i
   row.name = name;
   row.requested_hz = frame_rate_hz;
   const double start = NowS();
+  const double cpu_start = CpuS();
   for (int i = 0; i < frames; ++i) {
     const Frame frame = camera->Grab(2.0);
     const double returned_real = RealNowS();
@@ -105,6 +122,7 @@ Row RunCase(const std::string& name, PixelFormat format, double frame_rate_hz, i
   }
   const double elapsed = NowS() - start;
   row.fps = row.complete / elapsed;
+  row.cpu_ms_per_frame = (CpuS() - cpu_start) * 1e3 / std::max(row.complete, 1);
   row.mb_per_s = row.fps * 1024.0 * 1024.0 * (format == PixelFormat::kMono8 ? 1 : 2) / 1e6;
   row.missing_packets = camera->statistics().missing_packets;
   camera->Stop();
@@ -125,14 +143,17 @@ int main(int argc, char** argv) {
   std::vector<Row> rows;
   rows.push_back(RunCase("Mono8 1024^2", PixelFormat::kMono8, 1000, frames));
   rows.push_back(RunCase("Mono16 1024^2", PixelFormat::kMono16, 1000, frames));
+  rows.push_back(RunCase("Mono16 1024^2, no frame pool", PixelFormat::kMono16, 1000, frames, 0));
+  rows.push_back(RunCase("Mono16 1024^2", PixelFormat::kMono16, 1000, frames));
   rows.push_back(RunCase("Mono8 1024^2", PixelFormat::kMono8, 100, frames / 3));
   rows.push_back(RunCase("Mono16 1024^2", PixelFormat::kMono16, 100, frames / 3));
+  rows.push_back(RunCase("Mono16 1024^2, no frame pool", PixelFormat::kMono16, 100, frames / 3, 0));
   std::printf(
       "\n| case | requested Hz | complete frames/s | MB/s | complete | incomplete | "
-      "missing packets | latency p50 ms | p95 ms | max ms | arrival p50 ms |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "missing packets | CPU/fr ms | latency p50 ms | p95 ms | max ms | arrival p50 ms |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& row : rows) {
-    std::printf("| %s | %.0f | %.1f | %.0f | %d | %d | %llu | %.2f | %.2f | %.2f | %.2f |\n",
+    std::printf("| %s | %.0f | %.1f | %.0f | %d | %d | %llu | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
                 row.name.c_str(),
                 row.requested_hz,
                 row.fps,
@@ -140,6 +161,7 @@ int main(int argc, char** argv) {
                 row.complete,
                 row.incomplete,
                 row.missing_packets,
+                row.cpu_ms_per_frame,
                 Percentile(row.latency_ms, 0.5),
                 Percentile(row.latency_ms, 0.95),
                 Percentile(row.latency_ms, 1.0),

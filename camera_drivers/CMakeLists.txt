@@ -4,6 +4,7 @@
 set(camera_drivers_sources
     aravis_camera.cpp
     camera.cpp
+    frame_pool.cpp
     gobject_release.cpp
     gvcp_probe.cpp
     pixel_unpack.cpp

@@ -18,6 +18,7 @@
 #include <thread>
 #include <utility>
 
+#include "camera_drivers/frame_pool.h"
 #include "camera_drivers/gobject_release.h"
 #include "camera_drivers/gvcp_probe.h"
 #include "camera_drivers/pixel_unpack.h"
@@ -133,7 +134,9 @@ std::string BufferStatusText(ArvBufferStatus status) {
 class AravisCamera final : public Camera {
  public:
   AravisCamera(std::string device, CameraOpenOptions options)
-      : device_(std::move(device)), options_(std::move(options)) {
+      : device_(std::move(device)),
+        options_(std::move(options)),
+        frame_pool_(options_.frame_pool_images) {
     Connect();
   }
   ~AravisCamera() override { Disconnect(); }
@@ -183,6 +186,7 @@ class AravisCamera final : public Camera {
   std::shared_ptr<ControlLostFlag> control_lost_ = std::make_shared<ControlLostFlag>();
   gulong control_lost_handler_ = 0;
   AppliedCameraSettings applied_;
+  FramePool frame_pool_;
   std::size_t payload_bytes_ = 0;
   bool streaming_ = false;
   bool disconnected_ = false;
@@ -728,6 +732,8 @@ Frame AravisCamera::FrameFromBuffer(ArvBuffer* buffer) {
   std::size_t size = 0;
   const auto* data = static_cast<const std::uint8_t*>(arv_buffer_get_data(buffer, &size));
   const PixelFormat format = FromArvFormat(arv_format).value_or(applied_.pixel_format);
+  frame.image = frame_pool_.Acquire(cv::Size(width, height),
+                                    format == PixelFormat::kMono8 ? CV_8UC1 : CV_16UC1);
   const std::size_t used = UnpackPixels(format, data, size, width, height, frame.image);
   if (used < PayloadBytes(format, width, height) && frame.status == GrabStatus::kComplete) {
     frame.status = GrabStatus::kIncomplete;

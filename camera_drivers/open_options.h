@@ -17,6 +17,9 @@ struct CameraOpenOptions {
   int gige_packet_size_bytes = 9000;
   // Buffers in the stream pool (Aravis) or the mmap ring (V4L2).
   int buffer_count = 8;
+  // Frame images the driver reuses once the caller has let go of them (frame_pool.h); 0
+  // allocates a new image for every frame.
+  int frame_pool_images = 4;
   // Receive socket buffer of the GigE Vision stream, bytes (capped by net.core.rmem_max);
   // 0 leaves Aravis' default. Bursts of a whole frame land in it while the receive thread waits
   // for a core.

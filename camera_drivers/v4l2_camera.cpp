@@ -18,6 +18,7 @@
 #include <sstream>
 #include <utility>
 
+#include "camera_drivers/frame_pool.h"
 #include "core/errors.h"
 
 namespace celestim {
@@ -58,7 +59,10 @@ std::string FormatNumber(double value) {
 class V4l2Camera final : public Camera {
  public:
   V4l2Camera(std::string path, std::shared_ptr<V4l2System> system, CameraOpenOptions options)
-      : path_(std::move(path)), system_(std::move(system)), options_(std::move(options)) {
+      : path_(std::move(path)),
+        system_(std::move(system)),
+        options_(std::move(options)),
+        frame_pool_(options_.frame_pool_images) {
     OpenOrClose();
   }
   ~V4l2Camera() override {
@@ -106,12 +110,13 @@ class V4l2Camera final : public Camera {
   void Validate(const CameraSettings& settings) const;
   AppliedCameraSettings ReadApplied() const;
   void ReleaseBuffers();
-  Frame Convert(const v4l2_buffer& buffer) const;
+  Frame Convert(const v4l2_buffer& buffer);
   Frame Disconnected(const std::string& why);
 
   std::string path_;
   std::shared_ptr<V4l2System> system_;
   CameraOpenOptions options_;
+  FramePool frame_pool_;
   int fd_ = -1;
   CameraInfo info_;
   AppliedCameraSettings applied_;
@@ -505,7 +510,7 @@ void CopyWords(const std::uint8_t* data, std::size_t size, std::uint32_t stride,
   }
 }
 
-Frame V4l2Camera::Convert(const v4l2_buffer& buffer) const {
+Frame V4l2Camera::Convert(const v4l2_buffer& buffer) {
   Frame frame;
   frame.status = GrabStatus::kComplete;
   frame.frame_id = buffer.sequence;
@@ -532,7 +537,7 @@ Frame V4l2Camera::Convert(const v4l2_buffer& buffer) const {
     return frame;
   }
   const bool wide = applied_.pixel_format != PixelFormat::kMono8;
-  frame.image.create(height, width, wide ? CV_16UC1 : CV_8UC1);
+  frame.image = frame_pool_.Acquire(cv::Size(width, height), wide ? CV_16UC1 : CV_8UC1);
   if (wide) {
     CopyWords(data, size, bytes_per_line_, frame.image);
   } else {
