@@ -127,6 +127,11 @@ FakeGigeCamera::FakeGigeCamera(FakeGigeOptions options)
     g_object_set(context_->gv_camera, "gvsp-lost-ratio", options_.lost_packet_ratio, nullptr);
   }
   context_->camera = arv_gv_fake_camera_get_fake_camera(context_->gv_camera);
+  if (!(options_.trigger_poll_hz > 0)) {
+    g_object_unref(context_->gv_camera);
+    throw InputError("fake GigE Vision camera: trigger_poll_hz must be > 0");
+  }
+  arv_fake_camera_set_trigger_frequency(context_->camera, options_.trigger_poll_hz);
   context_->fill = options_.fill;
   context_->frames_served = &frames_served_;
   arv_fake_camera_set_fill_pattern(context_->camera, FillFromCallback, context_.get());

@@ -62,6 +62,11 @@ struct FakeGigeOptions {
   FakeFillFunction fill = FillTestPattern;
   // Fraction of GVSP packets dropped on purpose (incomplete-frame tests); 0 sends everything.
   double lost_packet_ratio = 0;
+  // How often the fake looks for a software trigger, Hz: a triggered frame starts at the next
+  // tick. Aravis' fake looks 25 times a second, so a trigger waited 20 ms on average (a real
+  // camera starts the exposure within microseconds); at 200 Hz it waits 2.5 ms. Faster polling
+  // costs more CPU than it saves (1000 Hz: 25 ms more CPU per frame on the HIL bench).
+  double trigger_poll_hz = 200;
 };
 
 class FakeGigeCamera {
