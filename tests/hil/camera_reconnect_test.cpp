@@ -55,7 +55,9 @@ TEST(CameraReconnect, AKilledAndRestartedCameraIsReopenedFiveTimesAndTheRunCompl
   const std::string id = std::string("aravis:") + kAddress;
   ASSERT_EQ(fake.Start(kAddress, "RECONNECT", (dir / "images").string()), "");
 
-  constexpr std::size_t kPoses = 250;  // about 11 s: long enough for five outages (about 6 s)
+  // A frame takes 6-13 ms once the fake answers triggers promptly: 9-20 s, at least 1.5 times
+  // what the five outages need (about 6 s). A slower machine only runs longer.
+  constexpr std::size_t kPoses = 1500;
   const RenderJob job = testing::ApproachJob(32, kPoses);
   Bench bench;
   bench.render = MakeJobRenderStage(job, 1);
