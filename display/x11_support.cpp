@@ -179,58 +179,64 @@ void XScreenCapture::ReleaseShared() {
   shm_size_ = cv::Size();
 }
 
-// The shared image filled with the screen at (x, y), or nullptr when shared memory cannot be
-// used here (then it is not tried again).
-void* XScreenCapture::ReadShared(int x, int y, const cv::Size& size) {
+// Creates the shared image of `size` and attaches its segment to the server. False (and shared
+// memory is not tried again) when the server or the system refuses.
+bool XScreenCapture::AttachShared(const cv::Size& size) {
   auto* display = static_cast<Display*>(display_);
+  const auto give_up = [this] {
+    shm_usable_ = false;
+    ReleaseShared();
+    return false;
+  };
+  const int screen = DefaultScreen(display);
+  auto* info = new XShmSegmentInfo{};
+  shm_info_ = info;
+  XImage* image = XShmCreateImage(display,
+                                  DefaultVisual(display, screen),
+                                  static_cast<unsigned>(DefaultDepth(display, screen)),
+                                  ZPixmap,
+                                  nullptr,
+                                  info,
+                                  static_cast<unsigned>(size.width),
+                                  static_cast<unsigned>(size.height));
+  if (image == nullptr) return give_up();
+  shm_image_ = image;
+  info->shmid = shmget(IPC_PRIVATE,
+                       static_cast<std::size_t>(image->bytes_per_line) * image->height,
+                       IPC_CREAT | 0600);
+  if (info->shmid < 0) return give_up();
+  void* address = shmat(info->shmid, nullptr, 0);
+  if (address == reinterpret_cast<void*>(-1)) {
+    shmctl(info->shmid, IPC_RMID, nullptr);
+    return give_up();
+  }
+  info->shmaddr = image->data = static_cast<char*>(address);
+  info->readOnly = False;
+  attach_failed = false;
+  XSync(display, False);
+  XErrorHandler previous = XSetErrorHandler(&OnAttachError);
+  XShmAttach(display, info);
+  XSync(display, False);
+  XSetErrorHandler(previous);
+  // Marked for removal now: the segment goes when both sides detach, even after a crash.
+  shmctl(info->shmid, IPC_RMID, nullptr);
+  if (attach_failed) {
+    shmdt(info->shmaddr);
+    info->shmaddr = nullptr;  // not attached: nothing to detach
+    return give_up();
+  }
+  shm_size_ = size;
+  return true;
+}
+
+// The shared image filled with the screen at (x, y), or nullptr when shared memory cannot be
+// used here.
+void* XScreenCapture::ReadShared(int x, int y, const cv::Size& size) {
   if (shm_image_ == nullptr || shm_size_ != size) {
     ReleaseShared();
-    const int screen = DefaultScreen(display);
-    auto* info = new XShmSegmentInfo{};
-    shm_info_ = info;
-    XImage* image = XShmCreateImage(display,
-                                    DefaultVisual(display, screen),
-                                    static_cast<unsigned>(DefaultDepth(display, screen)),
-                                    ZPixmap,
-                                    nullptr,
-                                    info,
-                                    static_cast<unsigned>(size.width),
-                                    static_cast<unsigned>(size.height));
-    if (image == nullptr) {
-      shm_usable_ = false;
-      ReleaseShared();
-      return nullptr;
-    }
-    shm_image_ = image;
-    info->shmid = shmget(IPC_PRIVATE,
-                         static_cast<std::size_t>(image->bytes_per_line) * image->height,
-                         IPC_CREAT | 0600);
-    void* address = info->shmid >= 0 ? shmat(info->shmid, nullptr, 0) : reinterpret_cast<void*>(-1);
-    if (address == reinterpret_cast<void*>(-1)) {
-      if (info->shmid >= 0) shmctl(info->shmid, IPC_RMID, nullptr);
-      shm_usable_ = false;
-      ReleaseShared();
-      return nullptr;
-    }
-    info->shmaddr = image->data = static_cast<char*>(address);
-    info->readOnly = False;
-    attach_failed = false;
-    XSync(display, False);
-    XErrorHandler previous = XSetErrorHandler(&OnAttachError);
-    XShmAttach(display, info);
-    XSync(display, False);
-    XSetErrorHandler(previous);
-    // Marked for removal now: the segment goes when both sides detach, even after a crash.
-    shmctl(info->shmid, IPC_RMID, nullptr);
-    if (attach_failed) {
-      shmdt(info->shmaddr);
-      info->shmaddr = nullptr;
-      shm_usable_ = false;
-      ReleaseShared();
-      return nullptr;
-    }
-    shm_size_ = size;
+    if (!AttachShared(size)) return nullptr;
   }
+  auto* display = static_cast<Display*>(display_);
   auto* image = static_cast<XImage*>(shm_image_);
   if (XShmGetImage(display, DefaultRootWindow(display), image, x, y, AllPlanes) == False) {
     throw std::runtime_error("XShmGetImage of the screen region failed");

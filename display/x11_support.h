@@ -48,6 +48,7 @@ class XScreenCapture {
   bool shared_memory() const { return shm_usable_; }
 
  private:
+  bool AttachShared(const cv::Size& size);
   void* ReadShared(int x, int y, const cv::Size& size);
   void ReleaseShared();
 
