@@ -88,6 +88,16 @@ std::vector<RealismVariant> VariantsWith(const SurfaceDetailDesc& detail) {
   return variants;
 }
 
+// The same detail with vertices every 0.6 px instead of 2 (the Moon's spacing), so that the
+// relief reaches the pixel scale: what finer amplification buys and costs on Bennu's frames.
+std::vector<RealismVariant> VariantsWithFine(const SurfaceDetailDesc& detail) {
+  std::vector<RealismVariant> variants = VariantsWith(detail);
+  SurfaceDetailDesc fine = detail;
+  fine.spacing_px = 0.6;
+  variants.push_back({"auto + detail 0.6 px", true, false, 0.0, fine});
+  return variants;
+}
+
 struct Frame {
   std::string name;  // the output folder
   std::string path;
@@ -114,7 +124,7 @@ int main(int argc, char** argv) {
   for (const char* tagcams : {"20200303T213031S138_ncm", "20201020T214241S004_nft"}) {
     Frame frame{tagcams, data + "/bennu/tagcams/" + tagcams + "_L0-reduced.cub", base, {}};
     frame.options.import.shape_file = data + "/bennu/bennu-osiris2019.ply";
-    frame.variants = VariantsWith(BennuDetail());
+    frame.variants = VariantsWithFine(BennuDetail());
     frames.push_back(frame);
   }
   // The MapCam crop: its pointing table ends at the spacecraft's frame, the OCAMS frames kernel
@@ -124,7 +134,7 @@ int main(int argc, char** argv) {
     Frame frame{"mapcam_crop",
                 data + "/bennu/mapcam/20190425T211232S312_map_iofL2pan-crop.cub",
                 base,
-                VariantsWith(BennuDetail())};
+                VariantsWithFine(BennuDetail())};
     frame.options.import.shape_file = data + "/bennu/bennu-osiris2019.ply";
     frame.options.geometry.kernels.kernels = {orex + "/naif0012.tls",
                                               orex + "/orx_v14.tf",
