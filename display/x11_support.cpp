@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include "core/errors.h"
+
 namespace celestim::display_internal {
 namespace {
 
@@ -156,7 +158,16 @@ cv::Mat GreyOf(const XImage& image, const cv::Size& size, int bits) {
 
 XScreenCapture::XScreenCapture(GLFWwindow* window)
     : window_(window), display_(glfwGetX11Display()) {
-  shm_usable_ = XShmQueryExtension(static_cast<Display*>(display_)) != False;
+  // CELESTIM_X_CAPTURE=xgetimage forces the socket path: for an X server whose MIT-SHM
+  // misbehaves, and for the tests of that path.
+  const char* forced = std::getenv("CELESTIM_X_CAPTURE");
+  const std::string method = forced != nullptr ? forced : "";
+  if (!method.empty() && method != "shm" && method != "xgetimage") {
+    throw InputError("CELESTIM_X_CAPTURE='" + method +
+                     "': must be 'shm' (the default) or 'xgetimage'");
+  }
+  shm_usable_ =
+      method != "xgetimage" && XShmQueryExtension(static_cast<Display*>(display_)) != False;
 }
 
 XScreenCapture::~XScreenCapture() { ReleaseShared(); }

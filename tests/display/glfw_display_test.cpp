@@ -415,11 +415,34 @@ TEST(XScreen, ShowsTheImageAtItsPlaceOnTheScreen) {
     if (DisplayRequired()) FAIL() << "CELESTIM_REQUIRE_DISPLAY set: cannot start Xvfb";
     GTEST_SKIP() << "Xvfb is not available";
   }
-  const ChildResult child =
-      RunSelf("DisplayChild.DISABLED_XScreen",
-              {{"DISPLAY", xvfb.display()}, {"WAYLAND_DISPLAY", std::nullopt}});
+  const ChildResult child = RunSelf("DisplayChild.DISABLED_XScreen",
+                                    {{"DISPLAY", xvfb.display()},
+                                     {"WAYLAND_DISPLAY", std::nullopt},
+                                     {"CELESTIM_X_CAPTURE", std::nullopt}});
   EXPECT_EQ(child.exit_code, 0) << child.output;
   EXPECT_NE(child.output.find("[  PASSED  ] 1 test"), std::string::npos) << child.output;
+}
+
+// The same codes through XGetImage, the path for X servers without MIT-SHM; a wrong value of
+// the variable is an error that names it.
+TEST(XScreen, TheXGetImagePathReadsTheSameCodes) {
+  XvfbServer xvfb("1920x1080x24");
+  if (xvfb.display().empty()) {
+    if (DisplayRequired()) FAIL() << "CELESTIM_REQUIRE_DISPLAY set: cannot start Xvfb";
+    GTEST_SKIP() << "Xvfb is not available";
+  }
+  const ChildResult child = RunSelf("DisplayChild.DISABLED_XScreen",
+                                    {{"DISPLAY", xvfb.display()},
+                                     {"WAYLAND_DISPLAY", std::nullopt},
+                                     {"CELESTIM_X_CAPTURE", "xgetimage"}});
+  EXPECT_EQ(child.exit_code, 0) << child.output;
+  EXPECT_NE(child.output.find("[  PASSED  ] 1 test"), std::string::npos) << child.output;
+  const ChildResult wrong = RunSelf("DisplayChild.DISABLED_XScreen",
+                                    {{"DISPLAY", xvfb.display()},
+                                     {"WAYLAND_DISPLAY", std::nullopt},
+                                     {"CELESTIM_X_CAPTURE", "socket"}});
+  EXPECT_NE(wrong.exit_code, 0) << wrong.output;
+  EXPECT_NE(wrong.output.find("CELESTIM_X_CAPTURE='socket'"), std::string::npos) << wrong.output;
 }
 
 TEST(DisplayChild, DISABLED_XScreen) {
