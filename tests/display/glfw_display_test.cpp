@@ -408,39 +408,37 @@ TEST_F(FullScreen, RejectsWhatItCannotShowPixelExact) {
 // ---- what the X server shows ----------------------------------------------------------------
 
 // On a private Xvfb: the root window is read, and another test's window on a shared server
-// could cover ours.
-TEST(XScreen, ShowsTheImageAtItsPlaceOnTheScreen) {
-  XvfbServer xvfb("1920x1080x24");
-  if (xvfb.display().empty()) {
-    if (DisplayRequired()) FAIL() << "CELESTIM_REQUIRE_DISPLAY set: cannot start Xvfb";
-    GTEST_SKIP() << "Xvfb is not available";
+// could cover ours. Each test runs DisplayChild.DISABLED_XScreen with a read-back method.
+class XScreen : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    xvfb_ = std::make_unique<XvfbServer>("1920x1080x24");
+    if (xvfb_->display().empty()) {
+      if (DisplayRequired()) FAIL() << "CELESTIM_REQUIRE_DISPLAY set: cannot start Xvfb";
+      GTEST_SKIP() << "Xvfb is not available";
+    }
   }
-  const ChildResult child = RunSelf("DisplayChild.DISABLED_XScreen",
-                                    {{"DISPLAY", xvfb.display()},
-                                     {"WAYLAND_DISPLAY", std::nullopt},
-                                     {"CELESTIM_X_CAPTURE", std::nullopt}});
-  EXPECT_EQ(child.exit_code, 0) << child.output;
-  EXPECT_NE(child.output.find("[  PASSED  ] 1 test"), std::string::npos) << child.output;
-}
+  // nullopt: the default (MIT-SHM when the server has it).
+  ChildResult RunChild(const std::optional<std::string>& capture) const {
+    return RunSelf("DisplayChild.DISABLED_XScreen",
+                   {{"DISPLAY", xvfb_->display()},
+                    {"WAYLAND_DISPLAY", std::nullopt},
+                    {"CELESTIM_X_CAPTURE", capture}});
+  }
+  static void ExpectPassed(const ChildResult& child) {
+    EXPECT_EQ(child.exit_code, 0) << child.output;
+    EXPECT_NE(child.output.find("[  PASSED  ] 1 test"), std::string::npos) << child.output;
+  }
+  std::unique_ptr<XvfbServer> xvfb_;
+};
+
+TEST_F(XScreen, ShowsTheImageAtItsPlaceOnTheScreen) { ExpectPassed(RunChild(std::nullopt)); }
 
 // The same codes through XGetImage, the path for X servers without MIT-SHM; a wrong value of
 // the variable is an error that names it.
-TEST(XScreen, TheXGetImagePathReadsTheSameCodes) {
-  XvfbServer xvfb("1920x1080x24");
-  if (xvfb.display().empty()) {
-    if (DisplayRequired()) FAIL() << "CELESTIM_REQUIRE_DISPLAY set: cannot start Xvfb";
-    GTEST_SKIP() << "Xvfb is not available";
-  }
-  const ChildResult child = RunSelf("DisplayChild.DISABLED_XScreen",
-                                    {{"DISPLAY", xvfb.display()},
-                                     {"WAYLAND_DISPLAY", std::nullopt},
-                                     {"CELESTIM_X_CAPTURE", "xgetimage"}});
-  EXPECT_EQ(child.exit_code, 0) << child.output;
-  EXPECT_NE(child.output.find("[  PASSED  ] 1 test"), std::string::npos) << child.output;
-  const ChildResult wrong = RunSelf("DisplayChild.DISABLED_XScreen",
-                                    {{"DISPLAY", xvfb.display()},
-                                     {"WAYLAND_DISPLAY", std::nullopt},
-                                     {"CELESTIM_X_CAPTURE", "socket"}});
+TEST_F(XScreen, TheXGetImagePathReadsTheSameCodes) {
+  ExpectPassed(RunChild("xgetimage"));
+  const ChildResult wrong = RunChild("socket");
   EXPECT_NE(wrong.exit_code, 0) << wrong.output;
   EXPECT_NE(wrong.output.find("CELESTIM_X_CAPTURE='socket'"), std::string::npos) << wrong.output;
 }
