@@ -15,7 +15,8 @@
 // asteroid. Times are medians of interleaved runs. celestim runs as it renders (packets, tiles
 // that cannot meet the body skipped) and on the floor's rays (every tile: SetSkipEmptyTiles
 // false), with packets and with single rays (SetPacketRays false); the ratios are celestim ms /
-// floor ms on the same rays.
+// floor ms on the same rays. A second table adds celestim's Embree set-up to the floor (robust
+// mode, the instance level, both) to show how much of the gap that set-up is.
 
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range2d.h>
@@ -76,16 +77,27 @@ ProbeFrame Frame(const std::string& name, std::shared_ptr<const TriangleMesh> me
   return frame;
 }
 
-// The bare loop: the mesh in the camera frame, one Embree scene.
+// What the bare loop adds of celestim's Embree set-up: by default nothing (the mesh in the camera
+// frame, one scene, no robust mode); `instanced` puts the mesh in its own frame under an
+// instance (celestim's top scene), `robust` sets RTC_SCENE_FLAG_ROBUST on the mesh scene.
+struct FloorSetup {
+  bool instanced = false;
+  bool robust = false;
+};
+
+// The bare loop: one Embree scene (or an instance of one), camera rays, Lambert shading.
 class Floor {
  public:
-  explicit Floor(const ProbeFrame& frame) : device_(rtcNewDevice(nullptr)) {
+  explicit Floor(const ProbeFrame& frame, FloorSetup setup = {}) : device_(rtcNewDevice(nullptr)) {
     const GeometrySample& sample = frame.job.geometry.samples[0];
     const Eigen::Matrix3d camera_from_world =
         sample.camera.orientation.toRotationMatrix().transpose();
-    scene_ = rtcNewScene(device_);
-    // The BVH quality celestim builds its model meshes with; no robust mode, no instance level.
-    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    camera_from_mesh_ = Eigen::Matrix3f::Identity();
+    if (setup.instanced) camera_from_mesh_ = camera_from_world.cast<float>();
+    mesh_scene_ = rtcNewScene(device_);
+    // The BVH quality celestim builds its model meshes with.
+    rtcSetSceneBuildQuality(mesh_scene_, RTC_BUILD_QUALITY_HIGH);
+    if (setup.robust) rtcSetSceneFlags(mesh_scene_, RTC_SCENE_FLAG_ROBUST);
     RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry,
                                                                  RTC_BUFFER_TYPE_VERTEX,
@@ -94,8 +106,9 @@ class Floor {
                                                                  3 * sizeof(float),
                                                                  frame.mesh->vertices_m.size()));
     for (std::size_t i = 0; i < frame.mesh->vertices_m.size(); ++i) {
+      const Eigen::Vector3d world = frame.mesh->vertices_m[i].cast<double>();
       const Eigen::Vector3d v =
-          camera_from_world * (frame.mesh->vertices_m[i].cast<double>() - sample.camera.position_m);
+          setup.instanced ? world : camera_from_world * (world - sample.camera.position_m);
       for (int k = 0; k < 3; ++k) vertices[3 * i + k] = static_cast<float>(v[k]);
     }
     auto* faces = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry,
@@ -108,9 +121,29 @@ class Floor {
       for (int k = 0; k < 3; ++k) faces[3 * i + k] = static_cast<unsigned>(frame.mesh->faces[i][k]);
     }
     rtcCommitGeometry(geometry);
-    rtcAttachGeometry(scene_, geometry);
+    rtcAttachGeometry(mesh_scene_, geometry);
     rtcReleaseGeometry(geometry);
-    rtcCommitScene(scene_);
+    rtcCommitScene(mesh_scene_);
+    if (setup.instanced) {
+      // camera ← mesh: x_camera = R (x_world − camera position), as celestim's instances.
+      scene_ = rtcNewScene(device_);
+      RTCGeometry instance = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+      rtcSetGeometryInstancedScene(instance, mesh_scene_);
+      const Eigen::Vector3d t = -(camera_from_world * sample.camera.position_m);
+      float xfm[12];  // RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR
+      for (int c = 0; c < 3; ++c) {
+        for (int r = 0; r < 3; ++r) xfm[3 * c + r] = static_cast<float>(camera_from_world(r, c));
+      }
+      for (int r = 0; r < 3; ++r) xfm[9 + r] = static_cast<float>(t[r]);
+      rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
+      rtcCommitGeometry(instance);
+      rtcAttachGeometry(scene_, instance);
+      rtcReleaseGeometry(instance);
+      rtcCommitScene(scene_);
+    } else {
+      scene_ = mesh_scene_;
+      rtcRetainScene(scene_);
+    }
     const Eigen::Vector3d sun = camera_from_world * *sample.sun.direction;
     sun_ = sun.cast<float>();
     const CameraModel& camera = frame.job.scene.camera;
@@ -127,6 +160,7 @@ class Floor {
   }
   ~Floor() {
     rtcReleaseScene(scene_);
+    rtcReleaseScene(mesh_scene_);
     rtcReleaseDevice(device_);
   }
   Floor(const Floor&) = delete;
@@ -146,7 +180,8 @@ class Floor {
           image_[i] = 0;
           if (ray.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
           const Eigen::Vector3f normal =
-              Eigen::Vector3f(ray.hit.Ng_x, ray.hit.Ng_y, ray.hit.Ng_z).normalized();
+              (camera_from_mesh_ * Eigen::Vector3f(ray.hit.Ng_x, ray.hit.Ng_y, ray.hit.Ng_z))
+                  .normalized();
           const float cos_sun = normal.dot(sun_);
           if (cos_sun <= 0) continue;
           if (shadows) {
@@ -197,8 +232,11 @@ class Floor {
             lit[k] = 0;
             cos_sun[k] = 0;
             if (!valid[k] || rays.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+            // Embree gives an instanced hit's normal in the instanced scene's frame.
             const Eigen::Vector3f normal =
-                Eigen::Vector3f(rays.hit.Ng_x[k], rays.hit.Ng_y[k], rays.hit.Ng_z[k]).normalized();
+                (camera_from_mesh_ *
+                 Eigen::Vector3f(rays.hit.Ng_x[k], rays.hit.Ng_y[k], rays.hit.Ng_z[k]))
+                    .normalized();
             cos_sun[k] = normal.dot(sun_);
             if (cos_sun[k] <= 0) continue;
             lit[k] = -1;
@@ -259,7 +297,9 @@ class Floor {
   }
 
   RTCDevice device_;
-  RTCScene scene_ = nullptr;
+  RTCScene mesh_scene_ = nullptr;
+  RTCScene scene_ = nullptr;  // mesh_scene_, or the instance scene above it
+  Eigen::Matrix3f camera_from_mesh_;
   Eigen::Vector3f sun_;
   int width_ = 0, height_ = 0;
   std::vector<Eigen::Vector3f> directions_;
@@ -322,6 +362,39 @@ void Probe(const ProbeFrame& frame, int runs) {
   }
 }
 
+// Where the packet-loop gap goes: the floor with celestim's instance level and robust mode
+// added one at a time, primary + shadow rays, against celestim on every tile.
+void Attribute(const ProbeFrame& frame, int runs) {
+  Renderer renderer(0);
+  renderer.AddBody(frame.mesh, frame.job.bodies[0].material, 1);
+  renderer.SetPacketRays(true);
+  renderer.SetSkipEmptyTiles(false);
+  const GeometrySample& sample = frame.job.geometry.samples[0];
+  SceneDesc scene = frame.job.scene;
+  scene.render.shadows = true;
+  const FloorSetup setups[] = {{false, false}, {false, true}, {true, false}, {true, true}};
+  std::vector<std::unique_ptr<Floor>> floors;
+  for (const FloorSetup& setup : setups) floors.push_back(std::make_unique<Floor>(frame, setup));
+  std::vector<std::vector<double>> floor_ms(floors.size());
+  std::vector<double> celestim_ms;
+  renderer.Render(scene, sample);  // warm-up
+  for (auto& floor : floors) floor->Packets(true);
+  for (int run = 0; run < runs; ++run) {
+    celestim_ms.push_back(Milliseconds([&] { renderer.Render(scene, sample); }));
+    for (std::size_t f = 0; f < floors.size(); ++f) {
+      floor_ms[f].push_back(Milliseconds([&] { floors[f]->Packets(true); }));
+    }
+  }
+  const double c = Median(celestim_ms);
+  std::printf("| %s | %.1f |", frame.name.c_str(), c);
+  for (std::size_t f = 0; f < floors.size(); ++f) {
+    const double m = Median(floor_ms[f]);
+    std::printf(" %.1f (%.2f) |", m, c / m);
+  }
+  std::printf(" %.3f |\n", floors.back()->LitFraction());
+  std::fflush(stdout);
+}
+
 }  // namespace
 }  // namespace celestim
 
@@ -344,5 +417,20 @@ int main(int argc, char** argv) {
     std::printf("| Bennu | — | skipped: %s not found | | | | | | | | |\n", bennu.c_str());
   }
   Probe(Frame("demo asteroid", BuildBodyMesh(MakeDemoJob().bodies[0])), kRuns);
+
+  std::printf(
+      "\nWhere the gap goes (packets, primary + shadow, every tile): floor ms with celestim's "
+      "Embree set-up added one part at a time, (celestim ms / that)\n\n"
+      "| frame | celestim ms | floor | + robust | + instance | + instance + robust | lit "
+      "fraction |\n|---|---|---|---|---|---|---|\n");
+  Attribute(Frame("sphere", std::make_shared<const TriangleMesh>(MakeGeodesicSphere(128, 1.0))),
+            kRuns);
+  if (std::filesystem::exists(bennu)) {
+    BodyDesc body;
+    body.shape.kind = ShapeDesc::Kind::kFile;
+    body.shape.file = bennu;
+    Attribute(Frame("Bennu", BuildBodyMesh(body)), kRuns);
+  }
+  Attribute(Frame("demo asteroid", BuildBodyMesh(MakeDemoJob().bodies[0])), kRuns);
   return 0;
 }
