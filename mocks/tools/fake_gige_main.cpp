@@ -51,6 +51,12 @@ int main(int argc, char** argv) {
   app.add_option("--images", images, "serve the .png/.tif images of this folder in turn");
   app.add_option("--lost-ratio", options.lost_packet_ratio, "fraction of packets dropped")
       ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--trigger-poll-hz",
+                 options.trigger_poll_hz,
+                 "how often a software trigger is looked for (a triggered frame starts at the "
+                 "next tick)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   // Signals are taken by sigwait below; blocked before the fake starts its thread.

@@ -24,7 +24,8 @@ class FakeGigeProcess {
   // test pattern) and waits for its "ready" line. Returns "" or the problem.
   std::string Start(const std::string& address,
                     const std::string& serial,
-                    const std::string& images_dir = "") {
+                    const std::string& images_dir = "",
+                    const std::vector<std::string>& more_arguments = {}) {
     int pipe_fds[2];
     if (::pipe(pipe_fds) != 0) return "pipe failed";
     posix_spawn_file_actions_t actions;
@@ -37,6 +38,7 @@ class FakeGigeProcess {
       arguments.push_back("--images");
       arguments.push_back(images_dir);
     }
+    arguments.insert(arguments.end(), more_arguments.begin(), more_arguments.end());
     std::vector<char*> argv;
     for (std::string& argument : arguments) argv.push_back(argument.data());
     argv.push_back(nullptr);

@@ -295,11 +295,13 @@ TEST_F(DatasetSlurm, FourShardArrayOnALoopbackClusterMergesAndVerifies) {
                               " --shards 4 --cpus-per-task 1 --partition debug";
   ASSERT_EQ(std::system((command + " > " + (dir_ / "submit.txt").string() + " 2>&1").c_str()), 0)
       << ReadBytes(dir_ / "submit.txt");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(50);
+  // A deadline, not a wait: about 10 s alone, but 50 s were not enough beside the rest of the
+  // suite on two cores.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(150);
   while (std::chrono::steady_clock::now() < deadline &&
          !Output("timeout 5 /usr/bin/squeue -h").empty())
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
-  ASSERT_TRUE(Output("timeout 5 /usr/bin/squeue -h").empty()) << "jobs still queued after 50 s";
+  ASSERT_TRUE(Output("timeout 5 /usr/bin/squeue -h").empty()) << "jobs still queued after 150 s";
   ASSERT_TRUE(fs::exists(fs::path(o.output_dir) / "manifest.jsonl"))
       << "the merge job did not run: " << ReadBytes(dir_ / "submit.txt");
   // Four array elements ran one shard each; the merge job merged and verified.

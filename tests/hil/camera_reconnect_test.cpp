@@ -53,11 +53,15 @@ TEST(CameraReconnect, AKilledAndRestartedCameraIsReopenedFiveTimesAndTheRunCompl
   WritePng((dir / "images" / "frame.png").string(), served);
   testing::FakeGigeProcess fake;
   const std::string id = std::string("aravis:") + kAddress;
-  ASSERT_EQ(fake.Start(kAddress, "RECONNECT", (dir / "images").string()), "");
+  // Triggered frames start on the fake's 25 Hz ticks, as a slow camera's would: the run then
+  // mostly waits and leaves the cores to the tests running beside it.
+  ASSERT_EQ(
+      fake.Start(kAddress, "RECONNECT", (dir / "images").string(), {"--trigger-poll-hz", "25"}),
+      "");
 
-  // A frame takes 6-13 ms once the fake answers triggers promptly: 9-20 s, at least 1.5 times
-  // what the five outages need (about 6 s). A slower machine only runs longer.
-  constexpr std::size_t kPoses = 1500;
+  // 10-25 ms a frame on the paced fake, mostly waiting: 12-30 s, at least twice what the five
+  // outages need (about 6 s), with little CPU.
+  constexpr std::size_t kPoses = 1200;
   const RenderJob job = testing::ApproachJob(32, kPoses);
   Bench bench;
   bench.render = MakeJobRenderStage(job, 1);
