@@ -35,6 +35,7 @@
 #include "mocks/synthetic_optics.h"
 #include "render/job_runner.h"
 #include "tests/camera_drivers/private_network.h"
+#include "tests/support/xvfb_server.h"
 #include "validation/metrics.h"
 
 namespace celestim {
@@ -124,6 +125,12 @@ TEST(FakeGigeBench, GlfwUnderXvfbCalibratedKilledAndRestartedRunMatchesDirectRen
     }
     GTEST_SKIP() << "no DISPLAY (run under scripts/with-display)";
   }
+  // An X server of its own: the camera sees the root window, and a window of a test running
+  // beside this one on a shared server would cover the bench's (every frame's marker lost).
+  // This process and the celestim commands it starts use it through DISPLAY.
+  testing::XvfbServer xvfb("1920x1080x24");
+  ASSERT_FALSE(xvfb.display().empty()) << "cannot start a private Xvfb";
+  ::setenv("DISPLAY", xvfb.display().c_str(), 1);
   testing::TempDir dir("fake-gige-glfw");
   const std::size_t kRunPoses = 200;
   RenderJob job = testing::ApproachJob(kCameraPx, kRunPoses);
