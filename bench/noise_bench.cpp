@@ -111,8 +111,9 @@ void BM_PoissonNoise16Bit(benchmark::State& state) {
 }
 BENCHMARK(BM_PoissonNoise16Bit)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// One Poisson draw at mean = arg / 10: inversion below 10, PTRS to 1000, the rounded normal of
-// PoissonForSensor above.
+// One Poisson draw at mean = arg / 10: the alias tables plus a remainder below 1000, the rounded
+// normal of PoissonForSensor above; "WithoutTables" is the table-free sampler (inversion below
+// 10, PD above) at the same means.
 void BM_PoissonDraw(benchmark::State& state) {
   const double mean = static_cast<double>(state.range(0)) / 10.0;
   SampleStream stream(1, 2, 3);
@@ -121,20 +122,48 @@ void BM_PoissonDraw(benchmark::State& state) {
   benchmark::DoNotOptimize(sum);
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_PoissonDraw)
-    ->ArgName("mean_x10")
-    ->Arg(5)
-    ->Arg(30)
-    ->Arg(80)
-    ->Arg(99)
-    ->Arg(120)
-    ->Arg(500)
-    ->Arg(3000)
-    ->Arg(9990)
-    ->Arg(20000);
 
+void BM_PoissonDrawWithoutTables(benchmark::State& state) {
+  const double mean = static_cast<double>(state.range(0)) / 10.0;
+  SampleStream stream(1, 2, 3);
+  double sum = 0;
+  for (auto _ : state) sum += PoissonWithoutTables(stream, mean);
+  benchmark::DoNotOptimize(sum);
+  state.SetItemsProcessed(state.iterations());
+}
+
+void PoissonMeans(benchmark::internal::Benchmark* b) {
+  b->ArgName("mean_x10");
+  for (const int arg : {5, 30, 80, 99, 120, 500, 3000, 9990, 20000}) b->Arg(arg);
+}
+BENCHMARK(BM_PoissonDraw)->Apply(PoissonMeans);
+BENCHMARK(BM_PoissonDrawWithoutTables)->Apply(PoissonMeans);
+
+// Draws at means that change from one draw to the next, as over an image: a million means spread
+// log-uniformly over [0.1, arg] (a cold start for the tables' cache lines, unlike one fixed mean).
+template <bool kTables>
+void BM_PoissonDrawSpread(benchmark::State& state) {
+  std::vector<double> means(1 << 20);
+  SampleStream pick(5, 6, 7);
+  const double top = static_cast<double>(state.range(0));
+  for (double& m : means) m = 0.1 * std::pow(top / 0.1, pick.Next());
+  SampleStream stream(1, 2, 3);
+  double sum = 0;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const double mean = means[i++ & (means.size() - 1)];
+    sum += kTables ? Poisson(stream, mean) : PoissonWithoutTables(stream, mean);
+  }
+  benchmark::DoNotOptimize(sum);
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_PoissonDrawSpread<true>)->ArgName("top")->Arg(30)->Arg(1000);
+BENCHMARK(BM_PoissonDrawSpread<false>)->ArgName("top")->Arg(30)->Arg(1000);
+
+// A 1024² disk of `arg` e⁻ at its brightest on a sky of arg/50 (PRNU 1 %, DSNU 2 e⁻): 20000 puts
+// the disk's shot noise on the rounded normal, 500 every pixel on the exact draws.
 void BM_EmvaSensorFrame(benchmark::State& state) {
-  const cv::Mat electrons = BodyIntensity() * 20000;
+  const cv::Mat electrons = BodyIntensity() * static_cast<double>(state.range(0));
   EmvaSensorOptions o;
   o.prnu_percent = 1;
   o.dsnu_e = 2;
@@ -145,7 +174,12 @@ void BM_EmvaSensorFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(dn.data);
   }
 }
-BENCHMARK(BM_EmvaSensorFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_EmvaSensorFrame)
+    ->ArgName("peak_e")
+    ->Arg(20000)
+    ->Arg(500)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace celestim

@@ -7,6 +7,7 @@ celestim_add_library(
        noise_runner.cpp
        noise_steps.cpp
        parameter_sampling.cpp
+       poisson_table.cpp
        random_variates.cpp
        sensor_model.cpp
   PUBLIC_LINK_LIBS celestim::core opencv_core

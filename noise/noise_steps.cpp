@@ -235,12 +235,6 @@ cv::Mat FromWorking(const WorkingImage& image) {
   return result;
 }
 
-float RoundAndSaturate(double value, double full_scale) {
-  // Truncating v + ½ equals rounding half away from zero for v ≥ −½; smaller values saturate.
-  const double clamped = std::clamp(value, 0.0, full_scale);
-  return static_cast<float>(static_cast<std::int64_t>(clamped + 0.5));
-}
-
 void QuantizeInPlace(WorkingImage& image) {
   if (!image.IsInteger()) return;
   const double fs = image.full_scale;

@@ -2,9 +2,13 @@
 // SPDX-License-Identifier: MIT
 #include "noise/random_variates.h"
 
+#include "noise/poisson_table.h"
+
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <unordered_set>
@@ -129,6 +133,82 @@ const std::array<double, kLogFactorialTableSize>& LogFactorialTable() {
   return table;
 }
 
+// Poisson(r) for 0 ≤ r < 1 by inversion, with the squeeze e^(−r) ≥ 1 − r: a draw below 1 − r
+// is 0 without an exponential, which leaves one for a fraction ≤ r of the draws.
+double SmallPoisson(SampleStream& stream, double r) {
+  if (r == 0) return 0;
+  const double u = stream.Next();
+  if (u < 1 - r) return 0;
+  double p = std::exp(-r);
+  double cumulative = p;
+  double k = 0;
+  while (u > cumulative && p > 0) {
+    k += 1;
+    p *= r / k;
+    cumulative += p;
+  }
+  return k;
+}
+
+// The alias tables of the grid means (kPoissonFineGridStep apart below kPoissonFineGridLimit,
+// kPoissonCoarseGridStep apart above), built on first use by whichever thread needs one (a thread
+// that loses the race to publish its table deletes it).
+class PoissonTableGrid {
+ public:
+  static constexpr std::size_t kFineCells =
+      static_cast<std::size_t>(kPoissonFineGridLimit / kPoissonFineGridStep);
+  static constexpr std::size_t kSize =
+      kFineCells +
+      static_cast<std::size_t>((kPoissonTableLimit - kPoissonFineGridLimit) /
+                               kPoissonCoarseGridStep) +
+      1;
+
+  ~PoissonTableGrid() {
+    for (auto& slot : slots_) delete slot.load(std::memory_order_relaxed);
+  }
+
+  // The cell holding `mean` (in [0, kPoissonTableLimit)) and its grid mean, q ≤ mean.
+  static std::size_t Cell(double mean) {
+    if (mean < kPoissonFineGridLimit) return static_cast<std::size_t>(mean / kPoissonFineGridStep);
+    return kFineCells +
+           static_cast<std::size_t>((mean - kPoissonFineGridLimit) / kPoissonCoarseGridStep);
+  }
+  static double GridMean(std::size_t cell) {
+    if (cell < kFineCells) return static_cast<double>(cell) * kPoissonFineGridStep;
+    return kPoissonFineGridLimit + static_cast<double>(cell - kFineCells) * kPoissonCoarseGridStep;
+  }
+
+  const PoissonAliasTable& At(std::size_t cell) {
+    const PoissonAliasTable* table = slots_[cell].load(std::memory_order_acquire);
+    if (table) return *table;
+    auto built = std::make_unique<PoissonAliasTable>(GridMean(cell));
+    const PoissonAliasTable* expected = nullptr;
+    if (slots_[cell].compare_exchange_strong(expected, built.get(), std::memory_order_acq_rel)) {
+      return *built.release();
+    }
+    return *expected;
+  }
+
+ private:
+  std::array<std::atomic<const PoissonAliasTable*>, kSize> slots_{};
+};
+
+PoissonTableGrid& TableGrid() {
+  static PoissonTableGrid grid;
+  return grid;
+}
+
+// Poisson(λ) = Poisson(q) + Poisson(λ − q) for independent draws (a sum of independent Poisson
+// variables is Poisson with the summed mean): q, the grid mean below λ, from its alias table
+// (one 64-bit draw), and the remainder by SmallPoisson. The grid steps are exact binary
+// fractions, so q and λ − q are exact.
+double PoissonFromTables(SampleStream& stream, double mean) {
+  const std::size_t cell = PoissonTableGrid::Cell(mean);
+  const double remainder = mean - PoissonTableGrid::GridMean(cell);
+  const double tabulated = cell == 0 ? 0.0 : TableGrid().At(cell).Draw(stream);
+  return tabulated + SmallPoisson(stream, remainder);
+}
+
 }  // namespace
 
 double StandardNormal(SampleStream& stream) {
@@ -157,6 +237,12 @@ double StandardNormal(SampleStream& stream) {
 }
 
 double Poisson(SampleStream& stream, double mean) {
+  if (!(mean > 0)) return 0;
+  if (mean < kPoissonTableLimit) return PoissonFromTables(stream, mean);
+  return PoissonPd(stream, mean);
+}
+
+double PoissonWithoutTables(SampleStream& stream, double mean) {
   if (!(mean > 0)) return 0;
   return mean < 10 ? PoissonByInversion(stream, mean) : PoissonPd(stream, mean);
 }

@@ -19,11 +19,26 @@ namespace celestim {
 // draw (which avoids the layer/abscissa correlation of the original 32-bit version).
 double StandardNormal(SampleStream& stream);
 
-// Poisson(mean) for any mean ≥ 0 (0 for a mean ≤ 0 or NaN): inversion below 10, Ahrens &
-// Dieter's algorithm PD (ACM TOMS 8(2), 1982; a normal deviate with squeeze, quotient and hat
-// acceptance, p(k) from LogFactorial) above. Returned as a double so that means far beyond the
-// int range (MATLAB scales float images by 1e12) work.
+// Means below which Poisson draws from tables. The grid means q have an alias table each
+// (noise/poisson_table.h), built on first use: every 1/8 below kPoissonFineGridLimit, where a dark
+// sky's pixels lie, and every 1/2 above (at most ≈ 10 MB of tables for the whole grid).
+inline constexpr double kPoissonTableLimit = 1000.0;
+inline constexpr double kPoissonFineGridLimit = 64.0;
+inline constexpr double kPoissonFineGridStep = 0.125;
+inline constexpr double kPoissonCoarseGridStep = 0.5;
+
+// Poisson(mean) for any mean ≥ 0 (0 for a mean ≤ 0 or NaN), exact. Below kPoissonTableLimit the
+// sum of two independent draws: Poisson(q) from the alias table of the grid mean q below the
+// mean, and Poisson(mean − q) by inversion (one uniform, and an exponential for at most a fraction
+// mean − q < grid step of the draws). From kPoissonTableLimit, Ahrens & Dieter's algorithm PD (ACM
+// TOMS 8(2), 1982; a normal deviate with squeeze, quotient and hat acceptance, p(k) from
+// LogFactorial). Returned as a double so that means far beyond the int range (MATLAB scales float
+// images by 1e12) work.
 double Poisson(SampleStream& stream, double mean);
+
+// The same distribution without tables, as Poisson drew before them: inversion below 10, PD
+// above. A reference for tests and benches.
+double PoissonWithoutTables(SampleStream& stream, double mean);
 
 // Means from which PoissonForSensor uses the normal approximation: the Poisson skewness 1/√λ is
 // ≤ 0.032 there and the excess kurtosis 1/λ ≤ 0.001, far below what a sensor's photon-transfer

@@ -5,6 +5,7 @@
 // Internal to noise/: the float working copy that the steps of noise/noise_steps.h operate on,
 // so that a chain of steps converts the image once, and the step bodies the pipeline calls.
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <opencv2/core.hpp>
@@ -43,8 +44,13 @@ cv::Mat FromWorking(const WorkingImage& image);
 // For integer types, rounds half away from zero and saturates to [0, full_scale] (MATLAB's
 // im2uint8 / im2uint16); float images are left as they are.
 void QuantizeInPlace(WorkingImage& image);
-// Rounds half away from zero (floor(v + ½) for v ≥ −½) and saturates to [0, full_scale].
-float RoundAndSaturate(double value, double full_scale);
+// Rounds half away from zero (floor(v + ½) for v ≥ −½) and saturates to [0, full_scale]. Inline:
+// the sensor model calls it once a pixel.
+inline float RoundAndSaturate(double value, double full_scale) {
+  // Truncating v + ½ equals rounding half away from zero for v ≥ −½; smaller values saturate.
+  const double clamped = std::clamp(value, 0.0, full_scale);
+  return static_cast<float>(static_cast<std::int64_t>(clamped + 0.5));
+}
 
 // Runs body(begin_row, end_row) over [0, rows) in parallel chunks. A body that keys its random
 // streams by row gives the same result on any number of threads.
