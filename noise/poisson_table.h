@@ -29,9 +29,11 @@ class PoissonAliasTable {
     const std::uint64_t column = bits >> column_shift_;
     const std::uint64_t below = (bits >> (kAliasBits - column_bits_)) & kThresholdMask;
     const std::uint64_t entry = entries_[column];
-    const std::uint32_t outcome = below < (entry >> kAliasBits)
-                                      ? static_cast<std::uint32_t>(column)
-                                      : static_cast<std::uint32_t>(entry & kAliasMask);
+    // Branch-free choice between the column and its alias: the comparison is a coin flip for
+    // most columns, which a branch would mispredict about half the time.
+    const std::uint64_t alias = entry & kAliasMask;
+    const std::uint64_t keep_mask = std::uint64_t{0} - std::uint64_t{below < (entry >> kAliasBits)};
+    const auto outcome = static_cast<std::uint32_t>(alias ^ ((column ^ alias) & keep_mask));
     if (outcome < window_size_) return static_cast<double>(lowest_ + static_cast<int>(outcome));
     return outcome == window_size_ ? DrawLowerTail(stream) : DrawUpperTail(stream);
   }
