@@ -112,22 +112,16 @@ void BM_PoissonNoise16Bit(benchmark::State& state) {
 BENCHMARK(BM_PoissonNoise16Bit)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // One Poisson draw at mean = arg / 10: the alias tables plus a remainder below 1000, the rounded
-// normal of PoissonForSensor above; "WithoutTables" is the table-free sampler (inversion below
-// 10, PD above) at the same means.
+// normal of PoissonForSensor above; <false> is the table-free sampler (inversion below 10, PD
+// above) at the same means.
+template <bool kTables>
 void BM_PoissonDraw(benchmark::State& state) {
   const double mean = static_cast<double>(state.range(0)) / 10.0;
   SampleStream stream(1, 2, 3);
   double sum = 0;
-  for (auto _ : state) sum += PoissonForSensor(stream, mean);
-  benchmark::DoNotOptimize(sum);
-  state.SetItemsProcessed(state.iterations());
-}
-
-void BM_PoissonDrawWithoutTables(benchmark::State& state) {
-  const double mean = static_cast<double>(state.range(0)) / 10.0;
-  SampleStream stream(1, 2, 3);
-  double sum = 0;
-  for (auto _ : state) sum += PoissonWithoutTables(stream, mean);
+  for (auto _ : state) {
+    sum += kTables ? PoissonForSensor(stream, mean) : PoissonWithoutTables(stream, mean);
+  }
   benchmark::DoNotOptimize(sum);
   state.SetItemsProcessed(state.iterations());
 }
@@ -136,8 +130,8 @@ void PoissonMeans(benchmark::internal::Benchmark* b) {
   b->ArgName("mean_x10");
   for (const int arg : {5, 30, 80, 99, 120, 500, 3000, 9990, 20000}) b->Arg(arg);
 }
-BENCHMARK(BM_PoissonDraw)->Apply(PoissonMeans);
-BENCHMARK(BM_PoissonDrawWithoutTables)->Apply(PoissonMeans);
+BENCHMARK(BM_PoissonDraw<true>)->Apply(PoissonMeans);
+BENCHMARK(BM_PoissonDraw<false>)->Apply(PoissonMeans);
 
 // Draws at means that change from one draw to the next, as over an image: a million means spread
 // log-uniformly over [0.1, arg] (a cold start for the tables' cache lines, unlike one fixed mean).

@@ -50,8 +50,8 @@ const ZigguratTables& Tables() {
 // Uniform in (0, 1], safe for log().
 double OpenZeroUniform(SampleStream& stream) { return 1.0 - stream.Next(); }
 
-double PoissonByInversion(SampleStream& stream, double mean) {
-  const double u = stream.Next();
+// The k with F(k − 1) < u ≤ F(k) for the Poisson CDF F, summed from k = 0.
+double InvertPoissonCdf(double u, double mean) {
   double p = std::exp(-mean);
   double cumulative = p;
   double k = 0;
@@ -62,6 +62,10 @@ double PoissonByInversion(SampleStream& stream, double mean) {
     cumulative += p;
   }
   return k;
+}
+
+double PoissonByInversion(SampleStream& stream, double mean) {
+  return InvertPoissonCdf(stream.Next(), mean);
 }
 
 // Poisson(μ) for μ ≥ 10: algorithm PD of Ahrens & Dieter (ACM Trans. Math. Software 8(2),
@@ -138,16 +142,7 @@ const std::array<double, kLogFactorialTableSize>& LogFactorialTable() {
 double SmallPoisson(SampleStream& stream, double r) {
   if (r == 0) return 0;
   const double u = stream.Next();
-  if (u < 1 - r) return 0;
-  double p = std::exp(-r);
-  double cumulative = p;
-  double k = 0;
-  while (u > cumulative && p > 0) {
-    k += 1;
-    p *= r / k;
-    cumulative += p;
-  }
-  return k;
+  return u < 1 - r ? 0.0 : InvertPoissonCdf(u, r);
 }
 
 // The alias tables of the grid means (kPoissonFineGridStep apart below kPoissonFineGridLimit,
