@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <memory>
+#include <numbers>
 #include <set>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "core/config_io.h"
 #include "core/default_scene.h"
 #include "core/frames.h"
+#include "core/procedural_body.h"
 #include "core/render_job.h"
 #include "core/star_catalog.h"
 #include "render/job_runner.h"
@@ -224,6 +226,45 @@ void BM_RenderDemoEmptyTiles(benchmark::State& state) {
 BENCHMARK(BM_RenderDemoEmptyTiles)
     ->ArgNames({"range_x4", "skip"})
     ->ArgsProduct({{4, 16, 64}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The sampling table's sphere (327 680 flat facets, 200 px across in the 1024² demo camera, 60°
+// phase): uniform sampling at arg spp, or (arg 0) adaptive sampling to error target 0.4, the
+// target that reaches uniform 16 spp's error (docs/sampling.md). Shows what adaptive sampling
+// costs beyond its rays.
+void BM_RenderSphereSampling(benchmark::State& state) {
+  RenderJob job = MakeDemoJob();
+  Renderer renderer;
+  BodyDesc body;
+  body.material.parameters = {{"albedo", 0.2}};
+  renderer.AddBody(std::make_shared<const TriangleMesh>(MakeGeodesicSphere(128, 1000.0)), body);
+  GeometrySample sample;
+  sample.camera.position_m = {0, 0, -20500.0};
+  sample.bodies.push_back(Pose{});
+  const double phase = 60.0 * std::numbers::pi / 180.0;
+  sample.sun.direction = Eigen::Vector3d(std::sin(phase), 0, -std::cos(phase));
+  SceneDesc scene = job.scene;
+  if (state.range(0) > 0) {
+    scene.render.samples_per_pixel = static_cast<int>(state.range(0));
+  } else {
+    scene.render.error_target = ErrorTargetDesc{};
+    scene.render.error_target->relative = 0.4;
+    scene.render.error_target->max_samples_per_pixel = 1024;
+  }
+  double rays = 0;
+  for (auto _ : state) {
+    RenderedFrame frame = renderer.Render(scene, sample);
+    benchmark::DoNotOptimize(frame.radiance.data);
+    rays += static_cast<double>(frame.stats.TotalRays());
+  }
+  state.counters["rays/frame"] = rays / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_RenderSphereSampling)
+    ->ArgName("spp")
+    ->Arg(1)
+    ->Arg(16)
+    ->Arg(0)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

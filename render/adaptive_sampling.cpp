@@ -100,6 +100,33 @@ void FrameTracer::TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCo
     bounce += counts.bounce;
   };
   if (cull_tiles) CacheTileCones(reach_px);
+  // Tiles whose pass-1 keys and values are all zero (background, nothing traced or nothing
+  // hit): where a tile and its eight neighbours are, no pixel of it can need refinement, since
+  // NeedsRefinement looks one pixel around and finds equal keys and zero second differences.
+  const int tiles_x = (width + kTilePx - 1) / kTilePx, tiles_y = (height + kTilePx - 1) / kTilePx;
+  std::vector<unsigned char> blank_tile(static_cast<std::size_t>(tiles_x) * tiles_y, 1);
+  const auto blank = [&](const tbb::blocked_range2d<int>& tile) {
+    for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
+      const float* values = radiance.ptr<float>(row);
+      for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
+        if (keys[static_cast<std::size_t>(row) * width + col] != 0 || values[col] != 0) {
+          return false;
+        }
+      }
+    }
+    return true;
+  };
+  const auto refinement_possible = [&](std::size_t tile_index) {
+    if (!data_.skip_empty_tiles) return true;
+    const int tx = static_cast<int>(tile_index) % tiles_x,
+              ty = static_cast<int>(tile_index) / tiles_x;
+    for (int y = std::max(0, ty - 1); y <= std::min(tiles_y - 1, ty + 1); ++y) {
+      for (int x = std::max(0, tx - 1); x <= std::min(tiles_x - 1, tx + 1); ++x) {
+        if (!blank_tile[static_cast<std::size_t>(y) * tiles_x + x]) return true;
+      }
+    }
+    return false;
+  };
 
   // Pass 1: the pixel centres (in packets of 16 unless packets are off; the same values).
   const bool packets = data_.packet_rays;
@@ -110,10 +137,12 @@ void FrameTracer::TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCo
   const PixelSampling centres{1, true, 1.0, 0.0};
   arena.execute([&] {
     ForEachTile([&](std::size_t tile_index, const tbb::blocked_range2d<int>& tile) {
-      if (packets) ResetRecords(tile, width, record_buffer);
+      // An untraced tile keeps its zero keys; its records are not read (labels of an adaptive
+      // frame trace their own rays), so they are reset only where the tile is traced.
       if (!TileMayHit(tile_index, reach_px)) {
         return;
       }
+      if (packets) ResetRecords(tile, width, record_buffer);
       TileContexts contexts;
       RayCounts counts;
       std::size_t tile_hits = 0;
@@ -148,6 +177,7 @@ void FrameTracer::TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCo
       }
       add_counts(counts);
       hit_pixels += tile_hits;
+      blank_tile[tile_index] = blank(tile) ? 1 : 0;
     });
   });
 
@@ -155,7 +185,8 @@ void FrameTracer::TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCo
   // decision reads pass 1's values.
   cv::Mat refined_image = radiance.clone();
   arena.execute([&] {
-    ForEachTile([&](std::size_t, const tbb::blocked_range2d<int>& tile) {
+    ForEachTile([&](std::size_t tile_index, const tbb::blocked_range2d<int>& tile) {
+      if (!refinement_possible(tile_index)) return;
       TileContexts contexts;
       RayCounts counts;
       std::vector<WeightedSample> samples;

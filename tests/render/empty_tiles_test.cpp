@@ -4,7 +4,8 @@
 // Tiles whose rays cannot meet a body are not traced: the image, the labels and the hit count
 // are bit for bit those of tracing every pixel, with far fewer rays, for a small off-centre body
 // seen through a strongly distorted lens with a wide Gaussian filter, for boulders standing out
-// of the surface's bounding sphere, and for a camera close above the surface.
+// of the surface's bounding sphere, for a camera close above the surface, and with adaptive
+// sampling.
 
 #include <gtest/gtest.h>
 
@@ -63,6 +64,33 @@ TEST(EmptyTiles, SmallBodyThroughDistortedLensWithWideFilter) {
   sample.camera.position_m = {0, 0, -1500};
   sample.sun.direction = Eigen::Vector3d(0.3, -0.4, -1.0).normalized();
   ExpectSameFrames(renderer, scene, sample, 0.1);
+}
+
+TEST(EmptyTiles, AdaptiveSamplingRefinesTheSamePixels) {
+  // Adaptive sampling skips untraced tiles in its first pass and, in its second, tiles that with
+  // their eight neighbours hold only background: the refined pixels are the same, among them
+  // background pixels that border the body across a tile edge.
+  Renderer renderer(2);
+  renderer.AddBody(std::make_shared<const TriangleMesh>(MakeGeodesicSphere(24, 50.0)), Ball());
+  SceneDesc scene;
+  scene.camera = CameraModel(320, 240, 400, 400, 160, 120, {-0.25, 0.05, 0, 0.002, -0.001});
+  scene.render.error_target = ErrorTargetDesc{};
+  scene.render.error_target->relative = 0.1;
+  scene.outputs.labels = {"mask_silhouette"};
+  GeometrySample sample;
+  sample.bodies = {Pose{}};
+  sample.bodies[0].position_m = {0.55 * 1500.0 * 160.0 / 400.0, 0.5 * 1500.0 * 120.0 / 400.0, 0};
+  sample.camera.position_m = {0, 0, -1500};
+  sample.sun.direction = Eigen::Vector3d(0.3, -0.4, -1.0).normalized();
+  renderer.SetSkipEmptyTiles(false);
+  const RenderedFrame every = renderer.Render(scene, sample);
+  renderer.SetSkipEmptyTiles(true);
+  const RenderedFrame skipped = renderer.Render(scene, sample);
+  EXPECT_GT(every.stats.refined_pixels, 100u);
+  EXPECT_EQ(skipped.stats.refined_pixels, every.stats.refined_pixels);
+  testing::ExpectIdenticalFrames(every, skipped);
+  EXPECT_LE(static_cast<double>(skipped.stats.primary_rays),
+            0.5 * static_cast<double>(every.stats.primary_rays));
 }
 
 TEST(EmptyTiles, BouldersOutsideTheSurfaceSphereAreTraced) {
