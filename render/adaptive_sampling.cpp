@@ -18,9 +18,11 @@
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <vector>
 
 #include "render/render_scene.h"
 
@@ -46,6 +48,54 @@ std::size_t CellOf(const WeightedSample& sample, int side) {
 
 // Sample ids of refinement level L start at (L + 1) · kLevelStride, apart from pass 1's id 0.
 constexpr std::uint64_t kLevelStride = std::uint64_t{1} << 32;
+
+// The tiles (FrameTracer::ForEachTile's grid) whose pass-1 keys and values are all zero:
+// background, whether traced or not. Where a tile and its eight neighbours are blank, no pixel of
+// it can need refinement: NeedsRefinement looks one pixel around and finds equal keys and zero
+// second differences there. Untraced tiles stay blank (zero keys, zero radiance).
+class BlankTiles {
+ public:
+  BlankTiles(int width, int height)
+      : tiles_x_((width + kTilePx - 1) / kTilePx),
+        tiles_y_((height + kTilePx - 1) / kTilePx),
+        width_(width),
+        blank_(static_cast<std::size_t>(tiles_x_) * tiles_y_, 1) {}
+
+  void Mark(std::size_t tile_index,
+            const tbb::blocked_range2d<int>& tile,
+            const std::vector<int>& keys,
+            const cv::Mat& radiance) {
+    blank_[tile_index] = AllZero(tile, keys, radiance) ? 1 : 0;
+  }
+
+  bool AllAround(std::size_t tile_index) const {
+    const int tx = static_cast<int>(tile_index) % tiles_x_;
+    const int ty = static_cast<int>(tile_index) / tiles_x_;
+    for (int y = std::max(0, ty - 1); y <= std::min(tiles_y_ - 1, ty + 1); ++y) {
+      for (int x = std::max(0, tx - 1); x <= std::min(tiles_x_ - 1, tx + 1); ++x) {
+        if (!blank_[static_cast<std::size_t>(y) * tiles_x_ + x]) return false;
+      }
+    }
+    return true;
+  }
+
+ private:
+  bool AllZero(const tbb::blocked_range2d<int>& tile,
+               const std::vector<int>& keys,
+               const cv::Mat& radiance) const {
+    for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
+      const float* values = radiance.ptr<float>(row);
+      const int* row_keys = keys.data() + static_cast<std::size_t>(row) * width_;
+      for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
+        if (row_keys[col] != 0 || values[col] != 0) return false;
+      }
+    }
+    return true;
+  }
+
+  int tiles_x_, tiles_y_, width_;
+  std::vector<unsigned char> blank_;
+};
 
 }  // namespace
 
@@ -100,34 +150,7 @@ void FrameTracer::TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCo
     bounce += counts.bounce;
   };
   if (cull_tiles) CacheTileCones(reach_px);
-  // Tiles whose pass-1 keys and values are all zero (background, nothing traced or nothing
-  // hit): where a tile and its eight neighbours are, no pixel of it can need refinement, since
-  // NeedsRefinement looks one pixel around and finds equal keys and zero second differences.
-  const int tiles_x = (width + kTilePx - 1) / kTilePx, tiles_y = (height + kTilePx - 1) / kTilePx;
-  std::vector<unsigned char> blank_tile(static_cast<std::size_t>(tiles_x) * tiles_y, 1);
-  const auto blank = [&](const tbb::blocked_range2d<int>& tile) {
-    for (int row = tile.rows().begin(); row < tile.rows().end(); ++row) {
-      const float* values = radiance.ptr<float>(row);
-      for (int col = tile.cols().begin(); col < tile.cols().end(); ++col) {
-        if (keys[static_cast<std::size_t>(row) * width + col] != 0 || values[col] != 0) {
-          return false;
-        }
-      }
-    }
-    return true;
-  };
-  const auto refinement_possible = [&](std::size_t tile_index) {
-    if (!data_.skip_empty_tiles) return true;
-    const int tx = static_cast<int>(tile_index) % tiles_x,
-              ty = static_cast<int>(tile_index) / tiles_x;
-    for (int y = std::max(0, ty - 1); y <= std::min(tiles_y - 1, ty + 1); ++y) {
-      for (int x = std::max(0, tx - 1); x <= std::min(tiles_x - 1, tx + 1); ++x) {
-        if (!blank_tile[static_cast<std::size_t>(y) * tiles_x + x]) return true;
-      }
-    }
-    return false;
-  };
-
+  BlankTiles blank_tiles(width, height);
   // Pass 1: the pixel centres (in packets of 16 unless packets are off; the same values).
   const bool packets = data_.packet_rays;
   if (packets) {
@@ -177,7 +200,7 @@ void FrameTracer::TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCo
       }
       add_counts(counts);
       hit_pixels += tile_hits;
-      blank_tile[tile_index] = blank(tile) ? 1 : 0;
+      blank_tiles.Mark(tile_index, tile, keys, radiance);
     });
   });
 
@@ -186,7 +209,7 @@ void FrameTracer::TraceAdaptive(cv::Mat& radiance, RayCounts& totals, AdaptiveCo
   cv::Mat refined_image = radiance.clone();
   arena.execute([&] {
     ForEachTile([&](std::size_t tile_index, const tbb::blocked_range2d<int>& tile) {
-      if (!refinement_possible(tile_index)) return;
+      if (data_.skip_empty_tiles && blank_tiles.AllAround(tile_index)) return;
       TileContexts contexts;
       RayCounts counts;
       std::vector<WeightedSample> samples;
