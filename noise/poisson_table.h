@@ -21,7 +21,7 @@ namespace celestim {
 
 class PoissonAliasTable {
  public:
-  // mean in [0, 1e5]; half_width_sigmas > 0 (small values make the tails common: for tests).
+  // mean in (0, 1e5]; half_width_sigmas > 0 (small values make the tails common: for tests).
   explicit PoissonAliasTable(double mean, double half_width_sigmas = 6.0);
 
   double Draw(SampleStream& stream) const {

@@ -21,7 +21,7 @@ double StandardNormal(SampleStream& stream);
 
 // Means below which Poisson draws from tables. The grid means q have an alias table each
 // (noise/poisson_table.h), built on first use: every 1/8 below kPoissonFineGridLimit, where a dark
-// sky's pixels lie, and every 1/2 above (at most ≈ 10 MB of tables for the whole grid).
+// sky's pixels lie, and every 1/2 above (6.5 MB of tables for the whole grid).
 inline constexpr double kPoissonTableLimit = 1000.0;
 inline constexpr double kPoissonFineGridLimit = 64.0;
 inline constexpr double kPoissonFineGridStep = 0.125;
